@@ -1,4 +1,12 @@
 //! The nimbus model: fluid containers and their grids, the shading model shared by both renderers,
 //! lights, Maya's camera and the scene file. Pure Rust: no GPU, no file formats.
 
+pub mod camera;
+pub mod fluid;
+pub mod generate;
 pub mod grid;
+pub mod light;
+pub mod params;
+pub mod ramp;
+pub mod shading;
+pub mod transform;

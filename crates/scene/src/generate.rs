@@ -1,0 +1,193 @@
+//! Built-in content generators, so examples and tests need no data files.
+//!
+//! - `s1_smoke`: the exact S1 smoke of the shared benchmark (value-noise fBm from the `lowbias32`
+//!   hash, computed in f64 and stored as f32), 128³ over [−½, ½]³ by default.
+//! - `smoke_plume`: a rising, widening column of noisy smoke.
+//! - `fire_ball`: a burning ball with density, temperature and fuel.
+//!
+//! Each grid covers a container of [`Generated::dimensions`] centred on the origin.
+
+use crate::grid::{GridError, Grids, ScalarGrid};
+use glam::{DVec3, UVec3};
+
+/// Which generator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GeneratorKind {
+    /// The benchmark's S1 smoke (density only).
+    S1Smoke,
+    /// A smoke plume (density, temperature).
+    SmokePlume,
+    /// A fire ball (density, temperature, fuel).
+    FireBall,
+}
+
+/// What a generator made.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// The grids.
+    pub grids: Grids,
+    /// The natural container size.
+    pub dimensions: DVec3,
+}
+
+/// The `lowbias32` integer hash (Chris Wellons' constants).
+pub fn lowbias32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^= x >> 16;
+    x
+}
+
+fn lattice(ix: i64, iy: i64, iz: i64, seed: u32) -> f64 {
+    let h = (ix as u32).wrapping_mul(0x8DA6_B343)
+        ^ (iy as u32).wrapping_mul(0xD816_3841)
+        ^ (iz as u32).wrapping_mul(0xCB1A_B31F)
+        ^ seed;
+    f64::from(lowbias32(h)) / 4_294_967_296.0
+}
+
+fn fade(t: f64) -> f64 {
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Value noise in [0, 1): lattice values trilinearly blended with the fade t²(3 − 2t).
+pub fn value_noise(p: DVec3, seed: u32) -> f64 {
+    let base = p.floor();
+    let f = p - base;
+    let (ix, iy, iz) = (base.x as i64, base.y as i64, base.z as i64);
+    let (fx, fy, fz) = (fade(f.x), fade(f.y), fade(f.z));
+    let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
+    let c = |dx, dy, dz| lattice(ix + dx, iy + dy, iz + dz, seed);
+    lerp(
+        lerp(lerp(c(0, 0, 0), c(1, 0, 0), fx), lerp(c(0, 1, 0), c(1, 1, 0), fx), fy),
+        lerp(lerp(c(0, 0, 1), c(1, 0, 1), fx), lerp(c(0, 1, 1), c(1, 1, 1), fx), fy),
+        fz,
+    )
+}
+
+/// Normalised fBm: Σ ½ᵒ·noise(p·f0·2ᵒ, seed + o) / Σ ½ᵒ over `octaves` octaves.
+pub fn fbm(p: DVec3, octaves: u32, f0: f64, seed: u32) -> f64 {
+    let (mut sum, mut norm) = (0.0, 0.0);
+    for o in 0..octaves {
+        let w = 0.5f64.powi(o as i32);
+        sum += w * value_noise(p * f0 * 2f64.powi(o as i32), seed.wrapping_add(o));
+        norm += w;
+    }
+    sum / norm
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    fade(((x - e0) / (e1 - e0)).clamp(0.0, 1.0))
+}
+
+/// The S1 density at point `p` of [−½, ½]³ (bench README formula); `seed` 1 is the benchmark's.
+pub fn s1_density(p: DVec3, seed: u32) -> f64 {
+    let s = 0.33 + 0.55 * (fbm(p, 5, 6.0, seed) - 0.5) - p.length();
+    smoothstep(0.0, 0.12, s) * (0.35 + 0.65 * fbm(p, 3, 12.0, seed.wrapping_add(100)))
+}
+
+/// Voxel centres of an n-voxel axis over [−d/2, d/2].
+fn centre(i: u32, n: u32, d: f64) -> f64 {
+    ((f64::from(i) + 0.5) / f64::from(n) - 0.5) * d
+}
+
+fn scalar(res: UVec3, dims: DVec3, f: impl Fn(DVec3) -> f64) -> Result<ScalarGrid, GridError> {
+    ScalarGrid::from_fn(res, |i, j, k| {
+        f(DVec3::new(centre(i, res.x, dims.x), centre(j, res.y, dims.y), centre(k, res.z, dims.z))) as f32
+    })
+}
+
+/// Runs generator `kind` at `resolution` voxels along its longest axis with `seed`.
+pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Generated, GridError> {
+    match kind {
+        GeneratorKind::S1Smoke => {
+            let res = UVec3::splat(resolution);
+            let dims = DVec3::ONE;
+            let density = scalar(res, dims, |p| s1_density(p, seed))?;
+            Ok(Generated { grids: Grids { density: Some(density), ..Grids::default() }, dimensions: dims })
+        }
+        GeneratorKind::SmokePlume => {
+            let res = UVec3::new(resolution.div_ceil(2), resolution, resolution.div_ceil(2));
+            let dims = DVec3::new(1.0, 2.0, 1.0);
+            // height h ∈ [0, 1] from the bottom; the column widens and thins as it rises
+            let shape = |p: DVec3| {
+                let h = p.y / dims.y + 0.5;
+                let radius = 0.12 + 0.25 * h;
+                let swirl = DVec3::new(0.15 * (h * 7.0).sin(), 0.0, 0.15 * (h * 5.0).cos()) * h;
+                let r = DVec3::new(p.x - swirl.x, 0.0, p.z - swirl.z).length();
+                let n = fbm(p + DVec3::new(0.0, -0.3 * h, 0.0), 5, 4.0, seed);
+                let s = radius * (0.6 + 0.8 * n) - r;
+                (smoothstep(0.0, 0.08, s) * (1.0 - h).powf(0.7) * (0.4 + 0.6 * fbm(p, 3, 10.0, seed + 50)), h)
+            };
+            let density = scalar(res, dims, |p| shape(p).0)?;
+            let temperature = scalar(res, dims, |p| {
+                let (d, h) = shape(p);
+                d * (1.0 - h).powi(3)
+            })?;
+            Ok(Generated {
+                grids: Grids { density: Some(density), temperature: Some(temperature), ..Grids::default() },
+                dimensions: dims,
+            })
+        }
+        GeneratorKind::FireBall => {
+            let res = UVec3::splat(resolution);
+            let dims = DVec3::ONE;
+            let field = |p: DVec3| {
+                let n = fbm(p, 5, 5.0, seed);
+                let r = p.length() / (0.3 + 0.25 * (n - 0.5) * 2.0).max(0.05);
+                // r < 1 inside the ball; the core burns
+                let density = smoothstep(1.05, 0.75, r) * (0.5 + 0.5 * fbm(p, 3, 11.0, seed + 7));
+                let heat = smoothstep(0.95, 0.2, r) * (0.6 + 0.6 * n);
+                let fuel = smoothstep(0.7, 0.1, r) * fbm(p, 2, 8.0, seed + 13);
+                (density, heat, fuel)
+            };
+            Ok(Generated {
+                grids: Grids {
+                    density: Some(scalar(res, dims, |p| field(p).0)?),
+                    temperature: Some(scalar(res, dims, |p| field(p).1)?),
+                    fuel: Some(scalar(res, dims, |p| field(p).2)?),
+                    ..Grids::default()
+                },
+                dimensions: dims,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lowbias32_known_values() {
+        // lowbias32(0) = 0 (every step keeps 0); lowbias32(1) from the constants by hand
+        assert_eq!(lowbias32(0), 0);
+        let mut x: u32 = 1;
+        x ^= x >> 16;
+        x = x.wrapping_mul(0x7feb352d);
+        x ^= x >> 15;
+        x = x.wrapping_mul(0x846ca68b);
+        x ^= x >> 16;
+        assert_eq!(lowbias32(1), x);
+    }
+
+    #[test]
+    fn value_noise_interpolates_lattice_values() {
+        let v = value_noise(DVec3::new(2.0, -3.0, 5.0), 9);
+        assert_eq!(v, lattice(2, -3, 5, 9));
+        let f = fbm(DVec3::new(0.1, 0.2, 0.3), 4, 3.0, 1);
+        assert!((0.0..1.0).contains(&f));
+    }
+
+    /// The bench README's check values at 128³: max 0.92844, 335,904 non-zero voxels.
+    /// (Small resolution here; the full check runs against the real file in the io tests.)
+    #[test]
+    fn s1_is_zero_outside_the_sphere_of_radius_0_62() {
+        // |p| ≥ 0.33 + 0.275 = 0.605 → s ≤ 0
+        assert_eq!(s1_density(DVec3::new(0.61, 0.0, 0.0), 1), 0.0);
+        assert!(s1_density(DVec3::ZERO, 1) > 0.3);
+    }
+}
