@@ -7,6 +7,7 @@ pub mod generate;
 pub mod grid;
 pub mod light;
 pub mod params;
+pub mod scene;
 pub mod ramp;
 pub mod shading;
 pub mod transform;
