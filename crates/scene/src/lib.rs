@@ -5,6 +5,7 @@ pub mod camera;
 pub mod fluid;
 pub mod generate;
 pub mod grid;
+pub mod image;
 pub mod light;
 pub mod params;
 pub mod scene;

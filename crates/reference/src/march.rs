@@ -1,0 +1,292 @@
+//! The integrator: one front-to-back march per camera ray through every container it crosses,
+//! with exact shadow rays towards each light (docs/shading.md §integration).
+//!
+//! Per step the containers covering the point add their extinction and sources (one march, not
+//! one per container). Emission is gathered exactly at every step. Light that needs a shadow ray is
+//! first collected as candidates (step, container, light, weight); then either every candidate gets
+//! its own shadow ray (`ShadowRays::All`, the plain quadrature, deterministic) or a few candidates
+//! are drawn in proportion to their weight, stratified along the ray (`ShadowRays::PerRay(k)`), an
+//! unbiased estimate of the same sum that costs k shadow rays instead of one per step. Averaged over
+//! samples per pixel both converge to the same image.
+
+use crate::sampler::Sampler;
+use crate::volume::Volume;
+use glam::Vec3;
+use nimbus_scene::camera::Ray;
+use nimbus_scene::light::{Incident, LightKind};
+use nimbus_scene::params::{LightParams, flags};
+use nimbus_scene::shading::T_MIN;
+
+/// Shadow transmittance below which a shadow ray stops (it can no longer matter).
+const SHADOW_T_MIN: f32 = 1e-5;
+
+/// How many shadow rays each camera ray traces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadowRays {
+    /// One per march step and light: the exact quadrature.
+    All,
+    /// This many per camera ray, drawn by weight: unbiased, much cheaper.
+    PerRay(u32),
+}
+
+/// A ray's stretch through one container.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    volume: usize,
+    t0: f32,
+    t1: f32,
+    origin_u: Vec3,
+    dir_u: Vec3,
+    /// Local units per world unit along the ray.
+    k: f32,
+}
+
+/// Light waiting for a shadow ray.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    point: Vec3,
+    volume: usize,
+    light: Option<usize>,
+    weight: Vec3,
+}
+
+/// The ray's parameter interval inside the unit cube, for a ray `o + t·d` in texture space.
+fn slab(o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32)> {
+    let inv = d.recip();
+    let a = (Vec3::ZERO - o) * inv;
+    let b = (Vec3::ONE - o) * inv;
+    // 0·∞ = NaN on an axis-parallel ray on a face: max/min below drop NaNs
+    let t0 = a.min(b).max_element().max(0.0);
+    let t1 = a.max(b).min_element().min(t_max);
+    (t0 < t1).then_some((t0, t1))
+}
+
+/// The scene as the integrator sees it.
+#[derive(Debug)]
+pub struct Integrator<'a> {
+    /// The containers.
+    pub volumes: Vec<Volume<'a>>,
+    /// The scene's lights.
+    pub lights: Vec<LightParams>,
+    /// World march step = container step / this.
+    pub step_scale: f32,
+    /// Shadow-ray strategy.
+    pub shadow_rays: ShadowRays,
+}
+
+/// Scratch space one thread reuses from ray to ray.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    spans: Vec<Span>,
+    candidates: Vec<Candidate>,
+}
+
+impl Integrator<'_> {
+    fn spans(&self, ray: &Ray, spans: &mut Vec<Span>) {
+        spans.clear();
+        for (volume, v) in self.volumes.iter().enumerate() {
+            let m = v.params.texture_from_world;
+            let origin_u = m.transform_point3(ray.origin);
+            let dir_u = m.transform_vector3(ray.direction);
+            if let Some((t0, t1)) = slab(origin_u, dir_u, ray.t_far) {
+                let k = (v.params.local_per_texture * dir_u).length();
+                spans.push(Span { volume, t0, t1, origin_u, dir_u, k });
+            }
+        }
+    }
+
+    /// Marches `ray`: the gathered colour and the transmittance per channel.
+    pub fn trace(&self, ray: &Ray, sampler: &mut Sampler, jitter: bool, scratch: &mut Scratch) -> (Vec3, Vec3) {
+        let mut c_acc = Vec3::ZERO;
+        let mut t_acc = Vec3::ONE;
+        self.spans(ray, &mut scratch.spans);
+        let spans = &scratch.spans;
+        if spans.is_empty() {
+            return (c_acc, t_acc);
+        }
+        let candidates = &mut scratch.candidates;
+        candidates.clear();
+        let delta = spans
+            .iter()
+            .map(|s| self.volumes[s.volume].params.step_local / s.k.max(1e-20))
+            .fold(f32::INFINITY, f32::min)
+            / self.step_scale;
+        let t_end = spans.iter().map(|s| s.t1).fold(f32::NEG_INFINITY, f32::max);
+        let offset = if jitter { sampler.next() } else { 0.5 };
+        let mut t = spans.iter().map(|s| s.t0).fold(f32::INFINITY, f32::min) + offset * delta;
+
+        while t < t_end {
+            // Skip empty space between containers, staying on the step lattice.
+            if !spans.iter().any(|s| s.t0 <= t && t < s.t1) {
+                let next = spans.iter().filter(|s| s.t0 > t).map(|s| s.t0).fold(f32::INFINITY, f32::min);
+                if !next.is_finite() {
+                    break;
+                }
+                t += ((next - t) / delta).ceil().max(1.0) * delta;
+                continue;
+            }
+            // Gather every container's extinction (per world unit) here.
+            let mut samples = [(0usize, Vec3::ZERO, crate::volume::Sample::default()); 8];
+            let mut count = 0;
+            let mut sigma_total = Vec3::ZERO;
+            for s in spans.iter().filter(|s| s.t0 <= t && t < s.t1) {
+                let sample = self.volumes[s.volume].sample(s.origin_u + t * s.dir_u);
+                if sample.sigma == Vec3::ZERO || count == samples.len() {
+                    continue;
+                }
+                let sigma_world = sample.sigma * s.k;
+                sigma_total += sigma_world;
+                samples[count] = (s.volume, sigma_world, sample);
+                count += 1;
+            }
+            if count > 0 {
+                let one_minus_t = Vec3::ONE - (-sigma_total * delta).exp();
+                let point = ray.origin + t * ray.direction;
+                for &(volume, sigma_world, sample) in &samples[..count] {
+                    // this container's share of the step's absorbed light: t_acc·(1 − T_i)·σ_c/σ
+                    let share = Vec3::select(sigma_total.cmpgt(Vec3::ZERO), sigma_world / sigma_total, Vec3::ZERO);
+                    let w = t_acc * one_minus_t * share;
+                    c_acc += w * sample.emission;
+                    let albedo_w = w * sample.color;
+                    if albedo_w.max_element() > 0.0 {
+                        c_acc += self.light_point(point, volume, albedo_w, candidates);
+                    }
+                }
+                t_acc *= Vec3::ONE - one_minus_t;
+                if t_acc.max_element() < T_MIN {
+                    break;
+                }
+            }
+            t += delta;
+        }
+        c_acc += self.shadowed_light(candidates, sampler, jitter);
+        (c_acc, t_acc)
+    }
+
+    /// Light at `point` in `volume` for albedo weight `w`: unshadowed light is returned at once;
+    /// shadowed light becomes candidates.
+    fn light_point(&self, point: Vec3, volume: usize, w: Vec3, candidates: &mut Vec<Candidate>) -> Vec3 {
+        let p = &self.volumes[volume].params;
+        let mut direct = w * p.ambient;
+        let mut add = |incident: Incident, light: Option<usize>, shadows: bool| {
+            let weight = w * incident.radiance;
+            if weight.max_element() <= 0.0 {
+                return;
+            }
+            if shadows && self.casts_any(volume, light.is_none()) {
+                candidates.push(Candidate { point, volume, light, weight });
+            } else {
+                direct += weight;
+            }
+        };
+        if p.has(flags::BUILTIN_LIGHT) {
+            let incident = Incident { radiance: p.builtin_light, to_light: p.builtin_light_dir, distance: f32::INFINITY };
+            add(incident, None, true);
+        } else {
+            for (index, light) in self.lights.iter().enumerate() {
+                let incident = light.light().incident(point);
+                let shadows = light.shadows != 0 && light.kind != LightKind::Ambient as u32;
+                add(incident, Some(index), shadows);
+            }
+        }
+        direct
+    }
+
+    /// Whether any container shadows `receiver` (only itself for the built-in light).
+    fn casts_any(&self, receiver: usize, builtin: bool) -> bool {
+        (0..self.volumes.len()).any(|caster| self.casts(caster, receiver, builtin))
+    }
+
+    fn casts(&self, caster: usize, receiver: usize, builtin: bool) -> bool {
+        if caster == receiver {
+            return self.volumes[receiver].params.has(flags::SELF_SHADOWING);
+        }
+        !builtin
+            && self.volumes[caster].params.has(flags::CASTS_SHADOWS)
+            && self.volumes[receiver].params.has(flags::RECEIVES_SHADOWS)
+    }
+
+    fn shadowed_light(&self, candidates: &[Candidate], sampler: &mut Sampler, jitter: bool) -> Vec3 {
+        if candidates.is_empty() {
+            return Vec3::ZERO;
+        }
+        match self.shadow_rays {
+            ShadowRays::All => candidates
+                .iter()
+                .map(|c| c.weight * self.transmittance(c, sampler, jitter))
+                .sum(),
+            ShadowRays::PerRay(k) => {
+                let k = k.max(1);
+                let total: f32 = candidates.iter().map(|c| c.weight.element_sum()).sum();
+                if total <= 0.0 {
+                    return Vec3::ZERO;
+                }
+                let mut sum = Vec3::ZERO;
+                let (mut j, mut cdf) = (0, candidates[0].weight.element_sum());
+                for stratum in 0..k {
+                    let target = (stratum as f32 + sampler.next()) / k as f32 * total;
+                    while cdf < target && j + 1 < candidates.len() {
+                        j += 1;
+                        cdf += candidates[j].weight.element_sum();
+                    }
+                    let c = &candidates[j];
+                    // weight / probability, probability = weight_sum / total
+                    let scale = total / (k as f32 * c.weight.element_sum());
+                    sum += c.weight * scale * self.transmittance(c, sampler, jitter);
+                }
+                sum
+            }
+        }
+    }
+
+    /// Transmittance from a candidate's point towards its light through every container that
+    /// shadows the candidate's container, extinction scaled by each caster's shadow_scale.
+    fn transmittance(&self, c: &Candidate, sampler: &mut Sampler, jitter: bool) -> Vec3 {
+        let (to_light, distance) = match c.light {
+            None => (self.volumes[c.volume].params.builtin_light_dir, f32::INFINITY),
+            Some(l) => {
+                let i = self.lights[l].light().incident(c.point);
+                (i.to_light, i.distance)
+            }
+        };
+        let mut tau = Vec3::ZERO;
+        let tau_max = -SHADOW_T_MIN.ln();
+        for (caster, v) in self.volumes.iter().enumerate() {
+            if !self.casts(caster, c.volume, c.light.is_none()) {
+                continue;
+            }
+            let m = v.params.texture_from_world;
+            let (o, d) = (m.transform_point3(c.point), m.transform_vector3(to_light));
+            let Some((s0, s1)) = slab(o, d, distance) else { continue };
+            let k = (v.params.local_per_texture * d).length();
+            let delta = v.params.step_local / k.max(1e-20) / self.step_scale;
+            let scale = v.params.shadow_scale * k * delta;
+            let mut s = s0 + if jitter { sampler.next() } else { 0.5 } * delta;
+            while s < s1 {
+                tau += v.sigma(o + s * d) * scale;
+                if tau.min_element() > tau_max {
+                    return Vec3::ZERO;
+                }
+                s += delta;
+            }
+        }
+        (-tau).exp()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slab_clips_to_the_unit_cube() {
+        let (t0, t1) = slab(Vec3::new(-1.0, 0.5, 0.5), Vec3::X, 10.0).unwrap();
+        assert!((t0 - 1.0).abs() < 1e-6 && (t1 - 2.0).abs() < 1e-6);
+        // starting inside: t0 = 0
+        let (t0, t1) = slab(Vec3::splat(0.5), Vec3::Y, 10.0).unwrap();
+        assert!(t0 == 0.0 && (t1 - 0.5).abs() < 1e-6);
+        assert!(slab(Vec3::new(-1.0, 2.0, 0.5), Vec3::X, 10.0).is_none());
+        // stops at t_max
+        assert_eq!(slab(Vec3::new(-1.0, 0.5, 0.5), Vec3::X, 1.5).unwrap().1, 1.5);
+    }
+}

@@ -1,0 +1,172 @@
+//! Analytic cases of DESIGN §4: the reference must reproduce closed-form answers.
+
+use glam::{DMat4, DVec3, UVec3, Vec3};
+use nimbus_reference::{Options, ShadowRays, render};
+use nimbus_scene::camera::{Camera, FilmFit, look_at};
+use nimbus_scene::fluid::{Container, FluidShading};
+use nimbus_scene::grid::{Grids, ScalarGrid};
+use nimbus_scene::image::Image;
+use nimbus_scene::light::{Light, LightKind};
+use nimbus_scene::ramp::Ramp;
+use nimbus_scene::scene::{RenderSettings, Scene};
+use nimbus_scene::shading::{Dropoff, Input};
+use std::sync::Arc;
+
+/// The tolerance for the slab transmittance.
+const SLAB_TOLERANCE: f32 = 1e-3;
+
+/// A uniform slab: constant opacity `alpha`, transparency `tau`, thickness `d` along z.
+fn slab(alpha: f32, tau: f32, d: f64) -> Container {
+    Container {
+        name: "slab".into(),
+        grids: Arc::new(Grids::default()),
+        dimensions: DVec3::new(1.0, 1.0, d),
+        world_from_local: DMat4::IDENTITY,
+        shading: FluidShading {
+            opacity_input: Input::Constant,
+            opacity: Ramp::constant(alpha),
+            transparency: [tau; 3],
+            dropoff_shape: Dropoff::Off,
+            color: Ramp::constant(Vec3::ZERO),
+            incandescence: Ramp::constant(Vec3::ZERO),
+            ..FluidShading::default()
+        },
+    }
+}
+
+/// An orthographic camera on +Z looking down −Z, seeing [−¼, ¼]² of the slab.
+fn scene(containers: Vec<Container>, lights: Vec<Light>, background: [f32; 3]) -> Scene {
+    let camera = Camera {
+        orthographic: true,
+        orthographic_width: 0.5,
+        film_fit: FilmFit::Horizontal,
+        world_from_view: look_at(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y),
+        ..Camera::default()
+    };
+    let render = RenderSettings { width: 4, height: 4, spp: 1, jitter: false, background, ..RenderSettings::default() };
+    Scene { containers, lights, camera, render }
+}
+
+fn centre(image: &Image) -> [f32; 4] {
+    image.pixel(image.width / 2, image.height / 2)
+}
+
+fn run(scene: &Scene) -> Image {
+    render(scene, &Options::default(), &|_| {})
+}
+
+#[test]
+fn homogeneous_slab_transmittance_is_exp_minus_sigma_d() {
+    // α = 1, τ = ½ → σ = 1 per local unit; d = 0.5 → T = e^−0.5 ≈ 0.60653
+    for (alpha, tau, d) in [(1.0, 0.5, 0.5), (0.3, 0.25, 2.0), (0.8, 0.1, 0.05)] {
+        let sigma = alpha * (1.0 - tau) / tau;
+        let expected = (-sigma * d as f32).exp();
+        let image = run(&scene(vec![slab(alpha, tau, d)], vec![], [1.0; 3]));
+        // absorption only: the white background is attenuated by T
+        let p = centre(&image);
+        assert!((p[0] - expected).abs() < SLAB_TOLERANCE, "σ={sigma} d={d}: {} vs {expected}", p[0]);
+        assert!((1.0 - p[3] - expected).abs() < SLAB_TOLERANCE);
+    }
+}
+
+#[test]
+fn default_transparency_gives_sigma_three_alpha() {
+    // τ = 0.25 (Maya's default) → σ = 3α; α = 0.2, d = 1 → T = e^−0.6 ≈ 0.548812
+    let mut c = slab(0.2, 0.25, 1.0);
+    c.shading.transparency = FluidShading::default().transparency;
+    let p = centre(&run(&scene(vec![c], vec![], [0.0; 3])));
+    assert!((1.0 - p[3] - (-0.6f32).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+}
+
+#[test]
+fn alpha_grows_with_thickness_as_one_minus_exp() {
+    for d in [0.1, 0.25, 0.5, 1.0, 2.0, 4.0] {
+        // σ = 1 → alpha = 1 − e^−d
+        let p = centre(&run(&scene(vec![slab(1.0, 0.5, d)], vec![], [0.0; 3])));
+        let expected = 1.0 - (-d as f32).exp();
+        assert!((p[3] - expected).abs() < SLAB_TOLERANCE, "d={d}: {} vs {expected}", p[3]);
+    }
+}
+
+#[test]
+fn emission_only_integral() {
+    // constant emission E with σ = 0.02, d = 0.5: C = E·(1 − e^−0.01) ≈ E·0.00995017
+    let mut c = slab(0.02, 0.5, 0.5);
+    let e = Vec3::new(2.0, 1.0, 0.5);
+    c.shading.incandescence_input = Input::Constant;
+    c.shading.incandescence = Ramp::constant(e);
+    let p = centre(&run(&scene(vec![c], vec![], [0.0; 3])));
+    let k = 1.0 - (-0.01f32).exp();
+    for ch in 0..3 {
+        assert!((p[ch] - e[ch] * k).abs() < 1e-6, "{p:?}");
+    }
+}
+
+#[test]
+fn absorption_of_a_coloured_transparency() {
+    // τ = (0.5, 0.25, 0.1), α = 1, d = 0.3 → σ = (1, 3, 9), T = e^(−0.3σ)
+    let mut c = slab(1.0, 0.5, 0.3);
+    c.shading.transparency = [0.5, 0.25, 0.1];
+    let p = centre(&run(&scene(vec![c], vec![], [1.0; 3])));
+    for (ch, sigma) in [1.0f32, 3.0, 9.0].into_iter().enumerate() {
+        assert!((p[ch] - (-0.3 * sigma).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+    }
+}
+
+#[test]
+fn self_shadowed_slab_lit_from_the_camera() {
+    // Light travels along the view ray: at depth s the sample is shadowed by the same depth s, so
+    // C = ∫₀ᵈ σ e^(−σs) e^(−σs) ds = (1 − e^(−2σd))/2; σ = 1, d = 1 → 0.432332.
+    let n = 256;
+    let grid = ScalarGrid::new(UVec3::new(1, 1, n), vec![1.0; n as usize]).unwrap();
+    let mut c = slab(1.0, 0.5, 1.0);
+    c.grids = Arc::new(Grids { density: Some(grid), ..Grids::default() });
+    c.shading.opacity_input = Input::Density;
+    c.shading.density_scale = 1.0;
+    c.shading.opacity = Ramp::linear(&[(0.0, 0.0), (1.0, 1.0)]);
+    c.shading.color = Ramp::constant(Vec3::ONE);
+    c.shading.self_shadowing = true;
+    let light = Light { kind: LightKind::Directional, direction: Vec3::NEG_Z, ..Light::default() };
+    let s = scene(vec![c], vec![light], [0.0; 3]);
+    let expected = (1.0 - (-2.0f32).exp()) / 2.0;
+    let exact = render(&s, &Options { step_scale: 1.0, shadow_rays: ShadowRays::All, ..Options::default() }, &|_| {});
+    assert!((centre(&exact)[0] - expected).abs() < 2e-3, "{:?} vs {expected}", centre(&exact));
+    // the stochastic shadow estimate converges to the same value
+    let mut jittered = s.clone();
+    jittered.render.jitter = true;
+    jittered.render.spp = 256;
+    let est = render(&jittered, &Options { step_scale: 1.0, shadow_rays: ShadowRays::PerRay(2), ..Options::default() }, &|_| {});
+    let mean = est.pixels.iter().map(|p| p[0]).sum::<f32>() / est.pixels.len() as f32;
+    assert!((mean - expected).abs() < 3e-3, "{mean} vs {expected}");
+}
+
+#[test]
+fn a_scale_in_the_transform_does_not_change_the_look() {
+    // the same slab, scaled ×3 in z by its transform: T stays e^−0.5
+    let mut c = slab(1.0, 0.5, 0.5);
+    c.world_from_local = DMat4::from_scale(DVec3::new(1.0, 1.0, 3.0));
+    let p = centre(&run(&scene(vec![c], vec![], [1.0; 3])));
+    assert!((p[0] - (-0.5f32).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+    // while doubling the dimensions doubles the optical depth: e^−1
+    let p = centre(&run(&scene(vec![slab(1.0, 0.5, 1.0)], vec![], [1.0; 3])));
+    assert!((p[0] - (-1.0f32).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+}
+
+#[test]
+fn overlapping_containers_add_their_extinction() {
+    // two coincident slabs of σ = 1 and σ = 2, d = 0.5 → T = e^(−1.5)
+    let image = run(&scene(vec![slab(1.0, 0.5, 0.5), slab(2.0, 0.5, 0.5)], vec![], [1.0; 3]));
+    assert!((centre(&image)[0] - (-1.5f32).exp()).abs() < SLAB_TOLERANCE);
+}
+
+#[test]
+fn images_are_identical_on_any_thread_count() {
+    let mut s = scene(vec![slab(0.5, 0.3, 1.0)], vec![Light::default()], [0.1; 3]);
+    s.render.jitter = true;
+    s.render.spp = 3;
+    s.containers[0].shading.color = Ramp::constant(Vec3::ONE);
+    s.containers[0].shading.self_shadowing = true;
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run(&s));
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run(&s));
+    assert_eq!(one, two);
+}

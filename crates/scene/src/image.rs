@@ -1,0 +1,97 @@
+//! Linear RGBA images, as both renderers produce them, and the error metrics `nimbus compare` prints.
+
+/// A linear-light RGBA image, rows top to bottom. `rgb` is the final colour (the volume composited
+/// over the background); `a` = 1 − mean transmittance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Pixels, row-major from the top-left.
+    pub pixels: Vec<[f32; 4]>,
+}
+
+/// How two images differ (over RGB; alpha is reported apart).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Difference {
+    /// Root-mean-square error over all pixels and RGB channels.
+    pub rmse: f64,
+    /// Mean absolute error over all pixels and RGB channels.
+    pub mean_abs: f64,
+    /// Largest absolute error of any channel.
+    pub max_abs: f64,
+    /// Peak signal-to-noise ratio in dB with peak 1 (∞ for identical images).
+    pub psnr: f64,
+    /// Largest absolute alpha error.
+    pub max_alpha: f64,
+}
+
+impl Image {
+    /// A `width`×`height` image of one colour.
+    pub fn filled(width: u32, height: u32, value: [f32; 4]) -> Self {
+        Self { width, height, pixels: vec![value; width as usize * height as usize] }
+    }
+
+    /// The pixel at (x, y).
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        self.pixels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// How `self` differs from `other`; `None` when the sizes differ.
+    pub fn difference(&self, other: &Image) -> Option<Difference> {
+        if (self.width, self.height) != (other.width, other.height) {
+            return None;
+        }
+        let (mut sq, mut abs, mut max, mut max_alpha) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for (a, b) in self.pixels.iter().zip(&other.pixels) {
+            for c in 0..3 {
+                let d = f64::from(a[c]) - f64::from(b[c]);
+                sq += d * d;
+                abs += d.abs();
+                max = max.max(d.abs());
+            }
+            max_alpha = max_alpha.max((f64::from(a[3]) - f64::from(b[3])).abs());
+        }
+        let n = (self.pixels.len() * 3).max(1) as f64;
+        let mse = sq / n;
+        let psnr = if mse == 0.0 { f64::INFINITY } else { -10.0 * mse.log10() };
+        Some(Difference { rmse: mse.sqrt(), mean_abs: abs / n, max_abs: max, psnr, max_alpha })
+    }
+
+    /// A heat map of the per-pixel largest RGB difference, scaled so `full` is white-hot.
+    pub fn heat_map(&self, other: &Image, full: f32) -> Option<Image> {
+        if (self.width, self.height) != (other.width, other.height) {
+            return None;
+        }
+        let pixels = self
+            .pixels
+            .iter()
+            .zip(&other.pixels)
+            .map(|(a, b)| {
+                let d = (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f32::max);
+                let t = (d / full.max(1e-12)).clamp(0.0, 1.0);
+                // black → red → yellow → white
+                [(3.0 * t).min(1.0), (3.0 * t - 1.0).clamp(0.0, 1.0), (3.0 * t - 2.0).clamp(0.0, 1.0), 1.0]
+            })
+            .collect();
+        Some(Image { width: self.width, height: self.height, pixels })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn psnr_of_a_uniform_error() {
+        let a = Image::filled(4, 4, [0.5, 0.5, 0.5, 1.0]);
+        let b = Image::filled(4, 4, [0.6, 0.5, 0.4, 1.0]);
+        let d = a.difference(&b).unwrap();
+        // mse = (0.01 + 0 + 0.01)/3 → psnr = −10·log10(0.00667) ≈ 21.76 dB
+        assert!((d.psnr - 21.760912).abs() < 1e-3, "{d:?}");
+        assert!((d.max_abs - 0.1).abs() < 1e-6);
+        assert_eq!(a.difference(&a).unwrap().psnr, f64::INFINITY);
+        assert!(a.difference(&Image::filled(2, 2, [0.0; 4])).is_none());
+    }
+}
