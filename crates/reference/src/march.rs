@@ -10,7 +10,7 @@
 //! samples per pixel both converge to the same image.
 
 use crate::sampler::Sampler;
-use crate::volume::Volume;
+use crate::volume::{Sample, Volume};
 use glam::Vec3;
 use nimbus_scene::camera::Ray;
 use nimbus_scene::light::{Incident, LightKind};
@@ -79,6 +79,8 @@ pub struct Integrator<'a> {
 pub struct Scratch {
     spans: Vec<Span>,
     candidates: Vec<Candidate>,
+    /// The containers' samples at the current step: (container, σ per world unit, sample).
+    here: Vec<(usize, Vec3, Sample)>,
 }
 
 impl Integrator<'_> {
@@ -106,6 +108,7 @@ impl Integrator<'_> {
         }
         let candidates = &mut scratch.candidates;
         candidates.clear();
+        let here = &mut scratch.here;
         let delta = spans
             .iter()
             .map(|s| self.volumes[s.volume].params.step_local / s.k.max(1e-20))
@@ -126,23 +129,20 @@ impl Integrator<'_> {
                 continue;
             }
             // Gather every container's extinction (per world unit) here.
-            let mut samples = [(0usize, Vec3::ZERO, crate::volume::Sample::default()); 8];
-            let mut count = 0;
+            here.clear();
             let mut sigma_total = Vec3::ZERO;
             for s in spans.iter().filter(|s| s.t0 <= t && t < s.t1) {
                 let sample = self.volumes[s.volume].sample(s.origin_u + t * s.dir_u);
-                if sample.sigma == Vec3::ZERO || count == samples.len() {
-                    continue;
+                if sample.sigma != Vec3::ZERO {
+                    let sigma_world = sample.sigma * s.k;
+                    sigma_total += sigma_world;
+                    here.push((s.volume, sigma_world, sample));
                 }
-                let sigma_world = sample.sigma * s.k;
-                sigma_total += sigma_world;
-                samples[count] = (s.volume, sigma_world, sample);
-                count += 1;
             }
-            if count > 0 {
+            if !here.is_empty() {
                 let one_minus_t = Vec3::ONE - (-sigma_total * delta).exp();
                 let point = ray.origin + t * ray.direction;
-                for &(volume, sigma_world, sample) in &samples[..count] {
+                for &(volume, sigma_world, sample) in here.iter() {
                     // this container's share of the step's absorbed light: t_acc·(1 − T_i)·σ_c/σ
                     let share = Vec3::select(sigma_total.cmpgt(Vec3::ZERO), sigma_world / sigma_total, Vec3::ZERO);
                     let w = t_acc * one_minus_t * share;

@@ -3,6 +3,7 @@
 //! exact ramps (docs/shading.md §per-sample).
 
 use glam::Vec3;
+
 use nimbus_scene::fluid::Container;
 use nimbus_scene::grid::{Grids, Interpolation};
 use nimbus_scene::params::{ContainerParams, flags};
@@ -32,6 +33,86 @@ pub struct Volume<'a> {
     interpolation: Interpolation,
     dropoff: Dropoff,
     inputs: [Input; 3],
+    occupancy: Occupancy,
+}
+
+/// Bricks of voxels that are known to hold no extinction anywhere (including the interpolation's
+/// reach into neighbouring voxels): a sample there is 0 without touching the grids. Exact, never an
+/// approximation: a brick is empty only where every grid value the opacity input reads is 0 and
+/// the opacity ramp is 0 at input 0.
+#[derive(Debug)]
+struct Occupancy {
+    /// Voxels per brick edge.
+    brick: u32,
+    bricks: glam::UVec3,
+    resolution: glam::UVec3,
+    /// `None`: every brick may be occupied.
+    occupied: Option<Vec<bool>>,
+}
+
+const BRICK: u32 = 8;
+
+impl Occupancy {
+    fn everywhere() -> Self {
+        Self { brick: BRICK, bricks: glam::UVec3::ONE, resolution: glam::UVec3::ONE, occupied: None }
+    }
+
+    fn new(container: &Container, interpolation: Interpolation) -> Self {
+        let s = &container.shading;
+        if s.opacity.eval(0.0) > 0.0 {
+            return Self::everywhere();
+        }
+        let g = &container.grids;
+        let (d, t, f, p, v) = needs(s.opacity_input);
+        if !(d || t || f || p || v) {
+            return Self::everywhere();
+        }
+        let resolution = container.resolution();
+        let bricks = (resolution + BRICK - 1) / BRICK;
+        let mut occupied = vec![false; (bricks.x * bricks.y * bricks.z) as usize];
+        let halo = if interpolation == Interpolation::Smooth { 2 } else { 1 } as i64;
+        let mut mark = |i: u32, j: u32, k: u32| {
+            let range = |v: u32, n: u32| {
+                let lo = ((i64::from(v) - 7 - halo).max(0) as u64).div_ceil(u64::from(BRICK)) as u32;
+                let lo = lo.min(n - 1);
+                let hi = (((i64::from(v) + halo) / i64::from(BRICK)) as u32).min(n - 1);
+                lo..=hi
+            };
+            for bz in range(k, bricks.z) {
+                for by in range(j, bricks.y) {
+                    for bx in range(i, bricks.x) {
+                        occupied[(bx + bricks.x * (by + bricks.y * bz)) as usize] = true;
+                    }
+                }
+            }
+        };
+        let scalars = [(d, &g.density), (t, &g.temperature), (f, &g.fuel), (p, &g.pressure)];
+        for grid in scalars.iter().filter(|(used, _)| *used).filter_map(|(_, grid)| grid.as_ref()) {
+            for_each_nonzero(grid.resolution(), grid.data().iter().map(|&x| x != 0.0), &mut mark);
+        }
+        if let (true, Some(vel)) = (v, &g.velocity) {
+            for_each_nonzero(vel.resolution(), vel.data().iter().map(|x| *x != [0.0; 3]), &mut mark);
+        }
+        Self { brick: BRICK, bricks, resolution, occupied: Some(occupied) }
+    }
+
+    /// Whether the brick holding texture position `u` may hold extinction.
+    #[inline]
+    fn may_hold(&self, u: Vec3) -> bool {
+        let Some(occupied) = &self.occupied else { return true };
+        let v = (u * self.resolution.as_vec3()).as_uvec3().min(self.resolution - 1) / self.brick;
+        occupied[(v.x + self.bricks.x * (v.y + self.bricks.y * v.z)) as usize]
+    }
+}
+
+/// Calls `f(i, j, k)` for every voxel whose flag is set (x fastest).
+fn for_each_nonzero(r: glam::UVec3, flags: impl Iterator<Item = bool>, f: &mut impl FnMut(u32, u32, u32)) {
+    for (n, set) in flags.enumerate() {
+        if set {
+            let n = n as u32;
+            f(n % r.x, (n / r.x) % r.y, n / (r.x * r.y));
+        }
+    }
 }
 
 /// What an input needs from the grids.
@@ -53,15 +134,17 @@ impl<'a> Volume<'a> {
     pub fn new(container: &'a Container) -> Self {
         let params = ContainerParams::new(container, 0);
         let s = &container.shading;
+        let interpolation = if params.has(flags::SMOOTH) { Interpolation::Smooth } else { Interpolation::Linear };
         Self {
             params,
             grids: &container.grids,
             color: &s.color,
             incandescence: &s.incandescence,
             opacity: &s.opacity,
-            interpolation: if params.has(flags::SMOOTH) { Interpolation::Smooth } else { Interpolation::Linear },
+            interpolation,
             dropoff: params.dropoff(),
             inputs: [s.color_input, s.incandescence_input, s.opacity_input],
+            occupancy: Occupancy::new(container, interpolation),
         }
     }
 
@@ -101,6 +184,9 @@ impl<'a> Volume<'a> {
 
     /// Extinction per local unit at `u` (all a shadow ray needs).
     pub fn sigma(&self, u: Vec3) -> Vec3 {
+        if !self.occupancy.may_hold(u) {
+            return Vec3::ZERO;
+        }
         let falloff = match self.dropoff {
             Dropoff::UseFalloffGrid => self.grids.falloff.as_ref().map_or(1.0, |g| g.sample(u, self.interpolation)),
             _ => 1.0,
@@ -123,6 +209,43 @@ impl<'a> Volume<'a> {
             sigma,
             color: self.color.eval(self.biased_input(0, u)),
             emission: self.incandescence.eval(self.biased_input(1, u)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DMat4, DVec3, UVec3};
+    use nimbus_scene::grid::ScalarGrid;
+    use std::sync::Arc;
+
+    /// Skipping empty bricks never changes a sample: compare with the brute-force lookup at points
+    /// all over a grid that is zero except for a few scattered voxels.
+    #[test]
+    fn occupancy_skipping_is_exact() {
+        let r = UVec3::new(37, 20, 9);
+        let grid = ScalarGrid::from_fn(r, |i, j, k| if (i * 7 + j * 3 + k) % 97 == 0 { 1.0 + i as f32 } else { 0.0 }).unwrap();
+        for interpolation in [Interpolation::Linear, Interpolation::Smooth] {
+            let container = Container {
+                name: "sparse".into(),
+                grids: Arc::new(Grids { density: Some(grid.clone()), ..Grids::default() }),
+                dimensions: DVec3::ONE,
+                world_from_local: DMat4::IDENTITY,
+                shading: nimbus_scene::fluid::FluidShading { render_interpolator: interpolation, ..Default::default() },
+            };
+            let fast = Volume::new(&container);
+            let mut slow = Volume::new(&container);
+            slow.occupancy = Occupancy::everywhere();
+            let mut sampler = crate::Sampler::new(1, 2, 3, 4, 5);
+            let mut nonzero = 0;
+            for _ in 0..200_000 {
+                let u = Vec3::new(sampler.next(), sampler.next(), sampler.next());
+                let (a, b) = (fast.sigma(u), slow.sigma(u));
+                assert_eq!(a, b, "at {u}");
+                nonzero += usize::from(b != Vec3::ZERO);
+            }
+            assert!(nonzero > 1000, "the test must reach occupied bricks: {nonzero}");
         }
     }
 }

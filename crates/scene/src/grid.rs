@@ -119,20 +119,22 @@ macro_rules! grid_common {
                 }
             }
 
+            #[inline]
             fn trilinear(&self, u: Vec3) -> $value {
-                let p = u * self.resolution.as_vec3() - 0.5;
-                let base = p.floor();
-                let f = p - base;
-                let b = base.as_ivec3();
-                let mut acc = $zero;
-                for corner in 0..8 {
-                    let (dx, dy, dz) = (corner & 1, (corner >> 1) & 1, corner >> 2);
-                    let w = (if dx == 1 { f.x } else { 1.0 - f.x })
-                        * (if dy == 1 { f.y } else { 1.0 - f.y })
-                        * (if dz == 1 { f.z } else { 1.0 - f.z });
-                    acc = Self::add_scaled(acc, self.voxel(b.x + dx, b.y + dy, b.z + dz), w);
-                }
-                acc
+                let r = self.resolution;
+                let p = u * r.as_vec3() - 0.5;
+                let (x0, x1, fx) = axis(p.x, r.x);
+                let (y0, y1, fy) = axis(p.y, r.y);
+                let (z0, z1, fz) = axis(p.z, r.z);
+                let nx = r.x as usize;
+                let nxy = nx * r.y as usize;
+                let (r00, r10) = (nx * y0 + nxy * z0, nx * y1 + nxy * z0);
+                let (r01, r11) = (nx * y0 + nxy * z1, nx * y1 + nxy * z1);
+                let d = &self.data;
+                let row = |base: usize| Self::lerp(d[base + x0], d[base + x1], fx);
+                let near = Self::lerp(row(r00), row(r10), fy);
+                let far = Self::lerp(row(r01), row(r11), fy);
+                Self::lerp(near, far, fz)
             }
 
             fn tricubic(&self, u: Vec3) -> $value {
@@ -166,6 +168,11 @@ impl ScalarGrid {
         acc + v * w
     }
 
+    #[inline]
+    fn lerp(a: f32, b: f32, t: f32) -> f32 {
+        a + (b - a) * t
+    }
+
     /// Smallest and largest value.
     pub fn range(&self) -> (f32, f32) {
         self.data
@@ -179,6 +186,21 @@ impl VectorGrid {
     fn add_scaled(acc: [f32; 3], v: [f32; 3], w: f32) -> [f32; 3] {
         [acc[0] + v[0] * w, acc[1] + v[1] * w, acc[2] + v[2] * w]
     }
+
+    #[inline]
+    fn lerp(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
+        [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
+    }
+}
+
+/// The two clamped lattice indices around continuous index `p` on an axis of `n` voxels, and the
+/// fraction between them. `p` ≥ −½ inside the unit cube, so truncation plus a sign fix is floor.
+#[inline]
+fn axis(p: f32, n: u32) -> (usize, usize, f32) {
+    let truncated = p as i32;
+    let i = truncated - i32::from(p < truncated as f32);
+    let last = n as i32 - 1;
+    (i.clamp(0, last) as usize, (i + 1).clamp(0, last) as usize, p - i as f32)
 }
 
 /// True where `u` lies in the closed unit cube.
