@@ -1,3 +1,6 @@
-//! nimbus file formats, one module per format: OpenVDB input, PNG and EXR output.
+//! nimbus file formats, one module per format: OpenVDB input, PNG and EXR images, and the scene
+//! loader that reads grid files for scene files.
 
+pub mod image;
+pub mod scene;
 pub mod vdb;

@@ -1,0 +1,217 @@
+//! `nimbus render`: a scene file or a grid file to an image.
+
+use anyhow::{Context, Result, bail};
+use nimbus_reference::{Options, PixelFilter, ShadowRays};
+use nimbus_scene::image::Image;
+use nimbus_scene::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Which renderer draws the frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Renderer {
+    /// The best available (the CPU reference until the GPU renderer lands).
+    Auto,
+    /// The CPU reference renderer.
+    Reference,
+}
+
+/// Reconstruction filter of the reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Filter {
+    /// Uniform over the pixel.
+    Box,
+    /// Gaussian, σ = ½ pixel (Mitsuba's default).
+    Gaussian,
+}
+
+/// Arguments of `nimbus render`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scene file (.toml) or OpenVDB file (.vdb).
+    input: PathBuf,
+    /// Output image (.png: 8-bit sRGB, straight alpha; .exr: linear float RGBA).
+    /// Default: the input's name with .png, in the current folder.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Image size WxH (default: the scene's, else 800x600).
+    #[arg(long, value_parser = parse_resolution)]
+    res: Option<[u32; 2]>,
+    /// Samples per pixel (default: the scene's, else 1).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Which renderer.
+    #[arg(long, value_enum, default_value_t = Renderer::Auto)]
+    renderer: Renderer,
+    /// Seed of the jitter (default: the scene's, else 0).
+    #[arg(long)]
+    seed: Option<u32>,
+    /// Frame number (enters the jitter hash).
+    #[arg(long, default_value_t = 1)]
+    frame: i32,
+    /// No jitter: pixel centres and fixed march offsets, for sample-for-sample comparisons.
+    #[arg(long)]
+    no_jitter: bool,
+    /// Reference: march this many times finer than the scene's quality asks.
+    #[arg(long, default_value_t = Options::default().step_scale)]
+    step_scale: f32,
+    /// Reference: shadow rays per camera ray (a number), or `all` for one per step and light.
+    #[arg(long, default_value = "4", value_parser = parse_shadow_rays)]
+    shadow_rays: ShadowRays,
+    /// Reference: pixel filter.
+    #[arg(long, value_enum, default_value_t = Filter::Box)]
+    filter: Filter,
+    /// Print the effective settings as TOML.
+    #[arg(short, long)]
+    verbose: bool,
+}
+
+fn parse_resolution(s: &str) -> Result<[u32; 2], String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("`{s}` is not WxH, e.g. 800x600"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=32768).contains(&n));
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok([w, h]),
+        _ => Err(format!("`{s}`: width and height must be whole numbers in 1..=32768")),
+    }
+}
+
+fn parse_shadow_rays(s: &str) -> Result<ShadowRays, String> {
+    if s == "all" {
+        return Ok(ShadowRays::All);
+    }
+    match s.parse::<u32>() {
+        Ok(n) if n > 0 => Ok(ShadowRays::PerRay(n)),
+        _ => Err(format!("`{s}`: give a positive number or `all`")),
+    }
+}
+
+/// Runs `nimbus render`.
+pub fn run(args: Args) -> Result<()> {
+    if args.spp == Some(0) {
+        bail!("--spp must be at least 1");
+    }
+    if !(args.step_scale > 0.0 && args.step_scale <= 64.0) {
+        bail!("--step-scale {} is outside (0, 64]", args.step_scale);
+    }
+    let output = match &args.output {
+        Some(p) => p.clone(),
+        None => default_output(&args.input)?,
+    };
+    // Fail on a bad output name before spending time on the render.
+    nimbus_io::image::Kind::of(&output)?;
+
+    let (mut file, base) = nimbus_io::scene::open(&args.input)?;
+    if let Some(res) = args.res {
+        file.render.resolution = res;
+    }
+    if let Some(spp) = args.spp {
+        file.render.spp = spp;
+    }
+    if let Some(seed) = args.seed {
+        file.render.seed = seed;
+    }
+    let mut scene = file.resolve(&base, &nimbus_io::scene::FileLoader::default())?;
+    scene.render.jitter = !args.no_jitter;
+    scene.render.frame = args.frame;
+    let options = Options {
+        step_scale: args.step_scale,
+        shadow_rays: args.shadow_rays,
+        filter: match args.filter {
+            Filter::Box => PixelFilter::Box,
+            Filter::Gaussian => PixelFilter::Gaussian,
+        },
+    };
+    let settings = settings_toml(&scene, &options, args.renderer);
+    if args.verbose {
+        print!("{settings}");
+    }
+    let start = Instant::now();
+    let image = render_reference(&scene, &options);
+    let seconds = start.elapsed().as_secs_f64();
+    nimbus_io::image::write(&output, &image, scene.render.background, Some(&settings))
+        .with_context(|| format!("writing {}", output.display()))?;
+    eprintln!(
+        "{}: {}x{} at {} spp in {seconds:.2} s (reference)",
+        output.display(),
+        image.width,
+        image.height,
+        scene.render.spp
+    );
+    Ok(())
+}
+
+fn default_output(input: &Path) -> Result<PathBuf> {
+    let stem = input.file_stem().with_context(|| format!("{}: no file name to name the output after", input.display()))?;
+    let mut name = stem.to_os_string();
+    name.push(".png");
+    Ok(PathBuf::from(name))
+}
+
+/// Renders with the reference, with a progress bar on a terminal.
+pub fn render_reference(scene: &Scene, options: &Options) -> Image {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(u64::from(scene.render.height)),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let image = nimbus_reference::render(scene, options, &|rows| bar.set_position(u64::from(rows)));
+    bar.finish_and_clear();
+    image
+}
+
+/// The effective settings, as TOML: printed by --verbose and stored in EXR headers.
+pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> String {
+    use toml::{Table, Value};
+    let floats = |v: &[f64]| Value::Array(v.iter().map(|&x| Value::Float(x)).collect());
+    let r = &scene.render;
+    let mut render = Table::new();
+    render.insert("renderer".into(), Value::String(format!("{renderer:?}").to_lowercase()));
+    render.insert("resolution".into(), Value::Array(vec![i64::from(r.width).into(), i64::from(r.height).into()]));
+    render.insert("spp".into(), i64::from(r.spp).into());
+    render.insert("seed".into(), i64::from(r.seed).into());
+    render.insert("frame".into(), i64::from(r.frame).into());
+    render.insert("jitter".into(), r.jitter.into());
+    render.insert("background".into(), floats(&r.background.map(f64::from)));
+    let mut reference = Table::new();
+    reference.insert("step_scale".into(), f64::from(options.step_scale).into());
+    let shadow_rays = match options.shadow_rays {
+        ShadowRays::All => Value::String("all".into()),
+        ShadowRays::PerRay(n) => i64::from(n).into(),
+    };
+    reference.insert("shadow_rays".into(), shadow_rays);
+    reference.insert("filter".into(), Value::String(format!("{:?}", options.filter).to_lowercase()));
+    let c = &scene.camera;
+    let mut camera = Table::new();
+    camera.insert("focal_length".into(), c.focal_length.into());
+    camera.insert("horizontal_film_aperture".into(), c.horizontal_film_aperture.into());
+    camera.insert("vertical_film_aperture".into(), c.vertical_film_aperture.into());
+    camera.insert("film_fit".into(), Value::String(format!("{:?}", c.film_fit).to_lowercase()));
+    camera.insert("near_clip".into(), c.near_clip.into());
+    camera.insert("far_clip".into(), c.far_clip.into());
+    camera.insert("orthographic".into(), c.orthographic.into());
+    camera.insert("eye".into(), floats(&c.position().to_array()));
+    let forward = c.world_from_view.transform_vector3(glam::DVec3::NEG_Z);
+    camera.insert("forward".into(), floats(&forward.to_array()));
+    let containers = scene
+        .containers
+        .iter()
+        .map(|k| {
+            let mut t = Table::new();
+            t.insert("name".into(), Value::String(k.name.clone()));
+            t.insert("resolution".into(), Value::Array(k.resolution().to_array().map(|v| i64::from(v).into()).to_vec()));
+            t.insert("dimensions".into(), floats(&k.dimensions.to_array()));
+            t.insert("step_local".into(), k.step_local().into());
+            Value::Table(t)
+        })
+        .collect();
+    let mut top = Table::new();
+    top.insert("render".into(), Value::Table(render));
+    top.insert("reference".into(), Value::Table(reference));
+    top.insert("camera".into(), Value::Table(camera));
+    top.insert("container".into(), Value::Array(containers));
+    top.insert("lights".into(), i64::try_from(scene.lights.len()).unwrap_or(i64::MAX).into());
+    toml::to_string(&top).unwrap_or_default()
+}

@@ -1,0 +1,46 @@
+//! `nimbus`: render fluid containers, inspect files, compare images.
+//!
+//! The binary is thin: each subcommand parses its arguments into the libraries' validated types
+//! and calls them (STYLE §8). Errors print their whole cause chain and exit with status 1.
+
+mod cmd;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+/// nimbus: a volume renderer for simulated fluids.
+#[derive(Debug, Parser)]
+#[command(name = "nimbus", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// Render a scene file (.toml) or an OpenVDB file (.vdb) to PNG or EXR.
+    Render(cmd::render::Args),
+    /// Show what a file holds (.vdb grids, .toml scene).
+    Info(cmd::info::Args),
+    /// Compare two images: PSNR, RMSE, mean and max absolute error, a difference image.
+    Compare(cmd::compare::Args),
+    /// Time the reference on the benchmark scenes and measure its error against Mitsuba.
+    Bench(cmd::bench::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => cmd::render::run(args),
+        Command::Info(args) => cmd::info::run(args),
+        Command::Compare(args) => cmd::compare::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

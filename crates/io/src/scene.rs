@@ -1,0 +1,167 @@
+//! Scene loading: scene files (.toml) and grid files rendered directly (.vdb), and the
+//! [`SourceLoader`] that reads the grid files a scene names.
+
+use crate::vdb;
+use glam::{DMat4, DVec3};
+use nimbus_scene::scene::{
+    ContainerSpec, GridNames, LoadedSource, SceneError, SceneFile, SourceLoader,
+};
+use std::path::{Path, PathBuf};
+
+/// Reads `path` as a scene: a `.toml` scene file, or a `.vdb` that becomes a one-container scene
+/// with Maya's default shading (self-shadowing on), an automatically framed camera and the
+/// default key light.
+/// Returns the scene file and the path its relative paths resolve against.
+pub fn open(path: &Path) -> Result<(SceneFile, PathBuf), SceneError> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("vdb") => {
+            let name = path
+                .file_name()
+                .map(PathBuf::from)
+                .unwrap_or_else(|| path.to_owned());
+            // Maya's default shading, except that the key light's shadows are on: a volume lit
+            // without them renders as a flat silhouette.
+            let mut container = ContainerSpec {
+                name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+                file: Some(name),
+                ..ContainerSpec::default()
+            };
+            container.shading.self_shadowing = true;
+            Ok((
+                SceneFile {
+                    containers: vec![container],
+                    ..SceneFile::default()
+                },
+                path.to_owned(),
+            ))
+        }
+        Some("toml") => Ok((SceneFile::read(path)?, path.to_owned())),
+        _ => Err(SceneError::Invalid {
+            path: path.to_owned(),
+            message:
+                "unknown input kind: nimbus renders scene files (.toml) and OpenVDB files (.vdb)"
+                    .into(),
+        }),
+    }
+}
+
+/// Reads the grid files that scene files name.
+#[derive(Clone, Copy, Debug)]
+pub struct FileLoader {
+    /// Largest dense grid, in voxels, before loading is refused.
+    pub max_dense_voxels: u64,
+}
+
+impl Default for FileLoader {
+    fn default() -> Self {
+        Self {
+            max_dense_voxels: vdb::DEFAULT_MAX_DENSE_VOXELS,
+        }
+    }
+}
+
+impl SourceLoader for FileLoader {
+    fn load(&self, path: &Path, names: &GridNames) -> Result<LoadedSource, String> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("vdb") => load_vdb(path, names, self.max_dense_voxels).map_err(|e| e.to_string()),
+            _ => Err(format!(
+                "{}: unknown grid file kind (nimbus reads .vdb)",
+                path.display()
+            )),
+        }
+    }
+}
+
+fn load_vdb(
+    path: &Path,
+    names: &GridNames,
+    max_dense_voxels: u64,
+) -> Result<LoadedSource, vdb::Error> {
+    let mut options = vdb::LoadOptions {
+        max_dense_voxels,
+        ..vdb::LoadOptions::default()
+    };
+    let roles = [
+        (&names.density, vdb::Role::Density),
+        (&names.temperature, vdb::Role::Temperature),
+        (&names.fuel, vdb::Role::Fuel),
+        (&names.pressure, vdb::Role::Pressure),
+        (&names.velocity, vdb::Role::Velocity),
+    ];
+    for (name, role) in roles {
+        if let Some(name) = name {
+            options.names.push((name.clone(), role));
+        }
+    }
+    let volume = vdb::load_volume(path, &options)?;
+    Ok(placement(
+        &volume.index_to_world,
+        volume.index_min,
+        volume.resolution,
+        volume.grids,
+    ))
+}
+
+/// The container of a dense box of voxels `index_min .. index_min + resolution` under `index_to_world`:
+/// dimensions are the box's size in world lengths along each index axis, and the transform keeps
+/// whatever rotation (or shear) the grid's map has.
+fn placement(
+    index_to_world: &DMat4,
+    index_min: glam::IVec3,
+    resolution: glam::UVec3,
+    grids: nimbus_scene::grid::Grids,
+) -> LoadedSource {
+    let n = resolution.as_dvec3();
+    let voxel = DVec3::new(
+        index_to_world.x_axis.truncate().length(),
+        index_to_world.y_axis.truncate().length(),
+        index_to_world.z_axis.truncate().length(),
+    );
+    let dimensions = n * voxel;
+    // texture u ↔ continuous index c = index_min − ½ + u·n (voxel centres at integers)
+    let world_from_texture = *index_to_world
+        * DMat4::from_translation(index_min.as_dvec3() - 0.5)
+        * DMat4::from_scale(n);
+    let texture_from_local =
+        DMat4::from_translation(DVec3::splat(0.5)) * DMat4::from_scale(dimensions.recip());
+    LoadedSource {
+        grids,
+        dimensions,
+        world_from_local: world_from_texture * texture_from_local,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{IVec3, UVec3};
+
+    #[test]
+    fn placement_of_the_s1_grid_is_the_unit_cube() {
+        // voxel size 1/128, index (0,0,0) at −0.49609375: index_to_world = translate(−0.49609375)·scale(1/128)
+        let m = DMat4::from_translation(DVec3::splat(-0.49609375))
+            * DMat4::from_scale(DVec3::splat(1.0 / 128.0));
+        let s = placement(&m, IVec3::ZERO, UVec3::splat(128), Default::default());
+        assert!((s.dimensions - DVec3::ONE).length() < 1e-12);
+        // local origin at the world origin, no rotation
+        assert!(
+            s.world_from_local.abs_diff_eq(DMat4::IDENTITY, 1e-12),
+            "{}",
+            s.world_from_local
+        );
+    }
+
+    #[test]
+    fn unknown_input_kind_is_an_error() {
+        let e = open(Path::new("x.obj")).unwrap_err().to_string();
+        assert!(e.contains("x.obj") && e.contains(".vdb"), "{e}");
+    }
+}
