@@ -45,7 +45,11 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Self { step_scale: 2.0, shadow_rays: ShadowRays::PerRay(4), filter: PixelFilter::Box }
+        Self {
+            step_scale: 2.0,
+            shadow_rays: ShadowRays::PerRay(4),
+            filter: PixelFilter::Box,
+        }
     }
 }
 
@@ -58,43 +62,64 @@ pub fn render(scene: &Scene, options: &Options, progress: &(dyn Fn(u32) + Sync))
         volumes: scene.containers.iter().map(Volume::new).collect(),
         lights: scene.lights.iter().map(LightParams::new).collect(),
         step_scale: options.step_scale.max(1e-3),
-        shadow_rays: if r.jitter { options.shadow_rays } else { ShadowRays::All },
+        shadow_rays: if r.jitter {
+            options.shadow_rays
+        } else {
+            ShadowRays::All
+        },
     };
     let background = Vec3::from(r.background);
     let done = std::sync::atomic::AtomicU32::new(0);
     let mut pixels = vec![[0.0f32; 4]; width as usize * height as usize];
-    pixels.par_chunks_mut(width as usize).enumerate().for_each_init(Scratch::default, |scratch, (y, row)| {
-        let y = y as u32;
-        for (x, out) in row.iter_mut().enumerate() {
-            let x = x as u32;
-            let (mut c_sum, mut t_sum) = (Vec3::ZERO, Vec3::ZERO);
-            for sample in 0..r.spp {
-                let mut sampler = Sampler::new(x, y, r.frame, sample, r.seed);
-                let (dx, dy) = if r.jitter { pixel_offset(options.filter, &mut sampler) } else { (0.5, 0.5) };
-                let ray = rays.ray(f64::from(x) + dx, f64::from(y) + dy);
-                let (c, t) = integrator.trace(&ray, &mut sampler, r.jitter, scratch);
-                c_sum += c;
-                t_sum += t;
+    pixels
+        .par_chunks_mut(width as usize)
+        .enumerate()
+        .for_each_init(Scratch::default, |scratch, (y, row)| {
+            let y = y as u32;
+            for (x, out) in row.iter_mut().enumerate() {
+                let x = x as u32;
+                let (mut c_sum, mut t_sum) = (Vec3::ZERO, Vec3::ZERO);
+                for sample in 0..r.spp {
+                    let mut sampler = Sampler::new(x, y, r.frame, sample, r.seed);
+                    let (dx, dy) = if r.jitter {
+                        pixel_offset(options.filter, &mut sampler)
+                    } else {
+                        (0.5, 0.5)
+                    };
+                    let ray = rays.ray(f64::from(x) + dx, f64::from(y) + dy);
+                    let (c, t) = integrator.trace(&ray, &mut sampler, r.jitter, scratch);
+                    c_sum += c;
+                    t_sum += t;
+                }
+                let n = r.spp as f32;
+                let (c, t) = (c_sum / n, t_sum / n);
+                let rgb = c + t * background;
+                *out = [rgb.x, rgb.y, rgb.z, 1.0 - t.element_sum() / 3.0];
             }
-            let n = r.spp as f32;
-            let (c, t) = (c_sum / n, t_sum / n);
-            let rgb = c + t * background;
-            *out = [rgb.x, rgb.y, rgb.z, 1.0 - t.element_sum() / 3.0];
-        }
-        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-    });
-    Image { width, height, pixels }
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+        });
+    Image {
+        width,
+        height,
+        pixels,
+    }
 }
 
 /// A jittered position inside (or around, for the Gaussian) the pixel, from its top-left corner.
 fn pixel_offset(filter: PixelFilter, sampler: &mut Sampler) -> (f64, f64) {
     match filter {
-        PixelFilter::Box => (f64::from(sampler.next()), f64::from(sampler.next())),
+        PixelFilter::Box => (f64::from(sampler.uniform()), f64::from(sampler.uniform())),
         PixelFilter::Gaussian => loop {
             // Box–Muller, σ = ½, rejected beyond 2 pixels
-            let (u1, u2) = (f64::from(sampler.next()).max(1e-12), f64::from(sampler.next()));
+            let (u1, u2) = (
+                f64::from(sampler.uniform()).max(1e-12),
+                f64::from(sampler.uniform()),
+            );
             let r = 0.5 * (-2.0 * u1.ln()).sqrt();
-            let (dx, dy) = (r * (std::f64::consts::TAU * u2).cos(), r * (std::f64::consts::TAU * u2).sin());
+            let (dx, dy) = (
+                r * (std::f64::consts::TAU * u2).cos(),
+                r * (std::f64::consts::TAU * u2).sin(),
+            );
             if dx.abs() <= 2.0 && dy.abs() <= 2.0 {
                 break (0.5 + dx, 0.5 + dy);
             }

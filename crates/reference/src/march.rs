@@ -92,13 +92,26 @@ impl Integrator<'_> {
             let dir_u = m.transform_vector3(ray.direction);
             if let Some((t0, t1)) = slab(origin_u, dir_u, ray.t_far) {
                 let k = (v.params.local_per_texture * dir_u).length();
-                spans.push(Span { volume, t0, t1, origin_u, dir_u, k });
+                spans.push(Span {
+                    volume,
+                    t0,
+                    t1,
+                    origin_u,
+                    dir_u,
+                    k,
+                });
             }
         }
     }
 
     /// Marches `ray`: the gathered colour and the transmittance per channel.
-    pub fn trace(&self, ray: &Ray, sampler: &mut Sampler, jitter: bool, scratch: &mut Scratch) -> (Vec3, Vec3) {
+    pub fn trace(
+        &self,
+        ray: &Ray,
+        sampler: &mut Sampler,
+        jitter: bool,
+        scratch: &mut Scratch,
+    ) -> (Vec3, Vec3) {
         let mut c_acc = Vec3::ZERO;
         let mut t_acc = Vec3::ONE;
         self.spans(ray, &mut scratch.spans);
@@ -115,13 +128,17 @@ impl Integrator<'_> {
             .fold(f32::INFINITY, f32::min)
             / self.step_scale;
         let t_end = spans.iter().map(|s| s.t1).fold(f32::NEG_INFINITY, f32::max);
-        let offset = if jitter { sampler.next() } else { 0.5 };
+        let offset = if jitter { sampler.uniform() } else { 0.5 };
         let mut t = spans.iter().map(|s| s.t0).fold(f32::INFINITY, f32::min) + offset * delta;
 
         while t < t_end {
             // Skip empty space between containers, staying on the step lattice.
             if !spans.iter().any(|s| s.t0 <= t && t < s.t1) {
-                let next = spans.iter().filter(|s| s.t0 > t).map(|s| s.t0).fold(f32::INFINITY, f32::min);
+                let next = spans
+                    .iter()
+                    .filter(|s| s.t0 > t)
+                    .map(|s| s.t0)
+                    .fold(f32::INFINITY, f32::min);
                 if !next.is_finite() {
                     break;
                 }
@@ -144,7 +161,11 @@ impl Integrator<'_> {
                 let point = ray.origin + t * ray.direction;
                 for &(volume, sigma_world, sample) in here.iter() {
                     // this container's share of the step's absorbed light: t_acc·(1 − T_i)·σ_c/σ
-                    let share = Vec3::select(sigma_total.cmpgt(Vec3::ZERO), sigma_world / sigma_total, Vec3::ZERO);
+                    let share = Vec3::select(
+                        sigma_total.cmpgt(Vec3::ZERO),
+                        sigma_world / sigma_total,
+                        Vec3::ZERO,
+                    );
                     let w = t_acc * one_minus_t * share;
                     c_acc += w * sample.emission;
                     let albedo_w = w * sample.color;
@@ -165,7 +186,13 @@ impl Integrator<'_> {
 
     /// Light at `point` in `volume` for albedo weight `w`: unshadowed light is returned at once;
     /// shadowed light becomes candidates.
-    fn light_point(&self, point: Vec3, volume: usize, w: Vec3, candidates: &mut Vec<Candidate>) -> Vec3 {
+    fn light_point(
+        &self,
+        point: Vec3,
+        volume: usize,
+        w: Vec3,
+        candidates: &mut Vec<Candidate>,
+    ) -> Vec3 {
         let p = &self.volumes[volume].params;
         let mut direct = w * p.ambient;
         let mut add = |incident: Incident, light: Option<usize>, shadows: bool| {
@@ -174,13 +201,22 @@ impl Integrator<'_> {
                 return;
             }
             if shadows && self.casts_any(volume, light.is_none()) {
-                candidates.push(Candidate { point, volume, light, weight });
+                candidates.push(Candidate {
+                    point,
+                    volume,
+                    light,
+                    weight,
+                });
             } else {
                 direct += weight;
             }
         };
         if p.has(flags::BUILTIN_LIGHT) {
-            let incident = Incident { radiance: p.builtin_light, to_light: p.builtin_light_dir, distance: f32::INFINITY };
+            let incident = Incident {
+                radiance: p.builtin_light,
+                to_light: p.builtin_light_dir,
+                distance: f32::INFINITY,
+            };
             add(incident, None, true);
         } else {
             for (index, light) in self.lights.iter().enumerate() {
@@ -206,7 +242,12 @@ impl Integrator<'_> {
             && self.volumes[receiver].params.has(flags::RECEIVES_SHADOWS)
     }
 
-    fn shadowed_light(&self, candidates: &[Candidate], sampler: &mut Sampler, jitter: bool) -> Vec3 {
+    fn shadowed_light(
+        &self,
+        candidates: &[Candidate],
+        sampler: &mut Sampler,
+        jitter: bool,
+    ) -> Vec3 {
         if candidates.is_empty() {
             return Vec3::ZERO;
         }
@@ -224,7 +265,7 @@ impl Integrator<'_> {
                 let mut sum = Vec3::ZERO;
                 let (mut j, mut cdf) = (0, candidates[0].weight.element_sum());
                 for stratum in 0..k {
-                    let target = (stratum as f32 + sampler.next()) / k as f32 * total;
+                    let target = (stratum as f32 + sampler.uniform()) / k as f32 * total;
                     while cdf < target && j + 1 < candidates.len() {
                         j += 1;
                         cdf += candidates[j].weight.element_sum();
@@ -243,7 +284,10 @@ impl Integrator<'_> {
     /// shadows the candidate's container, extinction scaled by each caster's shadow_scale.
     fn transmittance(&self, c: &Candidate, sampler: &mut Sampler, jitter: bool) -> Vec3 {
         let (to_light, distance) = match c.light {
-            None => (self.volumes[c.volume].params.builtin_light_dir, f32::INFINITY),
+            None => (
+                self.volumes[c.volume].params.builtin_light_dir,
+                f32::INFINITY,
+            ),
             Some(l) => {
                 let i = self.lights[l].light().incident(c.point);
                 (i.to_light, i.distance)
@@ -257,11 +301,13 @@ impl Integrator<'_> {
             }
             let m = v.params.texture_from_world;
             let (o, d) = (m.transform_point3(c.point), m.transform_vector3(to_light));
-            let Some((s0, s1)) = slab(o, d, distance) else { continue };
+            let Some((s0, s1)) = slab(o, d, distance) else {
+                continue;
+            };
             let k = (v.params.local_per_texture * d).length();
             let delta = v.params.step_local / k.max(1e-20) / self.step_scale;
             let scale = v.params.shadow_scale * k * delta;
-            let mut s = s0 + if jitter { sampler.next() } else { 0.5 } * delta;
+            let mut s = s0 + if jitter { sampler.uniform() } else { 0.5 } * delta;
             while s < s1 {
                 tau += v.sigma(o + s * d) * scale;
                 if tau.min_element() > tau_max {
@@ -287,6 +333,9 @@ mod tests {
         assert!(t0 == 0.0 && (t1 - 0.5).abs() < 1e-6);
         assert!(slab(Vec3::new(-1.0, 2.0, 0.5), Vec3::X, 10.0).is_none());
         // stops at t_max
-        assert_eq!(slab(Vec3::new(-1.0, 0.5, 0.5), Vec3::X, 1.5).unwrap().1, 1.5);
+        assert_eq!(
+            slab(Vec3::new(-1.0, 0.5, 0.5), Vec3::X, 1.5).unwrap().1,
+            1.5
+        );
     }
 }

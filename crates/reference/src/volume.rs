@@ -54,7 +54,12 @@ const BRICK: u32 = 8;
 
 impl Occupancy {
     fn everywhere() -> Self {
-        Self { brick: BRICK, bricks: glam::UVec3::ONE, resolution: glam::UVec3::ONE, occupied: None }
+        Self {
+            brick: BRICK,
+            bricks: glam::UVec3::ONE,
+            resolution: glam::UVec3::ONE,
+            occupied: None,
+        }
     }
 
     fn new(container: &Container, interpolation: Interpolation) -> Self {
@@ -70,10 +75,15 @@ impl Occupancy {
         let resolution = container.resolution();
         let bricks = (resolution + BRICK - 1) / BRICK;
         let mut occupied = vec![false; (bricks.x * bricks.y * bricks.z) as usize];
-        let halo = if interpolation == Interpolation::Smooth { 2 } else { 1 } as i64;
+        let halo = if interpolation == Interpolation::Smooth {
+            2
+        } else {
+            1
+        } as i64;
         let mut mark = |i: u32, j: u32, k: u32| {
             let range = |v: u32, n: u32| {
-                let lo = ((i64::from(v) - 7 - halo).max(0) as u64).div_ceil(u64::from(BRICK)) as u32;
+                let lo =
+                    ((i64::from(v) - 7 - halo).max(0) as u64).div_ceil(u64::from(BRICK)) as u32;
                 let lo = lo.min(n - 1);
                 let hi = (((i64::from(v) + halo) / i64::from(BRICK)) as u32).min(n - 1);
                 lo..=hi
@@ -86,27 +96,58 @@ impl Occupancy {
                 }
             }
         };
-        let scalars = [(d, &g.density), (t, &g.temperature), (f, &g.fuel), (p, &g.pressure)];
-        for grid in scalars.iter().filter(|(used, _)| *used).filter_map(|(_, grid)| grid.as_ref()) {
-            for_each_nonzero(grid.resolution(), grid.data().iter().map(|&x| x != 0.0), &mut mark);
+        let scalars = [
+            (d, &g.density),
+            (t, &g.temperature),
+            (f, &g.fuel),
+            (p, &g.pressure),
+        ];
+        for grid in scalars
+            .iter()
+            .filter(|(used, _)| *used)
+            .filter_map(|(_, grid)| grid.as_ref())
+        {
+            for_each_nonzero(
+                grid.resolution(),
+                grid.data().iter().map(|&x| x != 0.0),
+                &mut mark,
+            );
         }
         if let (true, Some(vel)) = (v, &g.velocity) {
-            for_each_nonzero(vel.resolution(), vel.data().iter().map(|x| *x != [0.0; 3]), &mut mark);
+            for_each_nonzero(
+                vel.resolution(),
+                vel.data().iter().map(|x| *x != [0.0; 3]),
+                &mut mark,
+            );
         }
-        Self { brick: BRICK, bricks, resolution, occupied: Some(occupied) }
+        Self {
+            brick: BRICK,
+            bricks,
+            resolution,
+            occupied: Some(occupied),
+        }
     }
 
     /// Whether the brick holding texture position `u` may hold extinction.
     #[inline]
     fn may_hold(&self, u: Vec3) -> bool {
-        let Some(occupied) = &self.occupied else { return true };
-        let v = (u * self.resolution.as_vec3()).as_uvec3().min(self.resolution - 1) / self.brick;
+        let Some(occupied) = &self.occupied else {
+            return true;
+        };
+        let v = (u * self.resolution.as_vec3())
+            .as_uvec3()
+            .min(self.resolution - 1)
+            / self.brick;
         occupied[(v.x + self.bricks.x * (v.y + self.bricks.y * v.z)) as usize]
     }
 }
 
 /// Calls `f(i, j, k)` for every voxel whose flag is set (x fastest).
-fn for_each_nonzero(r: glam::UVec3, flags: impl Iterator<Item = bool>, f: &mut impl FnMut(u32, u32, u32)) {
+fn for_each_nonzero(
+    r: glam::UVec3,
+    flags: impl Iterator<Item = bool>,
+    f: &mut impl FnMut(u32, u32, u32),
+) {
     for (n, set) in flags.enumerate() {
         if set {
             let n = n as u32;
@@ -134,7 +175,11 @@ impl<'a> Volume<'a> {
     pub fn new(container: &'a Container) -> Self {
         let params = ContainerParams::new(container, 0);
         let s = &container.shading;
-        let interpolation = if params.has(flags::SMOOTH) { Interpolation::Smooth } else { Interpolation::Linear };
+        let interpolation = if params.has(flags::SMOOTH) {
+            Interpolation::Smooth
+        } else {
+            Interpolation::Linear
+        };
         Self {
             params,
             grids: &container.grids,
@@ -149,7 +194,8 @@ impl<'a> Volume<'a> {
     }
 
     fn scalar(&self, grid: &Option<nimbus_scene::grid::ScalarGrid>, u: Vec3) -> f32 {
-        grid.as_ref().map_or(0.0, |g| g.sample(u, self.interpolation))
+        grid.as_ref()
+            .map_or(0.0, |g| g.sample(u, self.interpolation))
     }
 
     /// The grid values `input` needs at `u`, scaled (others stay 0).
@@ -170,7 +216,11 @@ impl<'a> Volume<'a> {
             g.pressure = self.scalar(&self.grids.pressure, u) * sc.w;
         }
         if v {
-            let vel = self.grids.velocity.as_ref().map_or([0.0; 3], |g| g.sample(u, self.interpolation));
+            let vel = self
+                .grids
+                .velocity
+                .as_ref()
+                .map_or([0.0; 3], |g| g.sample(u, self.interpolation));
             g.speed = (Vec3::from(vel) * self.params.velocity_scale).length();
         }
         g
@@ -188,7 +238,11 @@ impl<'a> Volume<'a> {
             return Vec3::ZERO;
         }
         let falloff = match self.dropoff {
-            Dropoff::UseFalloffGrid => self.grids.falloff.as_ref().map_or(1.0, |g| g.sample(u, self.interpolation)),
+            Dropoff::UseFalloffGrid => self
+                .grids
+                .falloff
+                .as_ref()
+                .map_or(1.0, |g| g.sample(u, self.interpolation)),
             _ => 1.0,
         };
         let drop = shading::dropoff(u, self.dropoff, self.params.biases.w, falloff);
@@ -225,14 +279,27 @@ mod tests {
     #[test]
     fn occupancy_skipping_is_exact() {
         let r = UVec3::new(37, 20, 9);
-        let grid = ScalarGrid::from_fn(r, |i, j, k| if (i * 7 + j * 3 + k) % 97 == 0 { 1.0 + i as f32 } else { 0.0 }).unwrap();
+        let grid = ScalarGrid::from_fn(r, |i, j, k| {
+            if (i * 7 + j * 3 + k) % 97 == 0 {
+                1.0 + i as f32
+            } else {
+                0.0
+            }
+        })
+        .unwrap();
         for interpolation in [Interpolation::Linear, Interpolation::Smooth] {
             let container = Container {
                 name: "sparse".into(),
-                grids: Arc::new(Grids { density: Some(grid.clone()), ..Grids::default() }),
+                grids: Arc::new(Grids {
+                    density: Some(grid.clone()),
+                    ..Grids::default()
+                }),
                 dimensions: DVec3::ONE,
                 world_from_local: DMat4::IDENTITY,
-                shading: nimbus_scene::fluid::FluidShading { render_interpolator: interpolation, ..Default::default() },
+                shading: nimbus_scene::fluid::FluidShading {
+                    render_interpolator: interpolation,
+                    ..Default::default()
+                },
             };
             let fast = Volume::new(&container);
             let mut slow = Volume::new(&container);
@@ -240,12 +307,15 @@ mod tests {
             let mut sampler = crate::Sampler::new(1, 2, 3, 4, 5);
             let mut nonzero = 0;
             for _ in 0..200_000 {
-                let u = Vec3::new(sampler.next(), sampler.next(), sampler.next());
+                let u = Vec3::new(sampler.uniform(), sampler.uniform(), sampler.uniform());
                 let (a, b) = (fast.sigma(u), slow.sigma(u));
                 assert_eq!(a, b, "at {u}");
                 nonzero += usize::from(b != Vec3::ZERO);
             }
-            assert!(nonzero > 1000, "the test must reach occupied bricks: {nonzero}");
+            assert!(
+                nonzero > 1000,
+                "the test must reach occupied bricks: {nonzero}"
+            );
         }
     }
 }

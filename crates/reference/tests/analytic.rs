@@ -43,8 +43,20 @@ fn scene(containers: Vec<Container>, lights: Vec<Light>, background: [f32; 3]) -
         world_from_view: look_at(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y),
         ..Camera::default()
     };
-    let render = RenderSettings { width: 4, height: 4, spp: 1, jitter: false, background, ..RenderSettings::default() };
-    Scene { containers, lights, camera, render }
+    let render = RenderSettings {
+        width: 4,
+        height: 4,
+        spp: 1,
+        jitter: false,
+        background,
+        ..RenderSettings::default()
+    };
+    Scene {
+        containers,
+        lights,
+        camera,
+        render,
+    }
 }
 
 fn centre(image: &Image) -> [f32; 4] {
@@ -64,7 +76,11 @@ fn homogeneous_slab_transmittance_is_exp_minus_sigma_d() {
         let image = run(&scene(vec![slab(alpha, tau, d)], vec![], [1.0; 3]));
         // absorption only: the white background is attenuated by T
         let p = centre(&image);
-        assert!((p[0] - expected).abs() < SLAB_TOLERANCE, "σ={sigma} d={d}: {} vs {expected}", p[0]);
+        assert!(
+            (p[0] - expected).abs() < SLAB_TOLERANCE,
+            "σ={sigma} d={d}: {} vs {expected}",
+            p[0]
+        );
         assert!((1.0 - p[3] - expected).abs() < SLAB_TOLERANCE);
     }
 }
@@ -75,7 +91,10 @@ fn default_transparency_gives_sigma_three_alpha() {
     let mut c = slab(0.2, 0.25, 1.0);
     c.shading.transparency = FluidShading::default().transparency;
     let p = centre(&run(&scene(vec![c], vec![], [0.0; 3])));
-    assert!((1.0 - p[3] - (-0.6f32).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+    assert!(
+        (1.0 - p[3] - (-0.6f32).exp()).abs() < SLAB_TOLERANCE,
+        "{p:?}"
+    );
 }
 
 #[test]
@@ -84,7 +103,11 @@ fn alpha_grows_with_thickness_as_one_minus_exp() {
         // σ = 1 → alpha = 1 − e^−d
         let p = centre(&run(&scene(vec![slab(1.0, 0.5, d)], vec![], [0.0; 3])));
         let expected = 1.0 - (-d as f32).exp();
-        assert!((p[3] - expected).abs() < SLAB_TOLERANCE, "d={d}: {} vs {expected}", p[3]);
+        assert!(
+            (p[3] - expected).abs() < SLAB_TOLERANCE,
+            "d={d}: {} vs {expected}",
+            p[3]
+        );
     }
 }
 
@@ -109,7 +132,10 @@ fn absorption_of_a_coloured_transparency() {
     c.shading.transparency = [0.5, 0.25, 0.1];
     let p = centre(&run(&scene(vec![c], vec![], [1.0; 3])));
     for (ch, sigma) in [1.0f32, 3.0, 9.0].into_iter().enumerate() {
-        assert!((p[ch] - (-0.3 * sigma).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+        assert!(
+            (p[ch] - (-0.3 * sigma).exp()).abs() < SLAB_TOLERANCE,
+            "{p:?}"
+        );
     }
 }
 
@@ -120,22 +146,49 @@ fn self_shadowed_slab_lit_from_the_camera() {
     let n = 256;
     let grid = ScalarGrid::new(UVec3::new(1, 1, n), vec![1.0; n as usize]).unwrap();
     let mut c = slab(1.0, 0.5, 1.0);
-    c.grids = Arc::new(Grids { density: Some(grid), ..Grids::default() });
+    c.grids = Arc::new(Grids {
+        density: Some(grid),
+        ..Grids::default()
+    });
     c.shading.opacity_input = Input::Density;
     c.shading.density_scale = 1.0;
     c.shading.opacity = Ramp::linear(&[(0.0, 0.0), (1.0, 1.0)]);
     c.shading.color = Ramp::constant(Vec3::ONE);
     c.shading.self_shadowing = true;
-    let light = Light { kind: LightKind::Directional, direction: Vec3::NEG_Z, ..Light::default() };
+    let light = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::NEG_Z,
+        ..Light::default()
+    };
     let s = scene(vec![c], vec![light], [0.0; 3]);
     let expected = (1.0 - (-2.0f32).exp()) / 2.0;
-    let exact = render(&s, &Options { step_scale: 1.0, shadow_rays: ShadowRays::All, ..Options::default() }, &|_| {});
-    assert!((centre(&exact)[0] - expected).abs() < 2e-3, "{:?} vs {expected}", centre(&exact));
+    let exact = render(
+        &s,
+        &Options {
+            step_scale: 1.0,
+            shadow_rays: ShadowRays::All,
+            ..Options::default()
+        },
+        &|_| {},
+    );
+    assert!(
+        (centre(&exact)[0] - expected).abs() < 2e-3,
+        "{:?} vs {expected}",
+        centre(&exact)
+    );
     // the stochastic shadow estimate converges to the same value
     let mut jittered = s.clone();
     jittered.render.jitter = true;
     jittered.render.spp = 256;
-    let est = render(&jittered, &Options { step_scale: 1.0, shadow_rays: ShadowRays::PerRay(2), ..Options::default() }, &|_| {});
+    let est = render(
+        &jittered,
+        &Options {
+            step_scale: 1.0,
+            shadow_rays: ShadowRays::PerRay(2),
+            ..Options::default()
+        },
+        &|_| {},
+    );
     let mean = est.pixels.iter().map(|p| p[0]).sum::<f32>() / est.pixels.len() as f32;
     assert!((mean - expected).abs() < 3e-3, "{mean} vs {expected}");
 }
@@ -155,7 +208,11 @@ fn a_scale_in_the_transform_does_not_change_the_look() {
 #[test]
 fn overlapping_containers_add_their_extinction() {
     // two coincident slabs of σ = 1 and σ = 2, d = 0.5 → T = e^(−1.5)
-    let image = run(&scene(vec![slab(1.0, 0.5, 0.5), slab(2.0, 0.5, 0.5)], vec![], [1.0; 3]));
+    let image = run(&scene(
+        vec![slab(1.0, 0.5, 0.5), slab(2.0, 0.5, 0.5)],
+        vec![],
+        [1.0; 3],
+    ));
     assert!((centre(&image)[0] - (-1.5f32).exp()).abs() < SLAB_TOLERANCE);
 }
 
@@ -166,7 +223,15 @@ fn images_are_identical_on_any_thread_count() {
     s.render.spp = 3;
     s.containers[0].shading.color = Ramp::constant(Vec3::ONE);
     s.containers[0].shading.self_shadowing = true;
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run(&s));
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run(&s));
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&s));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| run(&s));
     assert_eq!(one, two);
 }

@@ -111,7 +111,11 @@ impl Camera {
             FilmFit::Fill => aspect >= film_aspect,
             FilmFit::Overscan => aspect < film_aspect,
         };
-        if horizontal { (hfa, hfa / aspect) } else { (vfa * aspect, vfa) }
+        if horizontal {
+            (hfa, hfa / aspect)
+        } else {
+            (vfa * aspect, vfa)
+        }
     }
 
     /// `clip_from_view` for an image of aspect `aspect` (right-handed view, depth 0 at near, 1 at far).
@@ -122,7 +126,10 @@ impl Camera {
             // world units per inch of film
             let s = self.orthographic_width / self.horizontal_film_aperture;
             let (hw, hh) = (0.5 * fw * s, 0.5 * fh * s);
-            let (ox, oy) = (self.horizontal_film_offset * s, self.vertical_film_offset * s);
+            let (ox, oy) = (
+                self.horizontal_film_offset * s,
+                self.vertical_film_offset * s,
+            );
             DMat4::from_cols(
                 DVec4::new(1.0 / hw, 0.0, 0.0, 0.0),
                 DVec4::new(0.0, 1.0 / hh, 0.0, 0.0),
@@ -132,7 +139,10 @@ impl Camera {
         } else {
             // half extents and offsets of the film at unit distance from the lens
             let per_mm = 1.0 / self.focal_length;
-            let (hw, hh) = (0.5 * fw * MM_PER_INCH * per_mm, 0.5 * fh * MM_PER_INCH * per_mm);
+            let (hw, hh) = (
+                0.5 * fw * MM_PER_INCH * per_mm,
+                0.5 * fh * MM_PER_INCH * per_mm,
+            );
             let ox = self.horizontal_film_offset * MM_PER_INCH * per_mm;
             let oy = self.vertical_film_offset * MM_PER_INCH * per_mm;
             // x_ndc = (x/−z − ox)/hw, depth = f(z + n)/(z(n − f))
@@ -175,7 +185,11 @@ impl RayGenerator {
     /// Rays of `camera` for a `width`×`height` image.
     pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
         let aspect = width as f64 / height as f64;
-        Self { world_from_clip: camera.clip_from_world(aspect).inverse(), width, height }
+        Self {
+            world_from_clip: camera.clip_from_world(aspect).inverse(),
+            width,
+            height,
+        }
     }
 
     /// The `world_from_clip` matrix in f32, for the GPU records.
@@ -231,7 +245,10 @@ mod tests {
 
     #[test]
     fn each_film_fit_chooses_the_right_axis() {
-        let cam = |film_fit| Camera { film_fit, ..Camera::default() };
+        let cam = |film_fit| Camera {
+            film_fit,
+            ..Camera::default()
+        };
         // film aspect 1.417/0.945 ≈ 1.4995
         let wide = 2.0; // wider than the film
         let tall = 1.0;
@@ -247,7 +264,11 @@ mod tests {
 
     #[test]
     fn film_offset_shifts_the_image() {
-        let cam = Camera { horizontal_film_offset: 0.1, film_fit: FilmFit::Horizontal, ..Camera::default() };
+        let cam = Camera {
+            horizontal_film_offset: 0.1,
+            film_fit: FilmFit::Horizontal,
+            ..Camera::default()
+        };
         // the optical axis moves left by offset/(half aperture) = 0.1/0.7085 in ndc
         let ndc = cam.project(1.5, DVec3::new(0.0, 0.0, -3.0)).unwrap();
         assert!((ndc.x + 0.1 / 0.7085).abs() < 1e-9, "{ndc}");
@@ -256,16 +277,30 @@ mod tests {
     #[test]
     fn depth_is_zero_at_near_and_one_at_far() {
         let cam = Camera::default();
-        assert!(cam.project(1.5, DVec3::new(0.0, 0.0, -0.1)).unwrap().z.abs() < 1e-9);
+        assert!(
+            cam.project(1.5, DVec3::new(0.0, 0.0, -0.1))
+                .unwrap()
+                .z
+                .abs()
+                < 1e-9
+        );
         assert!((cam.project(1.5, DVec3::new(0.0, 0.0, -10000.0)).unwrap().z - 1.0).abs() < 1e-9);
         assert!(cam.project(1.5, DVec3::new(0.0, 0.0, 1.0)).is_none());
     }
 
     #[test]
     fn orthographic_width_spans_the_horizontal_aperture() {
-        let cam = Camera { orthographic: true, orthographic_width: 10.0, film_fit: FilmFit::Horizontal, ..Camera::default() };
+        let cam = Camera {
+            orthographic: true,
+            orthographic_width: 10.0,
+            film_fit: FilmFit::Horizontal,
+            ..Camera::default()
+        };
         let ndc = cam.project(2.0, DVec3::new(5.0, 2.5, -50.0)).unwrap();
-        assert!(close(DVec3::new(ndc.x, ndc.y, 0.0), DVec3::new(1.0, 1.0, 0.0)), "{ndc}");
+        assert!(
+            close(DVec3::new(ndc.x, ndc.y, 0.0), DVec3::new(1.0, 1.0, 0.0)),
+            "{ndc}"
+        );
         let rays = RayGenerator::new(&cam, 200, 100);
         let r = rays.ray(0.0, 0.0);
         assert!((r.direction - Vec3::NEG_Z).length() < 1e-6);

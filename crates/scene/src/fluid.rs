@@ -75,7 +75,11 @@ pub struct FluidShading {
 
 impl Default for FluidShading {
     fn default() -> Self {
-        let entry = |position, value: [f32; 3]| RampEntry { position, value: Vec3::from(value), interp: RampInterp::Linear };
+        let entry = |position, value: [f32; 3]| RampEntry {
+            position,
+            value: Vec3::from(value),
+            interp: RampInterp::Linear,
+        };
         Self {
             density_scale: 0.5,
             temperature_scale: 1.0,

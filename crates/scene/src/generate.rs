@@ -62,8 +62,16 @@ pub fn value_noise(p: DVec3, seed: u32) -> f64 {
     let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
     let c = |dx, dy, dz| lattice(ix + dx, iy + dy, iz + dz, seed);
     lerp(
-        lerp(lerp(c(0, 0, 0), c(1, 0, 0), fx), lerp(c(0, 1, 0), c(1, 1, 0), fx), fy),
-        lerp(lerp(c(0, 0, 1), c(1, 0, 1), fx), lerp(c(0, 1, 1), c(1, 1, 1), fx), fy),
+        lerp(
+            lerp(c(0, 0, 0), c(1, 0, 0), fx),
+            lerp(c(0, 1, 0), c(1, 1, 0), fx),
+            fy,
+        ),
+        lerp(
+            lerp(c(0, 0, 1), c(1, 0, 1), fx),
+            lerp(c(0, 1, 1), c(1, 1, 1), fx),
+            fy,
+        ),
         fz,
     )
 }
@@ -96,7 +104,11 @@ fn centre(i: u32, n: u32, d: f64) -> f64 {
 
 fn scalar(res: UVec3, dims: DVec3, f: impl Fn(DVec3) -> f64) -> Result<ScalarGrid, GridError> {
     ScalarGrid::from_fn(res, |i, j, k| {
-        f(DVec3::new(centre(i, res.x, dims.x), centre(j, res.y, dims.y), centre(k, res.z, dims.z))) as f32
+        f(DVec3::new(
+            centre(i, res.x, dims.x),
+            centre(j, res.y, dims.y),
+            centre(k, res.z, dims.z),
+        )) as f32
     })
 }
 
@@ -107,7 +119,13 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
             let res = UVec3::splat(resolution);
             let dims = DVec3::ONE;
             let density = scalar(res, dims, |p| s1_density(p, seed))?;
-            Ok(Generated { grids: Grids { density: Some(density), ..Grids::default() }, dimensions: dims })
+            Ok(Generated {
+                grids: Grids {
+                    density: Some(density),
+                    ..Grids::default()
+                },
+                dimensions: dims,
+            })
         }
         GeneratorKind::SmokePlume => {
             let res = UVec3::new(resolution.div_ceil(2), resolution, resolution.div_ceil(2));
@@ -120,7 +138,12 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
                 let r = DVec3::new(p.x - swirl.x, 0.0, p.z - swirl.z).length();
                 let n = fbm(p + DVec3::new(0.0, -0.3 * h, 0.0), 5, 4.0, seed);
                 let s = radius * (0.6 + 0.8 * n) - r;
-                (smoothstep(0.0, 0.08, s) * (1.0 - h).powf(0.7) * (0.4 + 0.6 * fbm(p, 3, 10.0, seed + 50)), h)
+                (
+                    smoothstep(0.0, 0.08, s)
+                        * (1.0 - h).powf(0.7)
+                        * (0.4 + 0.6 * fbm(p, 3, 10.0, seed + 50)),
+                    h,
+                )
             };
             let density = scalar(res, dims, |p| shape(p).0)?;
             let temperature = scalar(res, dims, |p| {
@@ -128,7 +151,11 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
                 d * (1.0 - h).powi(3)
             })?;
             Ok(Generated {
-                grids: Grids { density: Some(density), temperature: Some(temperature), ..Grids::default() },
+                grids: Grids {
+                    density: Some(density),
+                    temperature: Some(temperature),
+                    ..Grids::default()
+                },
                 dimensions: dims,
             })
         }

@@ -105,7 +105,8 @@ macro_rules! grid_common {
                 let r = self.resolution.as_ivec3() - 1;
                 let (i, j, k) = (i.clamp(0, r.x), j.clamp(0, r.y), k.clamp(0, r.z));
                 self.data[i as usize
-                    + self.resolution.x as usize * (j as usize + self.resolution.y as usize * k as usize)]
+                    + self.resolution.x as usize
+                        * (j as usize + self.resolution.y as usize * k as usize)]
             }
 
             /// The grid reconstructed at texture position `u` (0 outside the unit cube).
@@ -142,13 +143,21 @@ macro_rules! grid_common {
                 let base = p.floor();
                 let f = p - base;
                 let b = base.as_ivec3();
-                let (wx, wy, wz) = (bspline_weights(f.x), bspline_weights(f.y), bspline_weights(f.z));
+                let (wx, wy, wz) = (
+                    bspline_weights(f.x),
+                    bspline_weights(f.y),
+                    bspline_weights(f.z),
+                );
                 let mut acc = $zero;
                 for k in 0..4 {
                     for j in 0..4 {
                         for i in 0..4 {
                             let w = wx[i] * wy[j] * wz[k];
-                            let v = self.voxel(b.x + i as i32 - 1, b.y + j as i32 - 1, b.z + k as i32 - 1);
+                            let v = self.voxel(
+                                b.x + i as i32 - 1,
+                                b.y + j as i32 - 1,
+                                b.z + k as i32 - 1,
+                            );
                             acc = Self::add_scaled(acc, v, w);
                         }
                     }
@@ -177,7 +186,9 @@ impl ScalarGrid {
     pub fn range(&self) -> (f32, f32) {
         self.data
             .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
     }
 }
 
@@ -189,7 +200,11 @@ impl VectorGrid {
 
     #[inline]
     fn lerp(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
-        [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
+        [
+            a[0] + (b[0] - a[0]) * t,
+            a[1] + (b[1] - a[1]) * t,
+            a[2] + (b[2] - a[2]) * t,
+        ]
     }
 }
 
@@ -200,7 +215,11 @@ fn axis(p: f32, n: u32) -> (usize, usize, f32) {
     let truncated = p as i32;
     let i = truncated - i32::from(p < truncated as f32);
     let last = n as i32 - 1;
-    (i.clamp(0, last) as usize, (i + 1).clamp(0, last) as usize, p - i as f32)
+    (
+        i.clamp(0, last) as usize,
+        (i + 1).clamp(0, last) as usize,
+        p - i as f32,
+    )
 }
 
 /// True where `u` lies in the closed unit cube.
@@ -244,12 +263,18 @@ pub struct Grids {
 impl Grids {
     /// The resolution shared by the scalar grids (the first present), if any grid is present.
     pub fn resolution(&self) -> Option<UVec3> {
-        [&self.density, &self.temperature, &self.fuel, &self.pressure, &self.falloff]
-            .into_iter()
-            .flatten()
-            .map(ScalarGrid::resolution)
-            .chain(self.velocity.as_ref().map(VectorGrid::resolution))
-            .next()
+        [
+            &self.density,
+            &self.temperature,
+            &self.fuel,
+            &self.pressure,
+            &self.falloff,
+        ]
+        .into_iter()
+        .flatten()
+        .map(ScalarGrid::resolution)
+        .chain(self.velocity.as_ref().map(VectorGrid::resolution))
+        .next()
     }
 }
 
@@ -265,12 +290,17 @@ mod tests {
     fn trilinear_hits_voxel_centres_and_midpoints() {
         let g = ramp_x(4);
         // centre of voxel 1 is u.x = 1.5/4
-        assert!((g.sample(Vec3::new(1.5 / 4.0, 0.5, 0.5), Interpolation::Linear) - 1.0).abs() < 1e-6);
+        assert!(
+            (g.sample(Vec3::new(1.5 / 4.0, 0.5, 0.5), Interpolation::Linear) - 1.0).abs() < 1e-6
+        );
         // halfway between voxels 1 and 2
         assert!((g.sample(Vec3::new(0.5, 0.5, 0.5), Interpolation::Linear) - 1.5).abs() < 1e-6);
         // clamped between the last centre and the face
         assert!((g.sample(Vec3::new(1.0, 0.5, 0.5), Interpolation::Linear) - 3.0).abs() < 1e-6);
-        assert_eq!(g.sample(Vec3::new(1.01, 0.5, 0.5), Interpolation::Linear), 0.0);
+        assert_eq!(
+            g.sample(Vec3::new(1.01, 0.5, 0.5), Interpolation::Linear),
+            0.0
+        );
     }
 
     #[test]
@@ -287,6 +317,13 @@ mod tests {
     #[test]
     fn wrong_value_count_is_an_error() {
         let e = ScalarGrid::new(UVec3::new(2, 2, 2), vec![0.0; 7]).unwrap_err();
-        assert_eq!(e, GridError::Size { resolution: [2, 2, 2], expected: 8, found: 7 });
+        assert_eq!(
+            e,
+            GridError::Size {
+                resolution: [2, 2, 2],
+                expected: 8,
+                found: 7
+            }
+        );
     }
 }

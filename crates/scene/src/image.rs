@@ -30,7 +30,11 @@ pub struct Difference {
 impl Image {
     /// A `width`×`height` image of one colour.
     pub fn filled(width: u32, height: u32, value: [f32; 4]) -> Self {
-        Self { width, height, pixels: vec![value; width as usize * height as usize] }
+        Self {
+            width,
+            height,
+            pixels: vec![value; width as usize * height as usize],
+        }
     }
 
     /// The pixel at (x, y).
@@ -55,8 +59,18 @@ impl Image {
         }
         let n = (self.pixels.len() * 3).max(1) as f64;
         let mse = sq / n;
-        let psnr = if mse == 0.0 { f64::INFINITY } else { -10.0 * mse.log10() };
-        Some(Difference { rmse: mse.sqrt(), mean_abs: abs / n, max_abs: max, psnr, max_alpha })
+        let psnr = if mse == 0.0 {
+            f64::INFINITY
+        } else {
+            -10.0 * mse.log10()
+        };
+        Some(Difference {
+            rmse: mse.sqrt(),
+            mean_abs: abs / n,
+            max_abs: max,
+            psnr,
+            max_alpha,
+        })
     }
 
     /// A heat map of the per-pixel largest RGB difference, scaled so `full` is white-hot.
@@ -72,10 +86,19 @@ impl Image {
                 let d = (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f32::max);
                 let t = (d / full.max(1e-12)).clamp(0.0, 1.0);
                 // black → red → yellow → white
-                [(3.0 * t).min(1.0), (3.0 * t - 1.0).clamp(0.0, 1.0), (3.0 * t - 2.0).clamp(0.0, 1.0), 1.0]
+                [
+                    (3.0 * t).min(1.0),
+                    (3.0 * t - 1.0).clamp(0.0, 1.0),
+                    (3.0 * t - 2.0).clamp(0.0, 1.0),
+                    1.0,
+                ]
             })
             .collect();
-        Some(Image { width: self.width, height: self.height, pixels })
+        Some(Image {
+            width: self.width,
+            height: self.height,
+            pixels,
+        })
     }
 }
 

@@ -8,7 +8,7 @@ pub mod grid;
 pub mod image;
 pub mod light;
 pub mod params;
-pub mod scene;
 pub mod ramp;
+pub mod scene;
 pub mod shading;
 pub mod transform;

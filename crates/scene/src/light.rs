@@ -76,20 +76,39 @@ impl Light {
     pub fn incident(&self, p: Vec3) -> Incident {
         let emitted = self.color * self.intensity;
         match self.kind {
-            LightKind::Ambient => Incident { radiance: emitted, to_light: Vec3::ZERO, distance: f32::INFINITY },
-            LightKind::Directional => {
-                Incident { radiance: emitted, to_light: -self.direction, distance: f32::INFINITY }
-            }
+            LightKind::Ambient => Incident {
+                radiance: emitted,
+                to_light: Vec3::ZERO,
+                distance: f32::INFINITY,
+            },
+            LightKind::Directional => Incident {
+                radiance: emitted,
+                to_light: -self.direction,
+                distance: f32::INFINITY,
+            },
             LightKind::Point | LightKind::Spot => {
                 let offset = self.position - p;
                 let distance = offset.length();
-                let to_light = if distance > 0.0 { offset / distance } else { -self.direction };
+                let to_light = if distance > 0.0 {
+                    offset / distance
+                } else {
+                    -self.direction
+                };
                 let mut radiance = emitted * decay_factor(distance, self.decay as u32);
                 if self.kind == LightKind::Spot {
                     let cos_theta = (-to_light).dot(self.direction);
-                    radiance *= spot_factor(cos_theta, self.cone_angle, self.penumbra_angle, self.dropoff);
+                    radiance *= spot_factor(
+                        cos_theta,
+                        self.cone_angle,
+                        self.penumbra_angle,
+                        self.dropoff,
+                    );
                 }
-                Incident { radiance, to_light, distance }
+                Incident {
+                    radiance,
+                    to_light,
+                    distance,
+                }
             }
         }
     }
@@ -101,7 +120,13 @@ mod tests {
 
     #[test]
     fn point_light_with_quadratic_decay() {
-        let l = Light { kind: LightKind::Point, position: Vec3::new(0.0, 2.0, 0.0), intensity: 8.0, decay: Decay::Quadratic, ..Light::default() };
+        let l = Light {
+            kind: LightKind::Point,
+            position: Vec3::new(0.0, 2.0, 0.0),
+            intensity: 8.0,
+            decay: Decay::Quadratic,
+            ..Light::default()
+        };
         let i = l.incident(Vec3::ZERO);
         // 8 / 2² = 2, pointing up
         assert_eq!(i.radiance, Vec3::splat(2.0));
@@ -111,7 +136,12 @@ mod tests {
 
     #[test]
     fn spot_light_is_dark_outside_its_cone() {
-        let l = Light { kind: LightKind::Spot, position: Vec3::new(0.0, 0.0, 5.0), direction: Vec3::NEG_Z, ..Light::default() };
+        let l = Light {
+            kind: LightKind::Spot,
+            position: Vec3::new(0.0, 0.0, 5.0),
+            direction: Vec3::NEG_Z,
+            ..Light::default()
+        };
         assert_eq!(l.incident(Vec3::ZERO).radiance, Vec3::ONE);
         // 45° off axis, outside the 20° half angle
         assert_eq!(l.incident(Vec3::new(5.0, 0.0, 0.0)).radiance, Vec3::ZERO);
@@ -119,7 +149,12 @@ mod tests {
 
     #[test]
     fn directional_light_points_back_along_its_travel() {
-        let l = Light { direction: Vec3::new(0.0, -1.0, 0.0), color: Vec3::new(1.0, 0.5, 0.25), intensity: 2.0, ..Light::default() };
+        let l = Light {
+            direction: Vec3::new(0.0, -1.0, 0.0),
+            color: Vec3::new(1.0, 0.5, 0.25),
+            intensity: 2.0,
+            ..Light::default()
+        };
         let i = l.incident(Vec3::new(3.0, 4.0, 5.0));
         assert_eq!(i.to_light, Vec3::Y);
         assert_eq!(i.radiance, Vec3::new(2.0, 1.0, 0.5));

@@ -118,11 +118,25 @@ impl ContainerParams {
                 s.opacity_input as u32,
                 s.dropoff_shape as u32,
             ),
-            biases: Vec4::new(s.color_input_bias, s.incandescence_input_bias, s.opacity_input_bias, s.edge_dropoff),
-            scales: Vec4::new(s.density_scale, s.temperature_scale, s.fuel_scale, s.pressure_scale),
+            biases: Vec4::new(
+                s.color_input_bias,
+                s.incandescence_input_bias,
+                s.opacity_input_bias,
+                s.edge_dropoff,
+            ),
+            scales: Vec4::new(
+                s.density_scale,
+                s.temperature_scale,
+                s.fuel_scale,
+                s.pressure_scale,
+            ),
             velocity_scale: Vec3::from(s.velocity_scale),
             ramp_row,
-            builtin_light_dir: if dir.length_squared() > 0.0 { dir.normalize() } else { Vec3::Y },
+            builtin_light_dir: if dir.length_squared() > 0.0 {
+                dir.normalize()
+            } else {
+                Vec3::Y
+            },
             _pad0: 0.0,
             builtin_light: Vec3::from(s.light_color) * s.light_brightness,
             _pad1: 0.0,
@@ -213,7 +227,8 @@ impl LightParams {
             intensity: 1.0,
             position: self.position,
             direction: self.direction,
-            decay: [Decay::None, Decay::Linear, Decay::Quadratic, Decay::Cubic][self.decay.min(3) as usize],
+            decay: [Decay::None, Decay::Linear, Decay::Quadratic, Decay::Cubic]
+                [self.decay.min(3) as usize],
             cone_angle: self.cone_angle,
             penumbra_angle: self.penumbra_angle,
             dropoff: self.dropoff,
@@ -245,7 +260,13 @@ pub struct FrameParams {
 
 impl FrameParams {
     /// Resolves the camera for a `width`×`height` image.
-    pub fn new(camera: &Camera, width: u32, height: u32, background: Vec3, containers: u32) -> Self {
+    pub fn new(
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        background: Vec3,
+        containers: u32,
+    ) -> Self {
         Self {
             world_from_clip: RayGenerator::new(camera, width, height).world_from_clip(),
             resolution_frame_sample: UVec4::new(width, height, 0, 0),

@@ -111,7 +111,11 @@ impl<T: RampValue> Ramp<T> {
 
     /// A ramp with one entry: the same value everywhere.
     pub fn constant(value: T) -> Self {
-        Self::new(vec![RampEntry { position: 0.0, value, interp: RampInterp::Linear }])
+        Self::new(vec![RampEntry {
+            position: 0.0,
+            value,
+            interp: RampInterp::Linear,
+        }])
     }
 
     /// A ramp through `(position, value)` points, all linear.
@@ -119,7 +123,11 @@ impl<T: RampValue> Ramp<T> {
         Self::new(
             points
                 .iter()
-                .map(|&(position, value)| RampEntry { position, value, interp: RampInterp::Linear })
+                .map(|&(position, value)| RampEntry {
+                    position,
+                    value,
+                    interp: RampInterp::Linear,
+                })
                 .collect(),
         )
     }
@@ -135,8 +143,7 @@ impl<T: RampValue> Ramp<T> {
         let (Some(first), Some(last)) = (e.first(), e.last()) else {
             return T::ZERO;
         };
-        if !(x > first.position) {
-            // also catches NaN
+        if x.is_nan() || x <= first.position {
             return first.value;
         }
         if x >= last.position {
@@ -153,7 +160,10 @@ impl<T: RampValue> Ramp<T> {
             RampInterp::Spline => {
                 let before = e[i.saturating_sub(1)].value;
                 let after = e[(i + 2).min(e.len() - 1)].value;
-                T::combine([before, left.value, right.value, after], catmull_rom_weights(t))
+                T::combine(
+                    [before, left.value, right.value, after],
+                    catmull_rom_weights(t),
+                )
             }
         }
     }
@@ -162,7 +172,9 @@ impl<T: RampValue> Ramp<T> {
     /// atlas, read with linear filtering at texel coordinate x·(texels − 1) + ½.
     pub fn bake(&self, texels: usize) -> Vec<T> {
         let last = (texels.max(2) - 1) as f32;
-        (0..texels.max(2)).map(|k| self.eval(k as f32 / last)).collect()
+        (0..texels.max(2))
+            .map(|k| self.eval(k as f32 / last))
+            .collect()
     }
 }
 
@@ -183,7 +195,11 @@ mod tests {
     use super::*;
 
     fn entry(position: f32, value: f32, interp: RampInterp) -> RampEntry<f32> {
-        RampEntry { position, value, interp }
+        RampEntry {
+            position,
+            value,
+            interp,
+        }
     }
 
     #[test]
@@ -215,7 +231,11 @@ mod tests {
 
     #[test]
     fn spline_reproduces_a_straight_line_of_equally_spaced_entries() {
-        let r = Ramp::new((0..5).map(|k| entry(k as f32 * 0.25, k as f32, RampInterp::Spline)).collect());
+        let r = Ramp::new(
+            (0..5)
+                .map(|k| entry(k as f32 * 0.25, k as f32, RampInterp::Spline))
+                .collect(),
+        );
         // x = 0.375 is halfway between entries 1 and 2 → 1.5
         assert!((r.eval(0.375) - 1.5).abs() < 1e-5);
     }

@@ -138,7 +138,13 @@ pub struct RenderSpec {
 
 impl Default for RenderSpec {
     fn default() -> Self {
-        Self { resolution: DEFAULT_RESOLUTION, spp: 1, seed: 0, background: [0.0; 3], default_light: true }
+        Self {
+            resolution: DEFAULT_RESOLUTION,
+            spp: 1,
+            seed: 0,
+            background: [0.0; 3],
+            default_light: true,
+        }
     }
 }
 
@@ -334,22 +340,33 @@ pub trait SourceLoader {
 impl SceneFile {
     /// Parses scene TOML; `path` names the file in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, SceneError> {
-        toml::from_str(text).map_err(|e| SceneError::Parse { path: path.to_owned(), message: e.to_string().trim_end().to_owned() })
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: path.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })
     }
 
     /// Reads and parses a scene file.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read { path: path.to_owned(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
         Self::parse(&text, path)
     }
 
     /// Builds the scene: loads sources (relative paths against `path`'s folder), places everything,
     /// frames the camera if the file does not place it, adds the key light if there is no light.
     pub fn resolve(&self, path: &Path, loader: &dyn SourceLoader) -> Result<Scene, SceneError> {
-        let invalid = |message: String| SceneError::Invalid { path: path.to_owned(), message };
+        let invalid = |message: String| SceneError::Invalid {
+            path: path.to_owned(),
+            message,
+        };
         let [width, height] = self.render.resolution;
         if width == 0 || height == 0 || width > 32768 || height > 32768 {
-            return Err(invalid(format!("render.resolution {width}x{height} is outside 1..=32768")));
+            return Err(invalid(format!(
+                "render.resolution {width}x{height} is outside 1..=32768"
+            )));
         }
         if self.render.spp == 0 {
             return Err(invalid("render.spp must be at least 1".into()));
@@ -367,15 +384,26 @@ impl SceneFile {
             background: self.render.background,
             ..RenderSettings::default()
         };
-        let camera = self.camera.resolve(&containers, f64::from(width) / f64::from(height)).map_err(invalid)?;
+        let camera = self
+            .camera
+            .resolve(&containers, f64::from(width) / f64::from(height))
+            .map_err(invalid)?;
         let mut lights = Vec::with_capacity(self.lights.len().max(1));
         for (index, spec) in self.lights.iter().enumerate() {
-            lights.push(spec.resolve().map_err(|m| invalid(format!("light {}: {m}", index + 1)))?);
+            lights.push(
+                spec.resolve()
+                    .map_err(|m| invalid(format!("light {}: {m}", index + 1)))?,
+            );
         }
         if lights.is_empty() && self.render.default_light {
             lights.push(key_light(&camera));
         }
-        Ok(Scene { containers, lights, camera, render })
+        Ok(Scene {
+            containers,
+            lights,
+            camera,
+            render,
+        })
     }
 }
 
@@ -387,31 +415,76 @@ fn check_finite(values: &[f64], what: &str) -> Result<(), String> {
 }
 
 impl ContainerSpec {
-    fn resolve(&self, index: usize, base: &Path, path: &Path, loader: &dyn SourceLoader) -> Result<Container, SceneError> {
-        let name = self.name.clone().unwrap_or_else(|| format!("container {}", index + 1));
-        let fail = |message: String| SceneError::Source { path: path.to_owned(), container: name.clone(), message };
+    fn resolve(
+        &self,
+        index: usize,
+        base: &Path,
+        path: &Path,
+        loader: &dyn SourceLoader,
+    ) -> Result<Container, SceneError> {
+        let name = self
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("container {}", index + 1));
+        let fail = |message: String| SceneError::Source {
+            path: path.to_owned(),
+            container: name.clone(),
+            message,
+        };
         let source = match (&self.file, &self.generator) {
-            (Some(_), Some(_)) => return Err(fail("give either `file` or `generator`, not both".into())),
+            (Some(_), Some(_)) => {
+                return Err(fail("give either `file` or `generator`, not both".into()));
+            }
             (None, None) => return Err(fail("needs a `file` or a `generator`".into())),
             (Some(file), None) => loader.load(&base.join(file), &self.grids).map_err(fail)?,
             (None, Some(g)) => {
-                let default = if g.kind == GeneratorKind::S1Smoke { 128 } else { 64 };
+                let default = if g.kind == GeneratorKind::S1Smoke {
+                    128
+                } else {
+                    64
+                };
                 let resolution = g.resolution.unwrap_or(default);
                 if !(2..=1024).contains(&resolution) {
-                    return Err(fail(format!("generator.resolution {resolution} is outside 2..=1024")));
+                    return Err(fail(format!(
+                        "generator.resolution {resolution} is outside 2..=1024"
+                    )));
                 }
                 let made = generate(g.kind, resolution, g.seed).map_err(|e| fail(e.to_string()))?;
-                LoadedSource { grids: made.grids, dimensions: made.dimensions, world_from_local: DMat4::IDENTITY }
+                LoadedSource {
+                    grids: made.grids,
+                    dimensions: made.dimensions,
+                    world_from_local: DMat4::IDENTITY,
+                }
             }
         };
-        let dimensions = self.dimensions.map(DVec3::from).unwrap_or(source.dimensions);
+        let dimensions = self
+            .dimensions
+            .map(DVec3::from)
+            .unwrap_or(source.dimensions);
         let s = &self.shading;
         let checks = [
             check_finite(&dimensions.to_array(), "dimensions"),
-            (dimensions.min_element() > 0.0).then_some(()).ok_or(format!("dimensions must be positive, found {dimensions}")),
-            (s.quality > 0.0 && s.quality <= 64.0).then_some(()).ok_or(format!("shading.quality {} is outside (0, 64]", s.quality)),
-            s.transparency.iter().all(|t| (0.0..=1.0).contains(t)).then_some(()).ok_or(format!("shading.transparency {:?} must lie in [0, 1]", s.transparency)),
-            (0.0..=1.0).contains(&s.edge_dropoff).then_some(()).ok_or(format!("shading.edge_dropoff {} must lie in [0, 1]", s.edge_dropoff)),
+            (dimensions.min_element() > 0.0)
+                .then_some(())
+                .ok_or(format!("dimensions must be positive, found {dimensions}")),
+            (s.quality > 0.0 && s.quality <= 64.0)
+                .then_some(())
+                .ok_or(format!("shading.quality {} is outside (0, 64]", s.quality)),
+            s.transparency
+                .iter()
+                .all(|t| (0.0..=1.0).contains(t))
+                .then_some(())
+                .ok_or(format!(
+                    "shading.transparency {:?} must lie in [0, 1]",
+                    s.transparency
+                )),
+            (0.0..=1.0)
+                .contains(&s.edge_dropoff)
+                .then_some(())
+                .ok_or(format!(
+                    "shading.edge_dropoff {} must lie in [0, 1]",
+                    s.edge_dropoff
+                )),
         ];
         for check in checks {
             check.map_err(&fail)?;
@@ -423,7 +496,10 @@ impl ContainerSpec {
             scale: self.scale.unwrap_or([1.0; 3]),
         };
         if transform.scale.iter().any(|&v| v == 0.0 || !v.is_finite()) {
-            return Err(fail(format!("scale {:?} must be finite and non-zero", transform.scale)));
+            return Err(fail(format!(
+                "scale {:?} must be finite and non-zero",
+                transform.scale
+            )));
         }
         Ok(Container {
             name: name.clone(),
@@ -462,21 +538,33 @@ impl CameraSpec {
                 return Err(format!("camera.{key} must be positive, found {v}"));
             }
         }
-        if !(self.far_clip > self.near_clip) {
-            return Err(format!("camera.far_clip {} must exceed near_clip {}", self.far_clip, self.near_clip));
+        if self.far_clip.is_nan() || self.far_clip <= self.near_clip {
+            return Err(format!(
+                "camera.far_clip {} must exceed near_clip {}",
+                self.far_clip, self.near_clip
+            ));
         }
         camera.world_from_view = match (self.eye, self.translate) {
             (Some(_), Some(_)) => return Err("camera: give `eye` or `translate`, not both".into()),
             (Some(eye), None) => {
                 let target = self.target.unwrap_or([0.0; 3]);
-                let (eye, target, up) = (DVec3::from(eye), DVec3::from(target), DVec3::from(self.up));
+                let (eye, target, up) =
+                    (DVec3::from(eye), DVec3::from(target), DVec3::from(self.up));
                 let forward = target - eye;
-                if forward.length() == 0.0 || forward.cross(up).length() < 1e-9 * forward.length() * up.length() {
+                if forward.length() == 0.0
+                    || forward.cross(up).length() < 1e-9 * forward.length() * up.length()
+                {
                     return Err("camera: eye, target and up must not be collinear".into());
                 }
                 look_at(eye, target, up)
             }
-            (None, Some(t)) => Transform { translate: t, rotate: self.rotate, rotate_order: self.rotate_order, scale: [1.0; 3] }.matrix(),
+            (None, Some(t)) => Transform {
+                translate: t,
+                rotate: self.rotate,
+                rotate_order: self.rotate_order,
+                scale: [1.0; 3],
+            }
+            .matrix(),
             (None, None) => frame(&mut camera, containers, aspect),
         };
         Ok(camera)
@@ -489,7 +577,11 @@ pub fn world_bounds(containers: &[Container]) -> Option<(DVec3, DVec3)> {
     for c in containers {
         let m = c.world_from_texture();
         for corner in 0..8 {
-            let u = DVec3::new((corner & 1) as f64, ((corner >> 1) & 1) as f64, (corner >> 2) as f64);
+            let u = DVec3::new(
+                (corner & 1) as f64,
+                ((corner >> 1) & 1) as f64,
+                (corner >> 2) as f64,
+            );
             let p = m.transform_point3(u);
             bounds = Some(bounds.map_or((p, p), |(lo, hi)| (lo.min(p), hi.max(p))));
         }
@@ -510,13 +602,24 @@ fn frame(camera: &mut Camera, containers: &[Container], aspect: f64) -> DMat4 {
     if camera.orthographic {
         camera.orthographic_width = 2.1 * radius * camera.horizontal_film_aperture / fw.min(fh);
     }
-    look_at(centre + DVec3::new(1.0, 0.75, 1.0).normalize() * distance, centre, DVec3::Y)
+    look_at(
+        centre + DVec3::new(1.0, 0.75, 1.0).normalize() * distance,
+        centre,
+        DVec3::Y,
+    )
 }
 
 /// The default key light: directional, from above left of the camera.
 pub fn key_light(camera: &Camera) -> Light {
-    let direction = camera.world_from_view.transform_vector3(DVec3::new(0.45, -0.65, -0.6)).normalize();
-    Light { kind: LightKind::Directional, direction: direction.as_vec3(), ..Light::default() }
+    let direction = camera
+        .world_from_view
+        .transform_vector3(DVec3::new(0.45, -0.65, -0.6))
+        .normalize();
+    Light {
+        kind: LightKind::Directional,
+        direction: direction.as_vec3(),
+        ..Light::default()
+    }
 }
 
 impl LightSpec {
@@ -525,7 +628,12 @@ impl LightSpec {
         let direction = match (self.direction, self.target, self.rotate) {
             (Some(d), None, None) => DVec3::from(d),
             (None, Some(t), None) => DVec3::from(t) - position,
-            (None, None, Some(r)) => Transform { rotate: r, ..Transform::default() }.matrix().transform_vector3(DVec3::NEG_Z),
+            (None, None, Some(r)) => Transform {
+                rotate: r,
+                ..Transform::default()
+            }
+            .matrix()
+            .transform_vector3(DVec3::NEG_Z),
             (None, None, None) => DVec3::NEG_Z,
             _ => return Err("give one of `direction`, `target` and `rotate`".into()),
         };
@@ -565,16 +673,29 @@ mod tests {
 
     #[test]
     fn unknown_key_names_the_key_and_the_file() {
-        let e = SceneFile::parse("[[container]]\nopacity_inptu = 3\n", Path::new("s.toml")).unwrap_err().to_string();
-        assert!(e.starts_with("s.toml:") && e.contains("opacity_inptu"), "{e}");
-        let e = SceneFile::parse("[[container]]\n[container.shading]\nopacity_inptu = 3\n", Path::new("s.toml")).unwrap_err().to_string();
+        let e = SceneFile::parse("[[container]]\nopacity_inptu = 3\n", Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("s.toml:") && e.contains("opacity_inptu"),
+            "{e}"
+        );
+        let e = SceneFile::parse(
+            "[[container]]\n[container.shading]\nopacity_inptu = 3\n",
+            Path::new("s.toml"),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("opacity_inptu"), "{e}");
     }
 
     #[test]
     fn generator_scene_resolves_with_a_framed_camera_and_key_light() {
         let text = "[[container]]\ngenerator = { kind = \"fire_ball\", resolution = 8 }\n[container.shading]\nopacity_input = \"density\"\n";
-        let scene = SceneFile::parse(text, Path::new("a.toml")).unwrap().resolve(Path::new("a.toml"), &NoFiles).unwrap();
+        let scene = SceneFile::parse(text, Path::new("a.toml"))
+            .unwrap()
+            .resolve(Path::new("a.toml"), &NoFiles)
+            .unwrap();
         assert_eq!(scene.lights.len(), 1);
         let c = scene.camera.project(4.0 / 3.0, DVec3::ZERO).unwrap();
         assert!(c.x.abs() < 1e-9 && c.y.abs() < 1e-9);
@@ -587,8 +708,15 @@ mod tests {
     #[test]
     fn missing_file_names_the_container_and_path() {
         let text = "[[container]]\nname = \"smoke\"\nfile = \"gone.vdb\"\n";
-        let e = SceneFile::parse(text, Path::new("dir/s.toml")).unwrap().resolve(Path::new("dir/s.toml"), &NoFiles).unwrap_err().to_string();
-        assert!(e.contains("dir/s.toml") && e.contains("smoke") && e.contains("dir/gone.vdb"), "{e}");
+        let e = SceneFile::parse(text, Path::new("dir/s.toml"))
+            .unwrap()
+            .resolve(Path::new("dir/s.toml"), &NoFiles)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("dir/s.toml") && e.contains("smoke") && e.contains("dir/gone.vdb"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -596,10 +724,20 @@ mod tests {
         for (text, needle) in [
             ("[render]\nresolution = [0, 10]\n", "resolution"),
             ("[camera]\nfocal_length = -1\n", "focal_length"),
-            ("[[container]]\ngenerator = { kind = \"s1_smoke\", resolution = 4 }\n[container.shading]\nquality = 0\n", "quality"),
-            ("[[light]]\ntype = \"spot\"\ndirection = [0, 0, 0]\n", "zero length"),
+            (
+                "[[container]]\ngenerator = { kind = \"s1_smoke\", resolution = 4 }\n[container.shading]\nquality = 0\n",
+                "quality",
+            ),
+            (
+                "[[light]]\ntype = \"spot\"\ndirection = [0, 0, 0]\n",
+                "zero length",
+            ),
         ] {
-            let e = SceneFile::parse(text, Path::new("b.toml")).unwrap().resolve(Path::new("b.toml"), &NoFiles).unwrap_err().to_string();
+            let e = SceneFile::parse(text, Path::new("b.toml"))
+                .unwrap()
+                .resolve(Path::new("b.toml"), &NoFiles)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(needle), "{text}: {e}");
         }
     }
@@ -607,7 +745,10 @@ mod tests {
     #[test]
     fn scale_in_the_transform_keeps_the_local_step() {
         let text = "[[container]]\ngenerator = { kind = \"s1_smoke\", resolution = 4 }\nscale = [3, 3, 3]\n";
-        let scene = SceneFile::parse(text, Path::new("c.toml")).unwrap().resolve(Path::new("c.toml"), &NoFiles).unwrap();
+        let scene = SceneFile::parse(text, Path::new("c.toml"))
+            .unwrap()
+            .resolve(Path::new("c.toml"), &NoFiles)
+            .unwrap();
         let p = crate::params::ContainerParams::new(&scene.containers[0], 0);
         // dimensions 1, 4 voxels → Δ = 0.25 local; a world unit is 1/3 local unit
         assert_eq!(p.step_local, 0.25);

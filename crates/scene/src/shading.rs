@@ -48,10 +48,21 @@ impl Input {
     pub fn from_maya(index: i64) -> Option<Self> {
         use Input::*;
         const ALL: [Input; 11] = [
-            Constant, XGradient, YGradient, ZGradient, CenterGradient, Density, Temperature, Fuel,
-            Pressure, Speed, DensityAndFuel,
+            Constant,
+            XGradient,
+            YGradient,
+            ZGradient,
+            CenterGradient,
+            Density,
+            Temperature,
+            Fuel,
+            Pressure,
+            Speed,
+            DensityAndFuel,
         ];
-        usize::try_from(index).ok().and_then(|i| ALL.get(i).copied())
+        usize::try_from(index)
+            .ok()
+            .and_then(|i| ALL.get(i).copied())
     }
 }
 
@@ -156,10 +167,22 @@ impl Dropoff {
     pub fn from_maya(index: i64) -> Option<Self> {
         use Dropoff::*;
         const ALL: [Dropoff; 12] = [
-            Off, Sphere, Cube, Cone, DoubleCone, XGradient, YGradient, ZGradient, NegXGradient,
-            NegYGradient, NegZGradient, UseFalloffGrid,
+            Off,
+            Sphere,
+            Cube,
+            Cone,
+            DoubleCone,
+            XGradient,
+            YGradient,
+            ZGradient,
+            NegXGradient,
+            NegYGradient,
+            NegZGradient,
+            UseFalloffGrid,
         ];
-        usize::try_from(index).ok().and_then(|i| ALL.get(i).copied())
+        usize::try_from(index)
+            .ok()
+            .and_then(|i| ALL.get(i).copied())
     }
 }
 
@@ -241,7 +264,10 @@ pub fn spot_factor(cos_theta: f32, cone_angle: f32, penumbra_angle: f32, dropoff
     }
     let theta = cos_theta.min(1.0).acos();
     let half = 0.5 * cone_angle;
-    let (inner, outer) = (half + penumbra_angle.min(0.0), half + penumbra_angle.max(0.0));
+    let (inner, outer) = (
+        half + penumbra_angle.min(0.0),
+        half + penumbra_angle.max(0.0),
+    );
     let edge = if theta <= inner {
         1.0
     } else if theta >= outer {
@@ -281,7 +307,13 @@ mod tests {
 
     #[test]
     fn inputs_at_known_points() {
-        let g = GridValues { density: 0.7, temperature: 2.0, fuel: 0.1, pressure: -1.0, speed: 1.0 };
+        let g = GridValues {
+            density: 0.7,
+            temperature: 2.0,
+            fuel: 0.1,
+            pressure: -1.0,
+            speed: 1.0,
+        };
         let u = Vec3::new(0.25, 0.5, 1.0);
         assert_eq!(input_value(Input::Constant, u, &g), 1.0);
         assert_eq!(input_value(Input::XGradient, u, &g), 0.75);
@@ -305,8 +337,16 @@ mod tests {
     #[test]
     fn transparency_to_extinction() {
         // Maya default τ = 0.25 → σ = 3α; τ = 0.5 → σ = α
-        assert!((sigma_from_transparency(1.0, Vec3::splat(0.25)) - Vec3::splat(3.0)).abs().max_element() < 1e-6);
-        assert_eq!(sigma_from_transparency(0.4, Vec3::splat(0.5)), Vec3::splat(0.4));
+        assert!(
+            (sigma_from_transparency(1.0, Vec3::splat(0.25)) - Vec3::splat(3.0))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+        assert_eq!(
+            sigma_from_transparency(0.4, Vec3::splat(0.5)),
+            Vec3::splat(0.4)
+        );
         assert_eq!(sigma_per_alpha(Vec3::ONE), Vec3::ZERO);
         assert!(sigma_per_alpha(Vec3::ZERO).x.is_finite());
     }
@@ -346,12 +386,21 @@ mod tests {
         // linear gradient: d = 1 − 0.95 = 0.05 → 0.25
         assert!((dropoff(p, Dropoff::XGradient, edge, 1.0) - 0.25).abs() < 1e-5);
         // cone: on the axis at z = −1 (apex) → 0; at z = +1 → d = 2
-        assert_eq!(dropoff(Vec3::new(0.5, 0.5, 0.0), Dropoff::Cone, edge, 1.0), 0.0);
-        assert_eq!(dropoff(Vec3::new(0.5, 0.5, 1.0), Dropoff::Cone, edge, 1.0), 1.0);
+        assert_eq!(
+            dropoff(Vec3::new(0.5, 0.5, 0.0), Dropoff::Cone, edge, 1.0),
+            0.0
+        );
+        assert_eq!(
+            dropoff(Vec3::new(0.5, 0.5, 1.0), Dropoff::Cone, edge, 1.0),
+            1.0
+        );
         // falloff grid: 0.25^(0.5/0.5) = 0.25
         assert!((dropoff(centre, Dropoff::UseFalloffGrid, 0.5, 0.25) - 0.25).abs() < 1e-6);
         // edge 0: a hard step
-        assert_eq!(dropoff(Vec3::new(0.99, 0.5, 0.5), Dropoff::Cube, 0.0, 1.0), 1.0);
+        assert_eq!(
+            dropoff(Vec3::new(0.99, 0.5, 0.5), Dropoff::Cube, 0.0, 1.0),
+            1.0
+        );
     }
 
     #[test]
@@ -380,7 +429,13 @@ mod tests {
     #[test]
     fn march_step_of_an_opaque_segment_gives_its_source() {
         let (mut c, mut t) = (Vec3::ZERO, Vec3::ONE);
-        march_step(&mut c, &mut t, Vec3::splat(1e4), Vec3::new(0.2, 0.4, 0.8), 1.0);
+        march_step(
+            &mut c,
+            &mut t,
+            Vec3::splat(1e4),
+            Vec3::new(0.2, 0.4, 0.8),
+            1.0,
+        );
         assert!((c - Vec3::new(0.2, 0.4, 0.8)).abs().max_element() < 1e-6);
         assert_eq!(t, Vec3::ZERO);
     }

@@ -25,7 +25,9 @@ impl RotateOrder {
     /// Maya's enum index (0 xyz, 1 yzx, 2 zxy, 3 xzy, 4 yxz, 5 zyx).
     pub fn from_maya(index: i64) -> Option<Self> {
         use RotateOrder::*;
-        [Xyz, Yzx, Zxy, Xzy, Yxz, Zyx].get(usize::try_from(index).ok()?).copied()
+        [Xyz, Yzx, Zxy, Xzy, Yxz, Zyx]
+            .get(usize::try_from(index).ok()?)
+            .copied()
     }
 
     /// The rotation of Euler angles `radians` (about X, Y, Z) applied in this order.
@@ -63,14 +65,21 @@ pub struct Transform {
 
 impl Default for Transform {
     fn default() -> Self {
-        Self { translate: [0.0; 3], rotate: [0.0; 3], rotate_order: RotateOrder::Xyz, scale: [1.0; 3] }
+        Self {
+            translate: [0.0; 3],
+            rotate: [0.0; 3],
+            rotate_order: RotateOrder::Xyz,
+            scale: [1.0; 3],
+        }
     }
 }
 
 impl Transform {
     /// The matrix `parent_from_local` = T · R · S.
     pub fn matrix(&self) -> DMat4 {
-        let r = self.rotate_order.quat(DVec3::from(self.rotate).map(f64::to_radians));
+        let r = self
+            .rotate_order
+            .quat(DVec3::from(self.rotate).map(f64::to_radians));
         DMat4::from_scale_rotation_translation(self.scale.into(), r, self.translate.into())
     }
 }
@@ -82,18 +91,29 @@ mod tests {
     #[test]
     fn xyz_applies_x_first() {
         // rotate x 90° then z 90°: +Y → +Z (about X) → stays +Z (about Z)
-        let t = Transform { rotate: [90.0, 0.0, 90.0], ..Transform::default() };
+        let t = Transform {
+            rotate: [90.0, 0.0, 90.0],
+            ..Transform::default()
+        };
         let v = t.matrix().transform_vector3(DVec3::Y);
         assert!((v - DVec3::Z).length() < 1e-12, "{v}");
         // zyx applies z first: +Y → −X (about Z) → −X (about X)
-        let t = Transform { rotate_order: RotateOrder::Zyx, ..t };
+        let t = Transform {
+            rotate_order: RotateOrder::Zyx,
+            ..t
+        };
         let v = t.matrix().transform_vector3(DVec3::Y);
         assert!((v - DVec3::NEG_X).length() < 1e-12, "{v}");
     }
 
     #[test]
     fn scale_then_rotate_then_translate() {
-        let t = Transform { translate: [1.0, 2.0, 3.0], rotate: [0.0, 0.0, 90.0], scale: [2.0, 1.0, 1.0], ..Transform::default() };
+        let t = Transform {
+            translate: [1.0, 2.0, 3.0],
+            rotate: [0.0, 0.0, 90.0],
+            scale: [2.0, 1.0, 1.0],
+            ..Transform::default()
+        };
         // +X scaled to 2, rotated to +2Y, moved by (1, 2, 3)
         let p = t.matrix().transform_point3(DVec3::X);
         assert!((p - DVec3::new(1.0, 4.0, 3.0)).length() < 1e-12, "{p}");

@@ -12,9 +12,21 @@ use std::time::Instant;
 
 /// The benchmark scenes: name, scene TOML, and whether the Mitsuba S1b image is its reference.
 pub const SCENES: [(&str, &str, bool); 3] = [
-    ("s1a", include_str!("../../../../examples/s1a-emission/scene.toml"), false),
-    ("s1b", include_str!("../../../../examples/s1-smoke/scene.toml"), true),
-    ("fire", include_str!("../../../../examples/fire/scene.toml"), false),
+    (
+        "s1a",
+        include_str!("../../../../examples/s1a-emission/scene.toml"),
+        false,
+    ),
+    (
+        "s1b",
+        include_str!("../../../../examples/s1-smoke/scene.toml"),
+        true,
+    ),
+    (
+        "fire",
+        include_str!("../../../../examples/fire/scene.toml"),
+        false,
+    ),
 ];
 
 /// Arguments of `nimbus bench`.
@@ -40,20 +52,29 @@ pub struct Args {
 /// Runs `nimbus bench`.
 pub fn run(args: Args) -> Result<()> {
     let (w, h) = args.res.split_once('x').context("--res must be WxH")?;
-    let resolution = [w.parse().context("--res width")?, h.parse().context("--res height")?];
+    let resolution = [
+        w.parse().context("--res width")?,
+        h.parse().context("--res height")?,
+    ];
     let bench_dir = args
         .bench_dir
         .clone()
         .or_else(|| std::env::var_os("NIMBUS_SHARED_DATA").map(|d| Path::new(&d).join("../bench")));
     let mitsuba = match &bench_dir {
-        Some(dir) => Some(nimbus_io::image::read(&dir.join("s1b_mitsuba_256spp.exr")).context("reading the Mitsuba reference")?),
+        Some(dir) => Some(
+            nimbus_io::image::read(&dir.join("s1b_mitsuba_256spp.exr"))
+                .context("reading the Mitsuba reference")?,
+        ),
         None => {
             eprintln!("NIMBUS_SHARED_DATA unset and no --bench-dir: no RMSE against Mitsuba");
             None
         }
     };
     let threads = rayon_threads();
-    println!("reference renderer, {}x{}, {threads} threads", resolution[0], resolution[1]);
+    println!(
+        "reference renderer, {}x{}, {threads} threads",
+        resolution[0], resolution[1]
+    );
     println!("| scene | spp | seconds | Msamples/s/core | RMSE vs Mitsuba |");
     println!("|---|---|---|---|---|");
     for (name, text, against_mitsuba) in SCENES {
@@ -71,12 +92,18 @@ pub fn run(args: Args) -> Result<()> {
             let seconds = start.elapsed().as_secs_f64();
             let samples = f64::from(resolution[0]) * f64::from(resolution[1]) * f64::from(spp);
             let rmse = match (&mitsuba, against_mitsuba) {
-                (Some(m), true) => image.difference(m).map_or("size differs".into(), |d| format!("{:.4}", d.rmse)),
+                (Some(m), true) => image
+                    .difference(m)
+                    .map_or("size differs".into(), |d| format!("{:.4}", d.rmse)),
                 _ => "–".into(),
             };
-            println!("| {name} | {spp} | {seconds:.2} | {:.3} | {rmse} |", samples / seconds / 1e6 / threads as f64);
+            println!(
+                "| {name} | {spp} | {seconds:.2} | {:.3} | {rmse} |",
+                samples / seconds / 1e6 / threads as f64
+            );
             if let Some(dir) = &args.out_dir {
-                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
                 let out = dir.join(format!("{name}-{spp}spp.exr"));
                 nimbus_io::image::write(&out, &image, scene.render.background, None)?;
             }

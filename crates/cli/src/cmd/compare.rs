@@ -23,7 +23,15 @@ pub fn run(args: Args) -> Result<()> {
     let a = nimbus_io::image::read(&args.a).context("reading the first image")?;
     let b = nimbus_io::image::read(&args.b).context("reading the second image")?;
     let Some(d) = a.difference(&b) else {
-        bail!("{} is {}x{} but {} is {}x{}", args.a.display(), a.width, a.height, args.b.display(), b.width, b.height);
+        bail!(
+            "{} is {}x{} but {} is {}x{}",
+            args.a.display(),
+            a.width,
+            a.height,
+            args.b.display(),
+            b.width,
+            b.height
+        );
     };
     println!("psnr      {:.2} dB", d.psnr);
     println!("rmse      {:.6}", d.rmse);
@@ -32,7 +40,8 @@ pub fn run(args: Args) -> Result<()> {
     println!("max alpha {:.6}", d.max_alpha);
     if let Some(path) = &args.diff {
         let heat = a.heat_map(&b, args.diff_scale).context("sizes differ")?;
-        nimbus_io::image::write(path, &heat, [0.0; 3], None).context("writing the difference image")?;
+        nimbus_io::image::write(path, &heat, [0.0; 3], None)
+            .context("writing the difference image")?;
         println!("diff      {}", path.display());
     }
     Ok(())

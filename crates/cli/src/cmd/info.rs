@@ -13,55 +13,123 @@ pub struct Args {
 
 /// Runs `nimbus info`.
 pub fn run(args: Args) -> Result<()> {
-    let extension = args.input.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let extension = args
+        .input
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("vdb") => vdb_info(&args),
         Some("toml") => scene_info(&args),
-        _ => bail!("{}: unknown file kind (nimbus info reads .vdb and .toml)", args.input.display()),
+        _ => bail!(
+            "{}: unknown file kind (nimbus info reads .vdb and .toml)",
+            args.input.display()
+        ),
     }
 }
 
 fn vdb_info(args: &Args) -> Result<()> {
-    let file = vdb::info(&args.input)?;
-    println!("{}: OpenVDB file version {}, library {}.{}, {} grid(s)", args.input.display(), file.file_version, file.library_version.0, file.library_version.1, file.grids.len());
-    for g in &file.grids {
+    let file = vdb::open(&args.input)?;
+    let infos = file.info()?;
+    let (major, minor) = file.library_version;
+    println!(
+        "{}: OpenVDB file version {}, library {major}.{minor}, {} grid(s)",
+        args.input.display(),
+        file.file_version,
+        infos.len()
+    );
+    for (g, descriptor) in infos.iter().zip(&file.grids) {
         println!("grid `{}`", g.name);
-        println!("  type        {} ({})", g.grid_type, g.value_type);
-        println!("  class       {}", g.class);
-        println!("  voxels      {} active", g.active_voxels);
+        println!(
+            "  type        {} ({})",
+            descriptor.type_name,
+            g.value_type.kind()
+        );
+        println!("  class       {}", class_name(g.class));
+        match g.active_voxels {
+            Some(n) => println!("  voxels      {n} active"),
+            None => println!("  voxels      not read ({} grid)", g.value_type.kind()),
+        }
         match g.active_bounds {
             Some((lo, hi)) => {
                 let size = hi - lo + 1;
-                println!("  bounds      [{}, {}, {}] .. [{}, {}, {}] ({}x{}x{})", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, size.x, size.y, size.z);
+                println!(
+                    "  bounds      [{}, {}, {}] .. [{}, {}, {}] ({}x{}x{} voxels)",
+                    lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, size.x, size.y, size.z
+                );
             }
             None => println!("  bounds      empty"),
         }
-        let v = g.voxel_size;
-        println!("  voxel size  {:.6} {:.6} {:.6}", v.x, v.y, v.z);
+        match g.voxel_size {
+            Some(v) => println!(
+                "  voxel size  {:.6} {:.6} {:.6} ({})",
+                v.x, v.y, v.z, g.map_type
+            ),
+            None => println!("  voxel size  unknown ({})", g.map_type),
+        }
         match g.value_range {
+            Some((lo, hi)) if g.value_type.is_vector() => {
+                println!("  values      |v| {lo:.6} .. {hi:.6}")
+            }
             Some((lo, hi)) => println!("  values      {lo:.6} .. {hi:.6}"),
             None => println!("  values      none"),
         }
-        if let Some(role) = vdb::Role::of_name(&g.name) {
-            println!("  nimbus      read as {role:?}");
+        match vdb::Role::for_grid_name(&g.name) {
+            Some(role) => println!("  nimbus      read as {}", role.name()),
+            None => println!("  nimbus      not read unless a scene names it"),
         }
     }
     Ok(())
 }
 
+fn class_name(class: vdb::GridClass) -> &'static str {
+    match class {
+        vdb::GridClass::FogVolume => "fog volume",
+        vdb::GridClass::LevelSet => "level set (not rendered: nimbus renders fog volumes)",
+        vdb::GridClass::Staggered => "staggered",
+        vdb::GridClass::Unknown => "unknown",
+    }
+}
+
 fn scene_info(args: &Args) -> Result<()> {
     let (file, base) = nimbus_io::scene::open(&args.input)?;
     let scene = file.resolve(&base, &nimbus_io::scene::FileLoader::default())?;
-    println!("{}: {} container(s), {} light(s), {}x{} at {} spp", args.input.display(), scene.containers.len(), scene.lights.len(), scene.render.width, scene.render.height, scene.render.spp);
+    println!(
+        "{}: {} container(s), {} light(s), {}x{} at {} spp",
+        args.input.display(),
+        scene.containers.len(),
+        scene.lights.len(),
+        scene.render.width,
+        scene.render.height,
+        scene.render.spp
+    );
     for c in &scene.containers {
         let r = c.resolution();
         let d = c.dimensions;
-        println!("container `{}`: {}x{}x{} voxels, dimensions {:.4} {:.4} {:.4}, step {:.5}", c.name, r.x, r.y, r.z, d.x, d.y, d.z, c.step_local());
+        println!(
+            "container `{}`: {}x{}x{} voxels, dimensions {:.4} {:.4} {:.4}, step {:.5}",
+            c.name,
+            r.x,
+            r.y,
+            r.z,
+            d.x,
+            d.y,
+            d.z,
+            c.step_local()
+        );
     }
     for l in &scene.lights {
-        println!("light {:?}: intensity {}, colour {:?}", l.kind, l.intensity, l.color.to_array());
+        println!(
+            "light {:?}: intensity {}, colour {:?}",
+            l.kind,
+            l.intensity,
+            l.color.to_array()
+        );
     }
     let eye = scene.camera.position();
-    println!("camera at ({:.4}, {:.4}, {:.4}), focal length {} mm", eye.x, eye.y, eye.z, scene.camera.focal_length);
+    println!(
+        "camera at ({:.4}, {:.4}, {:.4}), focal length {} mm",
+        eye.x, eye.y, eye.z, scene.camera.focal_length
+    );
     Ok(())
 }

@@ -67,11 +67,20 @@ pub struct Args {
 }
 
 fn parse_resolution(s: &str) -> Result<[u32; 2], String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("`{s}` is not WxH, e.g. 800x600"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=32768).contains(&n));
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not WxH, e.g. 800x600"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| (1..=32768).contains(&n))
+    };
     match (parse(w), parse(h)) {
         (Some(w), Some(h)) => Ok([w, h]),
-        _ => Err(format!("`{s}`: width and height must be whole numbers in 1..=32768")),
+        _ => Err(format!(
+            "`{s}`: width and height must be whole numbers in 1..=32768"
+        )),
     }
 }
 
@@ -141,7 +150,9 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn default_output(input: &Path) -> Result<PathBuf> {
-    let stem = input.file_stem().with_context(|| format!("{}: no file name to name the output after", input.display()))?;
+    let stem = input
+        .file_stem()
+        .with_context(|| format!("{}: no file name to name the output after", input.display()))?;
     let mut name = stem.to_os_string();
     name.push(".png");
     Ok(PathBuf::from(name))
@@ -154,8 +165,10 @@ pub fn render_reference(scene: &Scene, options: &Options) -> Image {
         indicatif::ProgressDrawTarget::stderr(),
     );
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let image = nimbus_reference::render(scene, options, &|rows| bar.set_position(u64::from(rows)));
     bar.finish_and_clear();
@@ -168,8 +181,14 @@ pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> St
     let floats = |v: &[f64]| Value::Array(v.iter().map(|&x| Value::Float(x)).collect());
     let r = &scene.render;
     let mut render = Table::new();
-    render.insert("renderer".into(), Value::String(format!("{renderer:?}").to_lowercase()));
-    render.insert("resolution".into(), Value::Array(vec![i64::from(r.width).into(), i64::from(r.height).into()]));
+    render.insert(
+        "renderer".into(),
+        Value::String(format!("{renderer:?}").to_lowercase()),
+    );
+    render.insert(
+        "resolution".into(),
+        Value::Array(vec![i64::from(r.width).into(), i64::from(r.height).into()]),
+    );
     render.insert("spp".into(), i64::from(r.spp).into());
     render.insert("seed".into(), i64::from(r.seed).into());
     render.insert("frame".into(), i64::from(r.frame).into());
@@ -182,13 +201,25 @@ pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> St
         ShadowRays::PerRay(n) => i64::from(n).into(),
     };
     reference.insert("shadow_rays".into(), shadow_rays);
-    reference.insert("filter".into(), Value::String(format!("{:?}", options.filter).to_lowercase()));
+    reference.insert(
+        "filter".into(),
+        Value::String(format!("{:?}", options.filter).to_lowercase()),
+    );
     let c = &scene.camera;
     let mut camera = Table::new();
     camera.insert("focal_length".into(), c.focal_length.into());
-    camera.insert("horizontal_film_aperture".into(), c.horizontal_film_aperture.into());
-    camera.insert("vertical_film_aperture".into(), c.vertical_film_aperture.into());
-    camera.insert("film_fit".into(), Value::String(format!("{:?}", c.film_fit).to_lowercase()));
+    camera.insert(
+        "horizontal_film_aperture".into(),
+        c.horizontal_film_aperture.into(),
+    );
+    camera.insert(
+        "vertical_film_aperture".into(),
+        c.vertical_film_aperture.into(),
+    );
+    camera.insert(
+        "film_fit".into(),
+        Value::String(format!("{:?}", c.film_fit).to_lowercase()),
+    );
     camera.insert("near_clip".into(), c.near_clip.into());
     camera.insert("far_clip".into(), c.far_clip.into());
     camera.insert("orthographic".into(), c.orthographic.into());
@@ -201,7 +232,15 @@ pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> St
         .map(|k| {
             let mut t = Table::new();
             t.insert("name".into(), Value::String(k.name.clone()));
-            t.insert("resolution".into(), Value::Array(k.resolution().to_array().map(|v| i64::from(v).into()).to_vec()));
+            t.insert(
+                "resolution".into(),
+                Value::Array(
+                    k.resolution()
+                        .to_array()
+                        .map(|v| i64::from(v).into())
+                        .to_vec(),
+                ),
+            );
             t.insert("dimensions".into(), floats(&k.dimensions.to_array()));
             t.insert("step_local".into(), k.step_local().into());
             Value::Table(t)
@@ -212,6 +251,9 @@ pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> St
     top.insert("reference".into(), Value::Table(reference));
     top.insert("camera".into(), Value::Table(camera));
     top.insert("container".into(), Value::Array(containers));
-    top.insert("lights".into(), i64::try_from(scene.lights.len()).unwrap_or(i64::MAX).into());
+    top.insert(
+        "lights".into(),
+        i64::try_from(scene.lights.len()).unwrap_or(i64::MAX).into(),
+    );
     toml::to_string(&top).unwrap_or_default()
 }
