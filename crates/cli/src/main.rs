@@ -29,7 +29,19 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // Any error exits with status 1, argument errors included (clap's own is 2).
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            let code = if err.use_stderr() {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            };
+            let _ = err.print();
+            return code;
+        }
+    };
     let result = match cli.command {
         Command::Render(args) => cmd::render::run(args),
         Command::Info(args) => cmd::info::run(args),

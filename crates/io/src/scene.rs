@@ -104,32 +104,27 @@ fn load_vdb(
     let volume = vdb::load_volume(path, &options)?;
     Ok(placement(
         &volume.index_to_world,
-        volume.index_min,
+        volume.texture_to_world(),
         volume.resolution,
         volume.grids,
     ))
 }
 
-/// The container of a dense box of voxels `index_min .. index_min + resolution` under `index_to_world`:
-/// dimensions are the box's size in world lengths along each index axis, and the transform keeps
-/// whatever rotation (or shear) the grid's map has.
+/// The container of a dense box of `resolution` voxels: its dimensions are the box's size in world
+/// lengths along each index axis, and its transform keeps whatever rotation (or shear) the grid's
+/// map has.
 fn placement(
     index_to_world: &DMat4,
-    index_min: glam::IVec3,
+    world_from_texture: DMat4,
     resolution: glam::UVec3,
     grids: nimbus_scene::grid::Grids,
 ) -> LoadedSource {
-    let n = resolution.as_dvec3();
     let voxel = DVec3::new(
         index_to_world.x_axis.truncate().length(),
         index_to_world.y_axis.truncate().length(),
         index_to_world.z_axis.truncate().length(),
     );
-    let dimensions = n * voxel;
-    // texture u ↔ continuous index c = index_min − ½ + u·n (voxel centres at integers)
-    let world_from_texture = *index_to_world
-        * DMat4::from_translation(index_min.as_dvec3() - 0.5)
-        * DMat4::from_scale(n);
+    let dimensions = resolution.as_dvec3() * voxel;
     let texture_from_local =
         DMat4::from_translation(DVec3::splat(0.5)) * DMat4::from_scale(dimensions.recip());
     LoadedSource {
@@ -142,14 +137,23 @@ fn placement(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{IVec3, UVec3};
+    use glam::UVec3;
 
     #[test]
     fn placement_of_the_s1_grid_is_the_unit_cube() {
         // voxel size 1/128, index (0,0,0) at −0.49609375: index_to_world = translate(−0.49609375)·scale(1/128)
         let m = DMat4::from_translation(DVec3::splat(-0.49609375))
             * DMat4::from_scale(DVec3::splat(1.0 / 128.0));
-        let s = placement(&m, IVec3::ZERO, UVec3::splat(128), Default::default());
+        // texture → index: c = u·128 − ½, so world = m·(u·128 − ½)
+        let world_from_texture = m
+            * DMat4::from_translation(DVec3::splat(-0.5))
+            * DMat4::from_scale(DVec3::splat(128.0));
+        let s = placement(
+            &m,
+            world_from_texture,
+            UVec3::splat(128),
+            Default::default(),
+        );
         assert!((s.dimensions - DVec3::ONE).length() < 1e-12);
         // local origin at the world origin, no rotation
         assert!(

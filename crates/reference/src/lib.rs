@@ -32,7 +32,10 @@ pub enum PixelFilter {
     Gaussian,
 }
 
-/// Reference-only settings (the scene's [`nimbus_scene::scene::RenderSettings`] give size, spp, seed).
+/// Reference-only settings (the scene's [`nimbus_scene::scene::RenderSettings`] give size, spp,
+/// seed). The defaults were chosen on S1b (docs/performance.md): marching finer than one sample per
+/// voxel changed nothing measurable, while 16 shadow rays per camera ray cut the noise more per
+/// second than more camera rays do.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     /// March this many times finer than the scene's quality asks (1 = the scene's step).
@@ -46,8 +49,8 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Self {
-            step_scale: 2.0,
-            shadow_rays: ShadowRays::PerRay(4),
+            step_scale: 1.0,
+            shadow_rays: ShadowRays::PerRay(16),
             filter: PixelFilter::Box,
         }
     }

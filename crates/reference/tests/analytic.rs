@@ -235,3 +235,149 @@ fn images_are_identical_on_any_thread_count() {
         .install(|| run(&s));
     assert_eq!(one, two);
 }
+
+/// A uniform, self-shadowed slab of σ = 1, d = 1, lit along the view direction: the lit integral is
+/// (1 − e^(−2σd))/2 (see `self_shadowed_slab_lit_from_the_camera`).
+fn lit_slab() -> Container {
+    let n = 256;
+    let grid = ScalarGrid::new(UVec3::new(1, 1, n), vec![1.0; n as usize]).unwrap();
+    let mut c = slab(1.0, 0.5, 1.0);
+    c.grids = Arc::new(Grids {
+        density: Some(grid),
+        ..Grids::default()
+    });
+    c.shading.opacity_input = Input::Density;
+    c.shading.density_scale = 1.0;
+    c.shading.opacity = Ramp::linear(&[(0.0, 0.0), (1.0, 1.0)]);
+    c.shading.color = Ramp::constant(Vec3::ONE);
+    c.shading.self_shadowing = true;
+    c
+}
+
+fn exact(scene: &Scene) -> Image {
+    render(
+        scene,
+        &Options {
+            shadow_rays: ShadowRays::All,
+            ..Options::default()
+        },
+        &|_| {},
+    )
+}
+
+#[test]
+fn real_lights_off_uses_the_built_in_light_only() {
+    // the built-in light shines from +Z (towards the camera side), brightness 2; the scene's own
+    // light would add light from the side and must be ignored
+    let mut c = lit_slab();
+    c.shading.real_lights = false;
+    c.shading.directional_light = [0.0, 0.0, 3.0];
+    c.shading.light_brightness = 2.0;
+    let side = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::X,
+        intensity: 5.0,
+        ..Light::default()
+    };
+    let p = centre(&exact(&scene(vec![c], vec![side], [0.0; 3])));
+    // 2 · (1 − e^−2)/2 = 0.864665
+    let expected = 1.0 - (-2.0f32).exp();
+    assert!((p[0] - expected).abs() < 4e-3, "{p:?} vs {expected}");
+}
+
+#[test]
+fn point_light_decays_with_distance() {
+    // a thin, unshadowed slab (σ = 0.01, d = 0.1) at distance 4 from a point light of intensity 32
+    // with quadratic decay: L = 32/4² = 2, so C = 2·(1 − e^−0.001)
+    let mut c = slab(0.01, 0.5, 0.1);
+    c.shading.color = Ramp::constant(Vec3::ONE);
+    let light = Light {
+        kind: LightKind::Point,
+        position: Vec3::new(0.0, 0.0, 4.0),
+        intensity: 32.0,
+        decay: nimbus_scene::shading::Decay::Quadratic,
+        ..Light::default()
+    };
+    let p = centre(&exact(&scene(vec![c], vec![light], [0.0; 3])));
+    let expected = 2.0 * (1.0 - (-0.001f32).exp());
+    // the pixel centre is a little off axis and the slab has depth: within 1 %
+    assert!((p[0] / expected - 1.0).abs() < 0.01, "{p:?} vs {expected}");
+}
+
+#[test]
+fn spot_light_lights_only_inside_its_cone() {
+    let mut c = slab(0.01, 0.5, 0.1);
+    c.shading.color = Ramp::constant(Vec3::ONE);
+    let inside = Light {
+        kind: LightKind::Spot,
+        position: Vec3::new(0.0, 0.0, 4.0),
+        direction: Vec3::NEG_Z,
+        ..Light::default()
+    };
+    // aimed 30° away: the slab is outside the 20° half angle
+    let away = Light {
+        direction: Vec3::new(0.5, 0.0, -(0.75f32).sqrt()),
+        ..inside
+    };
+    let lit = centre(&exact(&scene(vec![c.clone()], vec![inside], [0.0; 3])))[0];
+    let dark = centre(&exact(&scene(vec![c], vec![away], [0.0; 3])))[0];
+    assert!((lit - (1.0 - (-0.001f32).exp())).abs() < 1e-5, "{lit}");
+    assert_eq!(dark, 0.0);
+}
+
+#[test]
+fn ambient_light_is_unshadowed() {
+    // ambient intensity 0.5 on a self-shadowed slab: C = 0.5·(1 − e^−1) whatever the shadows
+    let light = Light {
+        kind: LightKind::Ambient,
+        intensity: 0.5,
+        ..Light::default()
+    };
+    let p = centre(&exact(&scene(vec![lit_slab()], vec![light], [0.0; 3])));
+    let expected = 0.5 * (1.0 - (-1.0f32).exp());
+    assert!((p[0] - expected).abs() < 1e-3, "{p:?} vs {expected}");
+}
+
+#[test]
+fn camera_inside_a_container_sees_only_what_is_in_front() {
+    // the camera at z = 0 inside a slab spanning z ∈ [−1, 1], looking down −Z: d = 1 → T = e^−1
+    let mut s = scene(vec![slab(1.0, 0.5, 2.0)], vec![], [1.0; 3]);
+    s.camera.world_from_view = nimbus_scene::camera::look_at(DVec3::ZERO, DVec3::NEG_Z, DVec3::Y);
+    s.camera.near_clip = 1e-4;
+    let p = centre(&run(&s));
+    assert!((p[0] - (-1.0f32).exp()).abs() < SLAB_TOLERANCE, "{p:?}");
+}
+
+#[test]
+fn another_container_casts_a_shadow_unless_told_not_to() {
+    // a receiver slab behind a caster slab of σ = 1, d = 0.5, both crossed by a light along −Z: the
+    // receiver (thin, σ = 0.01) sees L·e^−0.5 through the caster
+    let mut caster = slab(1.0, 0.5, 0.5);
+    caster.world_from_local = DMat4::from_translation(DVec3::new(0.0, 0.0, 1.0));
+    let mut receiver = slab(0.01, 0.5, 0.1);
+    receiver.shading.color = Ramp::constant(Vec3::ONE);
+    let light = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::NEG_Z,
+        ..Light::default()
+    };
+    let s = scene(
+        vec![caster.clone(), receiver.clone()],
+        vec![light],
+        [0.0; 3],
+    );
+    // seen through the caster too: C = e^−0.5 (camera) · e^−0.5 (light) · (1 − e^−0.001)
+    let expected = (-1.0f32).exp() * (1.0 - (-0.001f32).exp());
+    let p = centre(&exact(&s));
+    assert!((p[0] / expected - 1.0).abs() < 0.01, "{p:?} vs {expected}");
+    caster.shading.casts_shadows = false;
+    let p = centre(&exact(&scene(
+        vec![caster, receiver],
+        vec![light],
+        [0.0; 3],
+    )));
+    assert!(
+        (p[0] / (expected * 0.5f32.exp()) - 1.0).abs() < 0.01,
+        "{p:?}"
+    );
+}

@@ -56,7 +56,7 @@ pub struct Args {
     #[arg(long, default_value_t = Options::default().step_scale)]
     step_scale: f32,
     /// Reference: shadow rays per camera ray (a number), or `all` for one per step and light.
-    #[arg(long, default_value = "4", value_parser = parse_shadow_rays)]
+    #[arg(long, default_value = "16", value_parser = parse_shadow_rays)]
     shadow_rays: ShadowRays,
     /// Reference: pixel filter.
     #[arg(long, value_enum, default_value_t = Filter::Box)]

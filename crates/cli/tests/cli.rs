@@ -1,0 +1,335 @@
+//! The `nimbus` binary as a user runs it: exit status, messages on stderr, files left behind.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn nimbus(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nimbus"))
+        .args(args)
+        .output()
+        .expect("run nimbus")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh folder under target/test-output for one test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../target/test-output/cli")
+        .join(test);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn shared(test: &str) -> Option<PathBuf> {
+    match std::env::var_os("NIMBUS_SHARED_DATA") {
+        Some(d) => Some(PathBuf::from(d)),
+        None => {
+            eprintln!("NIMBUS_SHARED_DATA unset: skipped {test}");
+            None
+        }
+    }
+}
+
+/// A failed command: status 1, an error naming `needle`, no panic, and nothing left in `dir`
+/// but the inputs.
+fn assert_fails(o: &Output, needles: &[&str], dir: &Path, inputs: usize) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(1), "status; stderr: {err}");
+    assert!(
+        err.starts_with("error: ") || err.starts_with("error:"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    for needle in needles {
+        assert!(err.contains(needle), "stderr lacks `{needle}`: {err}");
+    }
+    let left = std::fs::read_dir(dir).unwrap().count();
+    assert_eq!(
+        left,
+        inputs,
+        "a failed render left files in {}",
+        dir.display()
+    );
+}
+
+fn example(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+        .join("scene.toml")
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn every_example_renders() {
+    let dir = scratch("every_example_renders");
+    for name in ["s1-smoke", "s1a-emission", "fire", "smoke-plume"] {
+        let out = dir.join(format!("{name}.png"));
+        let o = nimbus(&[
+            "render",
+            &example(name),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "64x48",
+            "--spp",
+            "1",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(out.is_file());
+    }
+}
+
+#[test]
+fn exr_output_carries_what_verbose_prints() {
+    let dir = scratch("exr_output_carries_what_verbose_prints");
+    let out = dir.join("f.exr");
+    let o = nimbus(&[
+        "render",
+        &example("fire"),
+        "-o",
+        out.to_str().unwrap(),
+        "--res",
+        "40x30",
+        "--spp",
+        "2",
+        "--verbose",
+        "--seed",
+        "9",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed = String::from_utf8(o.stdout).unwrap();
+    let settings: toml::Table = toml::from_str(&printed).expect("--verbose prints TOML");
+    assert_eq!(settings["render"]["spp"].as_integer(), Some(2));
+    assert_eq!(settings["render"]["seed"].as_integer(), Some(9));
+    assert_eq!(
+        settings["render"]["resolution"].as_array().unwrap().len(),
+        2
+    );
+    let image = nimbus_io::image::read(&out).unwrap();
+    assert_eq!((image.width, image.height), (40, 30));
+}
+
+#[test]
+fn compare_prints_metrics_and_writes_a_difference_image() {
+    let dir = scratch("compare_prints_metrics");
+    let (a, b, d) = (dir.join("a.exr"), dir.join("b.exr"), dir.join("d.png"));
+    for (path, seed) in [(&a, "1"), (&b, "2")] {
+        let o = nimbus(&[
+            "render",
+            &example("s1a-emission"),
+            "-o",
+            path.to_str().unwrap(),
+            "--res",
+            "32x24",
+            "--seed",
+            seed,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = nimbus(&[
+        "compare",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--diff",
+        d.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    for key in ["psnr", "rmse", "mean abs", "max abs"] {
+        assert!(text.contains(key), "{text}");
+    }
+    assert!(d.is_file());
+    // different sizes are an error naming both files
+    let small = dir.join("small.exr");
+    let o = nimbus(&[
+        "render",
+        &example("s1a-emission"),
+        "-o",
+        small.to_str().unwrap(),
+        "--res",
+        "8x8",
+    ]);
+    assert!(o.status.success());
+    let o = nimbus(&["compare", a.to_str().unwrap(), small.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("small.exr"));
+}
+
+#[test]
+fn broken_scene_files_name_the_file_and_the_problem() {
+    let dir = scratch("broken_scene_files");
+    let cases = [
+        (
+            "unknown-key.toml",
+            "[[container]]\ngenerator = { kind = \"s1_smoke\", resolution = 8 }\n[container.shading]\nopacity_inptu = \"density\"\n",
+            "opacity_inptu",
+        ),
+        ("syntax.toml", "[render\nspp = 2\n", "syntax.toml"),
+        (
+            "bad-enum.toml",
+            "[[container]]\ngenerator = { kind = \"s1_smoke\" }\n[container.shading]\ndropoff_shape = \"star\"\n",
+            "star",
+        ),
+        (
+            "missing-file.toml",
+            "[[container]]\nname = \"smoke\"\nfile = \"nowhere.vdb\"\n",
+            "nowhere.vdb",
+        ),
+        (
+            "bad-value.toml",
+            "[render]\nresolution = [0, 5]\n",
+            "resolution",
+        ),
+        (
+            "no-source.toml",
+            "[[container]]\nname = \"empty\"\n",
+            "needs a `file` or a `generator`",
+        ),
+        ("wrong-type.toml", "[render]\nspp = \"many\"\n", "spp"),
+    ];
+    for (name, text, _) in cases {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    for (name, _, needle) in cases {
+        let scene = dir.join(name);
+        let out = dir.join("out.png");
+        let o = nimbus(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_fails(&o, &[name, needle], &dir, cases.len());
+    }
+    // a missing scene file and an output format nimbus does not write
+    let o = nimbus(&[
+        "render",
+        dir.join("absent.toml").to_str().unwrap(),
+        "-o",
+        dir.join("o.png").to_str().unwrap(),
+    ]);
+    assert_fails(&o, &["absent.toml"], &dir, cases.len());
+    let o = nimbus(&[
+        "render",
+        &example("fire"),
+        "-o",
+        dir.join("o.jpg").to_str().unwrap(),
+    ]);
+    assert_fails(&o, &["o.jpg", ".png or .exr"], &dir, cases.len());
+}
+
+#[test]
+fn every_shared_vdb_renders_or_is_refused_with_a_reason() {
+    let Some(data) = shared("every_shared_vdb_renders_or_is_refused_with_a_reason") else {
+        return;
+    };
+    let dir = scratch("every_shared_vdb_renders");
+    let mut files: Vec<_> = std::fs::read_dir(data.join("vdb"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "vdb"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 5);
+    for file in files {
+        let out = dir.join(file.with_extension("png").file_name().unwrap());
+        let o = nimbus(&[
+            "render",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "80x60",
+        ]);
+        let info = nimbus(&["info", file.to_str().unwrap()]);
+        assert!(
+            info.status.success(),
+            "info {}: {}",
+            file.display(),
+            stderr(&info)
+        );
+        let listing = String::from_utf8(info.stdout).unwrap();
+        assert!(
+            listing.contains("grid `") && listing.contains("voxel size"),
+            "{listing}"
+        );
+        if listing.contains("level set") && !listing.contains("fog volume") {
+            assert_eq!(o.status.code(), Some(1));
+            assert!(stderr(&o).contains("is a level set"), "{}", stderr(&o));
+            assert!(!out.exists());
+        } else {
+            assert!(o.status.success(), "{}: {}", file.display(), stderr(&o));
+            assert!(out.is_file());
+        }
+    }
+}
+
+#[test]
+fn damaged_vdb_files_fail_cleanly() {
+    let Some(data) = shared("damaged_vdb_files_fail_cleanly") else {
+        return;
+    };
+    let dir = scratch("damaged_vdb_files");
+    let original = std::fs::read(data.join("vdb/vpt_box.vdb")).unwrap();
+    let mut flipped = original.clone();
+    for i in (200..flipped.len()).step_by(97) {
+        flipped[i] ^= 0x5a;
+    }
+    let mut absurd = original.clone();
+    // just past the header (magic, file and library versions, offsets flag, uuid): the file
+    // metadata's first count or length becomes 2³¹ − 1
+    absurd[8 + 4 + 4 + 4 + 1 + 36 + 4..][..4].copy_from_slice(&[0xff, 0xff, 0xff, 0x7f]);
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("truncated.vdb", original[..original.len() / 2].to_vec()),
+        ("header-only.vdb", original[..40].to_vec()),
+        ("zeros.vdb", vec![0; original.len()]),
+        ("flipped.vdb", flipped),
+        ("absurd.vdb", absurd),
+        ("empty.vdb", Vec::new()),
+    ];
+    for (name, bytes) in &cases {
+        std::fs::write(dir.join(name), bytes).unwrap();
+    }
+    for (name, _) in &cases {
+        let input = dir.join(name);
+        let out = dir.join("out.png");
+        let o = nimbus(&[
+            "render",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "40x30",
+        ]);
+        // a bit flip may land in voxel values and still give a valid file: then it renders
+        if o.status.success() && *name == "flipped.vdb" {
+            std::fs::remove_file(&out).unwrap();
+            continue;
+        }
+        assert_fails(&o, &[name], &dir, cases.len());
+        let info = nimbus(&["info", input.to_str().unwrap()]);
+        if !info.status.success() {
+            assert_fails(&info, &[name], &dir, cases.len());
+        }
+    }
+}
+
+#[test]
+fn a_huge_resolution_is_refused_before_rendering() {
+    let dir = scratch("huge_resolution");
+    let o = nimbus(&[
+        "render",
+        &example("fire"),
+        "-o",
+        dir.join("o.png").to_str().unwrap(),
+        "--res",
+        "100000x2",
+    ]);
+    assert_fails(&o, &["--res", "32768"], &dir, 0);
+}
