@@ -259,7 +259,8 @@ fn every_shared_vdb_renders_or_is_refused_with_a_reason() {
             listing.contains("grid `") && listing.contains("voxel size"),
             "{listing}"
         );
-        if listing.contains("level set") && !listing.contains("fog volume") {
+        let classes: Vec<&str> = listing.lines().filter_map(|l| l.trim().strip_prefix("class")).map(str::trim).collect();
+        if classes.iter().all(|c| c.starts_with("level set")) {
             assert_eq!(o.status.code(), Some(1));
             assert!(stderr(&o).contains("is a level set"), "{}", stderr(&o));
             assert!(!out.exists());
@@ -332,4 +333,43 @@ fn a_huge_resolution_is_refused_before_rendering() {
         "100000x2",
     ]);
     assert_fails(&o, &["--res", "32768"], &dir, 0);
+}
+
+#[test]
+fn sequences_number_their_frames_and_resume() {
+    let dir = scratch("sequences");
+    let pattern = dir.join("f.####.png");
+    let args = |extra: &[&str]| {
+        let mut a = vec!["render", "--res", "24x16"];
+        a.push(Box::leak(example("s1a-emission").into_boxed_str()));
+        a.extend_from_slice(&["-o", pattern.to_str().unwrap(), "--frames", "1-5x2"]);
+        a.extend_from_slice(extra);
+        nimbus(&a)
+    };
+    let o = args(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["f.0001.png", "f.0003.png", "f.0005.png"]);
+    // resume: an existing frame is kept as it is, a missing one is rendered again
+    std::fs::write(dir.join("f.0003.png"), b"kept").unwrap();
+    std::fs::remove_file(dir.join("f.0005.png")).unwrap();
+    let o = args(&["--skip-existing"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(dir.join("f.0003.png")).unwrap(), b"kept");
+    assert!(dir.join("f.0005.png").is_file());
+    // a sequence into one file name is refused before rendering
+    let o = nimbus(&[
+        "render",
+        &example("s1a-emission"),
+        "-o",
+        dir.join("one.png").to_str().unwrap(),
+        "--frames",
+        "1-2",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("needs `#`"), "{}", stderr(&o));
 }

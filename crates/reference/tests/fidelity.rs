@@ -3,7 +3,7 @@
 
 use nimbus_reference::{Options, render};
 use nimbus_scene::generate::{GeneratorKind, generate};
-use nimbus_scene::scene::{GridNames, LoadedSource, SceneFile, SourceLoader};
+use nimbus_scene::scene::{LoadedSource, SceneFile, SourceLoader, SourceRequest};
 use std::path::{Path, PathBuf};
 
 /// The bound: Mitsuba's own image carries ≈ 0.008 RMSE of noise, so this is near the floor.
@@ -21,8 +21,11 @@ fn bench_dir(test: &str) -> Option<PathBuf> {
 
 struct NoFiles;
 impl SourceLoader for NoFiles {
-    fn load(&self, path: &Path, _: &GridNames) -> Result<LoadedSource, String> {
-        Err(format!("{}: the example needs no files", path.display()))
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+        Err(format!(
+            "{}: the example needs no files",
+            request.path.display()
+        ))
     }
 }
 

@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod fluid;
+pub mod frames;
 pub mod generate;
 pub mod grid;
 pub mod image;

@@ -7,6 +7,7 @@
 
 use crate::camera::{Camera, FilmFit, look_at};
 use crate::fluid::{Container, FluidShading};
+use crate::frames::{FrameExpr, substitute_frame};
 use crate::generate::{GeneratorKind, generate};
 use crate::grid::Grids;
 use crate::light::{Light, LightKind};
@@ -256,6 +257,11 @@ pub struct ContainerSpec {
     pub generator: Option<GeneratorSpec>,
     /// Grid names in `file` for each role.
     pub grids: GridNames,
+    /// Which frame of the file to read: a number or an expression of `frame`, the frame being
+    /// rendered (default: that frame). A run of `#` in `file` is replaced by it, zero-padded.
+    pub frame: Option<FrameExpr>,
+    /// The fluid shape to read from a cache holding several (default: the only or first one).
+    pub shape: Option<String>,
     /// Maya `dimensions` in local units (the source's own size).
     pub dimensions: Option<[f64; 3]>,
     /// `translate`.
@@ -331,10 +337,23 @@ pub struct LoadedSource {
     pub world_from_local: DMat4,
 }
 
+/// What a container asks of a grid file.
+#[derive(Clone, Copy, Debug)]
+pub struct SourceRequest<'a> {
+    /// The file, resolved against the scene's folder and with `#` replaced by the frame.
+    pub path: &'a Path,
+    /// Grid names for each role.
+    pub names: &'a GridNames,
+    /// The frame to read (caches and sequences).
+    pub frame: f64,
+    /// The fluid shape to read, where a file holds several.
+    pub shape: Option<&'a str>,
+}
+
 /// Loads grid files; nimbus-io implements it for the formats it reads.
 pub trait SourceLoader {
-    /// Loads `path` (already resolved against the scene's folder), mapping grid names by `names`.
-    fn load(&self, path: &Path, names: &GridNames) -> Result<LoadedSource, String>;
+    /// Loads what `request` names.
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String>;
 }
 
 impl SceneFile {
@@ -355,9 +374,20 @@ impl SceneFile {
         Self::parse(&text, path)
     }
 
-    /// Builds the scene: loads sources (relative paths against `path`'s folder), places everything,
-    /// frames the camera if the file does not place it, adds the key light if there is no light.
+    /// Builds the scene at frame 1 (see [`SceneFile::resolve_frame`]).
     pub fn resolve(&self, path: &Path, loader: &dyn SourceLoader) -> Result<Scene, SceneError> {
+        self.resolve_frame(path, loader, 1)
+    }
+
+    /// Builds the scene for `frame`: loads sources (relative paths against `path`'s folder), places
+    /// everything, frames the camera if the file does not place it, adds the key light if there is
+    /// no light.
+    pub fn resolve_frame(
+        &self,
+        path: &Path,
+        loader: &dyn SourceLoader,
+        frame: i32,
+    ) -> Result<Scene, SceneError> {
         let invalid = |message: String| SceneError::Invalid {
             path: path.to_owned(),
             message,
@@ -374,7 +404,7 @@ impl SceneFile {
         let base = path.parent().unwrap_or(Path::new("."));
         let mut containers = Vec::with_capacity(self.containers.len());
         for (index, spec) in self.containers.iter().enumerate() {
-            containers.push(spec.resolve(index, base, path, loader)?);
+            containers.push(spec.resolve(index, base, path, loader, frame)?);
         }
         let render = RenderSettings {
             width,
@@ -382,6 +412,7 @@ impl SceneFile {
             spp: self.render.spp,
             seed: self.render.seed,
             background: self.render.background,
+            frame,
             ..RenderSettings::default()
         };
         let camera = self
@@ -421,6 +452,7 @@ impl ContainerSpec {
         base: &Path,
         path: &Path,
         loader: &dyn SourceLoader,
+        frame: i32,
     ) -> Result<Container, SceneError> {
         let name = self
             .name
@@ -436,7 +468,23 @@ impl ContainerSpec {
                 return Err(fail("give either `file` or `generator`, not both".into()));
             }
             (None, None) => return Err(fail("needs a `file` or a `generator`".into())),
-            (Some(file), None) => loader.load(&base.join(file), &self.grids).map_err(fail)?,
+            (Some(file), None) => {
+                let cache_frame = match &self.frame {
+                    Some(expr) => expr
+                        .eval(f64::from(frame))
+                        .map_err(|e| fail(format!("frame: {e}")))?,
+                    None => f64::from(frame),
+                };
+                let file = substitute_frame(&file.to_string_lossy(), cache_frame.round() as i32);
+                let file = base.join(file);
+                let request = SourceRequest {
+                    path: &file,
+                    names: &self.grids,
+                    frame: cache_frame,
+                    shape: self.shape.as_deref(),
+                };
+                loader.load(&request).map_err(fail)?
+            }
             (None, Some(g)) => {
                 let default = if g.kind == GeneratorKind::S1Smoke {
                     128
@@ -666,9 +714,34 @@ mod tests {
 
     struct NoFiles;
     impl SourceLoader for NoFiles {
-        fn load(&self, path: &Path, _: &GridNames) -> Result<LoadedSource, String> {
-            Err(format!("{}: no such file", path.display()))
+        fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+            Err(format!(
+                "{}: no such file (frame {})",
+                request.path.display(),
+                request.frame
+            ))
         }
+    }
+
+    #[test]
+    fn file_names_and_cache_frames_follow_the_frame() {
+        let text = "[[container]]\nfile = \"cache/smoke.####.vdb\"\nframe = \"frame * 2\"\n";
+        let file = SceneFile::parse(text, Path::new("s.toml")).unwrap();
+        let e = file
+            .resolve_frame(Path::new("s.toml"), &NoFiles, 6)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("cache/smoke.0012.vdb") && e.contains("frame 12"),
+            "{e}"
+        );
+        let text = "[[container]]\nfile = \"c.xml\"\nframe = \"frame +\"\n";
+        let e = SceneFile::parse(text, Path::new("s.toml"))
+            .unwrap()
+            .resolve(Path::new("s.toml"), &NoFiles)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("frame:"), "{e}");
     }
 
     #[test]

@@ -92,8 +92,12 @@ fn class_name(class: vdb::GridClass) -> &'static str {
 }
 
 fn scene_info(args: &Args) -> Result<()> {
-    let (file, base) = nimbus_io::scene::open(&args.input)?;
-    let scene = file.resolve(&base, &nimbus_io::scene::FileLoader::default())?;
+    let input = nimbus_io::scene::open(&args.input)?;
+    let scene = input.resolve(
+        1,
+        &Default::default(),
+        &nimbus_io::scene::FileLoader::default(),
+    )?;
     println!(
         "{}: {} container(s), {} light(s), {}x{} at {} spp",
         args.input.display(),

@@ -1,7 +1,9 @@
 //! `nimbus render`: a scene file or a grid file to an image.
 
 use anyhow::{Context, Result, bail};
+use nimbus_io::scene::{FileLoader, Overrides};
 use nimbus_reference::{Options, PixelFilter, ShadowRays};
+use nimbus_scene::frames::{FrameRange, has_frame_pattern, substitute_frame};
 use nimbus_scene::image::Image;
 use nimbus_scene::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -46,9 +48,16 @@ pub struct Args {
     /// Seed of the jitter (default: the scene's, else 0).
     #[arg(long)]
     seed: Option<u32>,
-    /// Frame number (enters the jitter hash).
-    #[arg(long, default_value_t = 1)]
+    /// Frame to render (enters the jitter hash; selects cache frames and `####` file names).
+    #[arg(long, default_value_t = 1, conflicts_with = "frames")]
     frame: i32,
+    /// A sequence: A-B or A-BxSTEP. The output name needs a run of `#` for the frame number
+    /// (out/frame.####.exr); each frame is written as soon as it is done.
+    #[arg(long, value_parser = FrameRange::parse)]
+    frames: Option<FrameRange>,
+    /// In a sequence, skip frames whose output file already exists (resume an interrupted run).
+    #[arg(long)]
+    skip_existing: bool,
     /// No jitter: pixel centres and fixed march offsets, for sample-for-sample comparisons.
     #[arg(long)]
     no_jitter: bool,
@@ -104,24 +113,28 @@ pub fn run(args: Args) -> Result<()> {
     }
     let output = match &args.output {
         Some(p) => p.clone(),
-        None => default_output(&args.input)?,
+        None => default_output(&args.input, args.frames.is_some())?,
     };
     // Fail on a bad output name before spending time on the render.
     nimbus_io::image::Kind::of(&output)?;
-
-    let (mut file, base) = nimbus_io::scene::open(&args.input)?;
-    if let Some(res) = args.res {
-        file.render.resolution = res;
+    let pattern = output.to_string_lossy().into_owned();
+    let frames = args.frames.unwrap_or(FrameRange {
+        first: args.frame,
+        last: args.frame,
+        step: 1,
+    });
+    if frames.len() > 1 && !has_frame_pattern(&pattern) {
+        bail!(
+            "{pattern}: a sequence needs `#` in the output name for the frame number (e.g. out/frame.####.exr)"
+        );
     }
-    if let Some(spp) = args.spp {
-        file.render.spp = spp;
-    }
-    if let Some(seed) = args.seed {
-        file.render.seed = seed;
-    }
-    let mut scene = file.resolve(&base, &nimbus_io::scene::FileLoader::default())?;
-    scene.render.jitter = !args.no_jitter;
-    scene.render.frame = args.frame;
+    let input = nimbus_io::scene::open(&args.input)?;
+    let overrides = Overrides {
+        resolution: args.res,
+        spp: args.spp,
+        seed: args.seed,
+    };
+    let loader = FileLoader::default();
     let options = Options {
         step_scale: args.step_scale,
         shadow_rays: args.shadow_rays,
@@ -130,46 +143,73 @@ pub fn run(args: Args) -> Result<()> {
             Filter::Gaussian => PixelFilter::Gaussian,
         },
     };
-    let settings = settings_toml(&scene, &options, args.renderer);
-    if args.verbose {
-        print!("{settings}");
+    let sequence = frames.len() > 1;
+    let bar = progress_bar(frames.len() as u64, "frames");
+    for frame in frames.frames() {
+        let out = PathBuf::from(substitute_frame(&pattern, frame));
+        if args.skip_existing && out.exists() {
+            bar.inc(1);
+            continue;
+        }
+        let mut scene = input
+            .resolve(frame, &overrides, &loader)
+            .with_context(|| format!("frame {frame}"))?;
+        scene.render.jitter = !args.no_jitter;
+        let settings = settings_toml(&scene, &options, args.renderer);
+        if args.verbose {
+            bar.suspend(|| print!("{settings}"));
+        }
+        let start = Instant::now();
+        let image = if sequence {
+            nimbus_reference::render(&scene, &options, &|_| {})
+        } else {
+            render_reference(&scene, &options)
+        };
+        let seconds = start.elapsed().as_secs_f64();
+        nimbus_io::image::write(&out, &image, scene.render.background, Some(&settings))
+            .with_context(|| format!("writing {}", out.display()))?;
+        let r = &scene.render;
+        bar.suspend(|| {
+            eprintln!(
+                "{}: {}x{} at {} spp in {seconds:.2} s (reference)",
+                out.display(),
+                r.width,
+                r.height,
+                r.spp
+            )
+        });
+        bar.inc(1);
     }
-    let start = Instant::now();
-    let image = render_reference(&scene, &options);
-    let seconds = start.elapsed().as_secs_f64();
-    nimbus_io::image::write(&output, &image, scene.render.background, Some(&settings))
-        .with_context(|| format!("writing {}", output.display()))?;
-    eprintln!(
-        "{}: {}x{} at {} spp in {seconds:.2} s (reference)",
-        output.display(),
-        image.width,
-        image.height,
-        scene.render.spp
-    );
+    bar.finish_and_clear();
     Ok(())
 }
 
-fn default_output(input: &Path) -> Result<PathBuf> {
+fn default_output(input: &Path, sequence: bool) -> Result<PathBuf> {
     let stem = input
         .file_stem()
         .with_context(|| format!("{}: no file name to name the output after", input.display()))?;
     let mut name = stem.to_os_string();
-    name.push(".png");
+    name.push(if sequence { ".####.png" } else { ".png" });
     Ok(PathBuf::from(name))
 }
 
-/// Renders with the reference, with a progress bar on a terminal.
-pub fn render_reference(scene: &Scene, options: &Options) -> Image {
+/// A progress bar on stderr (drawn only on a terminal) counting `len` `unit`.
+fn progress_bar(len: u64, unit: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::with_draw_target(
-        Some(u64::from(scene.render.height)),
+        Some(len),
         indicatif::ProgressDrawTarget::stderr(),
     );
+    let template = format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, eta {{eta}}");
     bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(&template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    bar
+}
+
+/// Renders with the reference, with a progress bar over rows on a terminal.
+pub fn render_reference(scene: &Scene, options: &Options) -> Image {
+    let bar = progress_bar(u64::from(scene.render.height), "rows");
     let image = nimbus_reference::render(scene, options, &|rows| bar.set_position(u64::from(rows)));
     bar.finish_and_clear();
     image
