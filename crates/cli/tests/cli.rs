@@ -259,7 +259,11 @@ fn every_shared_vdb_renders_or_is_refused_with_a_reason() {
             listing.contains("grid `") && listing.contains("voxel size"),
             "{listing}"
         );
-        let classes: Vec<&str> = listing.lines().filter_map(|l| l.trim().strip_prefix("class")).map(str::trim).collect();
+        let classes: Vec<&str> = listing
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("class"))
+            .map(str::trim)
+            .collect();
         if classes.iter().all(|c| c.starts_with("level set")) {
             assert_eq!(o.status.code(), Some(1));
             assert!(stderr(&o).contains("is a level set"), "{}", stderr(&o));

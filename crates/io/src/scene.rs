@@ -4,7 +4,8 @@
 use crate::vdb;
 use glam::{DMat4, DVec3};
 use nimbus_scene::scene::{
-    ContainerSpec, GridNames, LoadedSource, Scene, SceneError, SceneFile, SourceLoader, SourceRequest,
+    ContainerSpec, GridNames, LoadedSource, Scene, SceneError, SceneFile, SourceLoader,
+    SourceRequest,
 };
 use std::path::{Path, PathBuf};
 
@@ -34,31 +35,54 @@ pub struct Overrides {
 /// Opens `path`: a `.toml` scene file, or a `.vdb` that becomes a one-container scene with Maya's
 /// default shading (self-shadowing on), an automatically framed camera and the default key light.
 pub fn open(path: &Path) -> Result<Input, SceneError> {
-    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("vdb") => {
             // Maya's default shading, except that the key light's shadows are on: a volume lit
             // without them renders as a flat silhouette.
             let mut container = ContainerSpec {
                 name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
-                file: Some(path.file_name().map(PathBuf::from).unwrap_or_else(|| path.to_owned())),
+                file: Some(
+                    path.file_name()
+                        .map(PathBuf::from)
+                        .unwrap_or_else(|| path.to_owned()),
+                ),
                 ..ContainerSpec::default()
             };
             container.shading.self_shadowing = true;
-            let file = SceneFile { containers: vec![container], ..SceneFile::default() };
-            Ok(Input::Scene { file, path: path.to_owned() })
+            let file = SceneFile {
+                containers: vec![container],
+                ..SceneFile::default()
+            };
+            Ok(Input::Scene {
+                file,
+                path: path.to_owned(),
+            })
         }
-        Some("toml") => Ok(Input::Scene { file: SceneFile::read(path)?, path: path.to_owned() }),
+        Some("toml") => Ok(Input::Scene {
+            file: SceneFile::read(path)?,
+            path: path.to_owned(),
+        }),
         _ => Err(SceneError::Invalid {
             path: path.to_owned(),
-            message: "unknown input kind: nimbus renders scene files (.toml) and OpenVDB files (.vdb)".into(),
+            message:
+                "unknown input kind: nimbus renders scene files (.toml) and OpenVDB files (.vdb)"
+                    .into(),
         }),
     }
 }
 
 impl Input {
     /// The scene at `frame`, with `overrides` applied, grid files read through `loader`.
-    pub fn resolve(&self, frame: i32, overrides: &Overrides, loader: &FileLoader) -> Result<Scene, SceneError> {
+    pub fn resolve(
+        &self,
+        frame: i32,
+        overrides: &Overrides,
+        loader: &FileLoader,
+    ) -> Result<Scene, SceneError> {
         match self {
             Input::Scene { file, path } => {
                 let mut file = file.clone();
@@ -86,17 +110,27 @@ pub struct FileLoader {
 
 impl Default for FileLoader {
     fn default() -> Self {
-        Self { max_dense_voxels: vdb::DEFAULT_MAX_DENSE_VOXELS }
+        Self {
+            max_dense_voxels: vdb::DEFAULT_MAX_DENSE_VOXELS,
+        }
     }
 }
 
 impl SourceLoader for FileLoader {
     fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
         let path = request.path;
-        let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
         match extension.as_deref() {
-            Some("vdb") => load_vdb(path, request.names, self.max_dense_voxels).map_err(|e| e.to_string()),
-            _ => Err(format!("{}: unknown grid file kind (nimbus reads .vdb)", path.display())),
+            Some("vdb") => {
+                load_vdb(path, request.names, self.max_dense_voxels).map_err(|e| e.to_string())
+            }
+            _ => Err(format!(
+                "{}: unknown grid file kind (nimbus reads .vdb)",
+                path.display()
+            )),
         }
     }
 }
