@@ -377,3 +377,107 @@ fn sequences_number_their_frames_and_resume() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("needs `#`"), "{}", stderr(&o));
 }
+
+/// Writes a three-frame fire cache (frames 1–3) and returns its description.
+fn fire_cache(
+    dir: &Path,
+    kind: nimbus_io::ncache::CacheKind,
+    format: nimbus_io::ncache::Format,
+) -> PathBuf {
+    use nimbus_scene::generate::{GeneratorKind, generate};
+    let frames: Vec<_> = (1..=3)
+        .map(|seed| generate(GeneratorKind::FireBall, 10, seed).unwrap().grids)
+        .collect();
+    let refs: Vec<(i32, &nimbus_scene::grid::Grids)> = frames
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (i as i32 + 1, g))
+        .collect();
+    nimbus_io::ncache::write_fluid(
+        dir,
+        "fire",
+        "fireShape",
+        kind,
+        format,
+        250,
+        &refs,
+        [2.0, 2.0, 2.0],
+    )
+    .unwrap()
+}
+
+#[test]
+fn ncache_sequences_render_and_report() {
+    use nimbus_io::ncache::{CacheKind, Format};
+    let dir = scratch("ncache_sequences");
+    let xml = fire_cache(&dir, CacheKind::OneFilePerFrame, Format::Mcc);
+    let info = nimbus(&["info", xml.to_str().unwrap()]);
+    assert!(info.status.success(), "{}", stderr(&info));
+    let text = String::from_utf8(info.stdout).unwrap();
+    assert!(
+        text.contains("fireShape_density")
+            && text.contains("3 with data")
+            && text.contains("10x10x10"),
+        "{text}"
+    );
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let pattern = out.join("f.####.png");
+    let o = nimbus(&[
+        "render",
+        xml.to_str().unwrap(),
+        "--frames",
+        "1-3",
+        "-o",
+        pattern.to_str().unwrap(),
+        "--res",
+        "32x24",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 3);
+    // the frames differ: each reads its own cache frame
+    let a = nimbus_io::image::read(&out.join("f.0001.png")).unwrap();
+    let b = nimbus_io::image::read(&out.join("f.0002.png")).unwrap();
+    assert!(a.difference(&b).unwrap().max_abs > 0.01);
+    // a scene file pointing at the cache with a frame expression
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, "[[container]]\nfile = \"fire.xml\"\nframe = \"frame + 1\"\n[container.shading]\nincandescence_input = \"temperature\"\n").unwrap();
+    let o = nimbus(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.join("s.png").to_str().unwrap(),
+        "--res",
+        "32x24",
+        "--frame",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // frame 3 + 1 is not in the cache: the error names the frames there are
+    let o = nimbus(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.join("t.png").to_str().unwrap(),
+        "--frame",
+        "3",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("fire.xml") && stderr(&o).contains("frame 4"),
+        "{}",
+        stderr(&o)
+    );
+    // a missing data file names the path expected
+    std::fs::remove_file(dir.join("fireFrame2.mc")).unwrap();
+    let o = nimbus(&[
+        "render",
+        xml.to_str().unwrap(),
+        "--frame",
+        "2",
+        "-o",
+        dir.join("m.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("fireFrame2.mc"), "{}", stderr(&o));
+}

@@ -2,5 +2,7 @@
 //! loader that reads grid files for scene files.
 
 pub mod image;
+pub mod maya_ascii;
+pub mod ncache;
 pub mod scene;
 pub mod vdb;

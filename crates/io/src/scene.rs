@@ -1,11 +1,13 @@
 //! Scene loading: scene files (.toml) and grid files rendered directly (.vdb), and the
 //! [`SourceLoader`] that reads the grid files a scene names.
 
-use crate::vdb;
+use crate::maya_ascii::{self, Contents, MayaScene};
+use crate::{ncache, vdb};
 use glam::{DMat4, DVec3};
+use nimbus_scene::fluid::Container;
 use nimbus_scene::scene::{
-    ContainerSpec, GridNames, LoadedSource, Scene, SceneError, SceneFile, SourceLoader,
-    SourceRequest,
+    ContainerSpec, GridNames, LoadedSource, RenderSettings, Scene, SceneError, SceneFile,
+    SourceLoader, SourceRequest,
 };
 use std::path::{Path, PathBuf};
 
@@ -19,6 +21,15 @@ pub enum Input {
         /// The path its relative paths resolve against.
         path: PathBuf,
     },
+    /// A Maya ASCII scene: its fluids, lights and cameras.
+    Maya(maya_ascii::MayaScene),
+}
+
+/// The lower-case extension of `path`.
+pub fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
 }
 
 /// Settings the command line puts over the input's own.
@@ -30,16 +41,14 @@ pub struct Overrides {
     pub spp: Option<u32>,
     /// Jitter seed.
     pub seed: Option<u32>,
+    /// The camera to render through (Maya scenes: a camera shape or transform name).
+    pub camera: Option<String>,
 }
 
 /// Opens `path`: a `.toml` scene file, or a `.vdb` that becomes a one-container scene with Maya's
 /// default shading (self-shadowing on), an automatically framed camera and the default key light.
 pub fn open(path: &Path) -> Result<Input, SceneError> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match extension.as_deref() {
+    match extension(path).as_deref() {
         Some("vdb") => {
             // Maya's default shading, except that the key light's shadows are on: a volume lit
             // without them renders as a flat silhouette.
@@ -62,6 +71,32 @@ pub fn open(path: &Path) -> Result<Input, SceneError> {
                 path: path.to_owned(),
             })
         }
+        Some("xml") => {
+            let mut container = ContainerSpec {
+                name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+                file: Some(
+                    path.file_name()
+                        .map(PathBuf::from)
+                        .unwrap_or_else(|| path.to_owned()),
+                ),
+                ..ContainerSpec::default()
+            };
+            container.shading.self_shadowing = true;
+            let file = SceneFile {
+                containers: vec![container],
+                ..SceneFile::default()
+            };
+            Ok(Input::Scene {
+                file,
+                path: path.to_owned(),
+            })
+        }
+        Some("ma") => maya_ascii::read(path)
+            .map(Input::Maya)
+            .map_err(|e| SceneError::Invalid {
+                path: path.to_owned(),
+                message: e.to_string(),
+            }),
         Some("toml") => Ok(Input::Scene {
             file: SceneFile::read(path)?,
             path: path.to_owned(),
@@ -69,7 +104,8 @@ pub fn open(path: &Path) -> Result<Input, SceneError> {
         _ => Err(SceneError::Invalid {
             path: path.to_owned(),
             message:
-                "unknown input kind: nimbus renders scene files (.toml) and OpenVDB files (.vdb)"
+                "unknown input kind: nimbus renders scene files (.toml), OpenVDB files (.vdb), \
+                 Maya nCaches (.xml) and Maya ASCII scenes (.ma)"
                     .into(),
         }),
     }
@@ -95,10 +131,139 @@ impl Input {
                 if let Some(seed) = overrides.seed {
                     file.render.seed = seed;
                 }
+                if overrides.camera.is_some() {
+                    return Err(SceneError::Invalid {
+                        path: path.clone(),
+                        message: "--camera picks a camera of a Maya scene (.ma); a scene file has one `[camera]`".into(),
+                    });
+                }
                 file.resolve_frame(path, loader, frame)
             }
+            Input::Maya(maya) => maya_scene(maya, frame, overrides),
         }
     }
+
+    /// What the user should know before rendering (fluids that will render empty, ...).
+    pub fn warnings(&self) -> Vec<String> {
+        match self {
+            Input::Scene { .. } => Vec::new(),
+            Input::Maya(maya) => maya
+                .fluids
+                .iter()
+                .filter_map(|f| match &f.contents {
+                    Contents::Empty { reason } => Some(format!(
+                        "{}: fluid `{}` renders empty: {reason}",
+                        maya.path.display(),
+                        f.name
+                    )),
+                    _ => None,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The scene a Maya ASCII file describes at `frame`: every visible fluid with its shading,
+/// transform and contents (its nCache at that frame, or the values and gradients in the file),
+/// every visible light (a key light when there is none, as Maya renders), and the render camera
+/// (or `overrides.camera`; framed automatically when the file has no camera).
+fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Scene, SceneError> {
+    let path = &maya.path;
+    let invalid = |message: String| SceneError::Invalid {
+        path: path.clone(),
+        message,
+    };
+    let mut containers = Vec::new();
+    for fluid in maya.fluids.iter().filter(|f| f.visible) {
+        let fail = |message: String| SceneError::Source {
+            path: path.clone(),
+            container: fluid.name.clone(),
+            message,
+        };
+        let mut world_from_local = fluid.world_from_local;
+        let grids = match &fluid.contents {
+            Contents::Cache(cache) => {
+                let description = ncache::read_description(&cache.xml).map_err(|e| {
+                    fail(format!(
+                        "the cacheFile node `{}` names {}: {e}",
+                        cache.node,
+                        cache.xml.display()
+                    ))
+                })?;
+                let cached = description
+                    .read_fluid(&cache.channel_prefix, f64::from(frame))
+                    .map_err(|e| fail(e.to_string()))?;
+                world_from_local *= DMat4::from_translation(cached.offset.as_dvec3());
+                cached.grids
+            }
+            Contents::Static { .. } => maya_ascii::contents_grids(fluid).ok_or_else(|| {
+                fail(format!(
+                    "its {:?} voxels are too many to build",
+                    fluid.resolution
+                ))
+            })?,
+            // reported by `Input::warnings`
+            Contents::Empty { .. } => continue,
+        };
+        let resolution = grids
+            .resolution()
+            .unwrap_or_else(|| glam::UVec3::from(fluid.resolution).max(glam::UVec3::ONE));
+        containers.push(Container {
+            name: fluid.name.clone(),
+            resolution,
+            grids: std::sync::Arc::new(grids),
+            dimensions: DVec3::from(fluid.dimensions),
+            world_from_local,
+            shading: fluid.shading.clone(),
+        });
+    }
+    let mut render = RenderSettings::default();
+    if let Some([w, h]) = overrides.resolution {
+        (render.width, render.height) = (w, h);
+    }
+    render.spp = overrides.spp.unwrap_or(1);
+    render.seed = overrides.seed.unwrap_or(0);
+    render.frame = frame;
+    let aspect = f64::from(render.width) / f64::from(render.height);
+    let camera = match &overrides.camera {
+        Some(name) => {
+            let found = maya
+                .cameras
+                .iter()
+                .find(|c| c.name == *name || c.transform == *name);
+            found.map(|c| c.camera.clone()).ok_or_else(|| {
+                let names: Vec<&str> = maya.cameras.iter().map(|c| c.transform.as_str()).collect();
+                invalid(format!(
+                    "no camera `{name}`; the scene has: {}",
+                    names.join(", ")
+                ))
+            })?
+        }
+        None => match maya.camera() {
+            Some(c) => c.camera.clone(),
+            None => {
+                let mut camera = nimbus_scene::camera::Camera::default();
+                camera.world_from_view =
+                    nimbus_scene::scene::frame_containers(&mut camera, &containers, aspect);
+                camera
+            }
+        },
+    };
+    let mut lights: Vec<_> = maya
+        .lights
+        .iter()
+        .filter(|l| l.visible)
+        .map(|l| l.light)
+        .collect();
+    if lights.is_empty() {
+        lights.push(nimbus_scene::scene::key_light(&camera));
+    }
+    Ok(Scene {
+        containers,
+        lights,
+        camera,
+        render,
+    })
 }
 
 /// Reads the grid files that scene files name.
@@ -119,20 +284,58 @@ impl Default for FileLoader {
 impl SourceLoader for FileLoader {
     fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
         let path = request.path;
-        let extension = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match extension.as_deref() {
+        match extension(path).as_deref() {
             Some("vdb") => {
                 load_vdb(path, request.names, self.max_dense_voxels).map_err(|e| e.to_string())
             }
+            Some("xml") => load_ncache(request).map_err(|e| e.to_string()),
             _ => Err(format!(
-                "{}: unknown grid file kind (nimbus reads .vdb)",
+                "{}: unknown grid file kind (nimbus reads .vdb and Maya nCache .xml)",
                 path.display()
             )),
         }
     }
+}
+
+/// A fluid shape of a Maya nCache at the request's frame. The container's dimensions come from the
+/// description's `<shape>.dimensionsW/H/D` lines (else a unit box of the grid's aspect); its
+/// dynamic offset (`<shape>_offset`) moves it.
+fn load_ncache(request: &SourceRequest<'_>) -> Result<LoadedSource, ncache::Error> {
+    let description = ncache::read_description(request.path)?;
+    let shapes = description.fluid_shapes();
+    let shape = match request.shape {
+        Some(shape) => shape.to_owned(),
+        None => shapes
+            .first()
+            .cloned()
+            .ok_or_else(|| ncache::Error::NoSuchChannel {
+                path: request.path.to_owned(),
+                channel: "<shape>_density or <shape>_resolution (a fluid)".into(),
+                available: description
+                    .channels
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?,
+    };
+    let fluid = description.read_fluid(&shape, request.frame)?;
+    let extra = |axis: &str| {
+        let key = format!("{shape}.dimensions{axis}=");
+        description
+            .extra
+            .iter()
+            .find_map(|line| line.trim().strip_prefix(&key)?.trim().parse::<f64>().ok())
+    };
+    let dimensions = match (extra("W"), extra("H"), extra("D")) {
+        (Some(w), Some(h), Some(d)) if w > 0.0 && h > 0.0 && d > 0.0 => DVec3::new(w, h, d),
+        _ => fluid.resolution.as_dvec3() / f64::from(fluid.resolution.max_element().max(1)),
+    };
+    Ok(LoadedSource {
+        grids: fluid.grids,
+        dimensions,
+        world_from_local: DMat4::from_translation(fluid.offset.as_dvec3()),
+    })
 }
 
 fn load_vdb(

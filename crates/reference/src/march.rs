@@ -195,12 +195,12 @@ impl Integrator<'_> {
     ) -> Vec3 {
         let p = &self.volumes[volume].params;
         let mut direct = w * p.ambient;
-        let mut add = |incident: Incident, light: Option<usize>, shadows: bool| {
+        let mut add = |incident: Incident, light: Option<usize>, shadowable: bool| {
             let weight = w * incident.radiance;
             if weight.max_element() <= 0.0 {
                 return;
             }
-            if shadows && self.casts_any(volume, light.is_none()) {
+            if shadowable && self.casts_any(volume, light) {
                 candidates.push(Candidate {
                     point,
                     volume,
@@ -221,23 +221,29 @@ impl Integrator<'_> {
         } else {
             for (index, light) in self.lights.iter().enumerate() {
                 let incident = light.light().incident(point);
-                let shadows = light.shadows != 0 && light.kind != LightKind::Ambient as u32;
-                add(incident, Some(index), shadows);
+                add(
+                    incident,
+                    Some(index),
+                    light.kind != LightKind::Ambient as u32,
+                );
             }
         }
         direct
     }
 
-    /// Whether any container shadows `receiver` (only itself for the built-in light).
-    fn casts_any(&self, receiver: usize, builtin: bool) -> bool {
-        (0..self.volumes.len()).any(|caster| self.casts(caster, receiver, builtin))
+    /// Whether any container shadows `receiver` from `light` (`None`: the built-in light).
+    fn casts_any(&self, receiver: usize, light: Option<usize>) -> bool {
+        (0..self.volumes.len()).any(|caster| self.casts(caster, receiver, light))
     }
 
-    fn casts(&self, caster: usize, receiver: usize, builtin: bool) -> bool {
+    /// Whether `caster` shadows `receiver` from `light`: a fluid shadows itself when
+    /// self_shadowing is on, whatever the light (Maya's self-shadowing needs no shadow flag on the
+    /// light); other fluids only from a real light whose `shadows` flag is on.
+    fn casts(&self, caster: usize, receiver: usize, light: Option<usize>) -> bool {
         if caster == receiver {
             return self.volumes[receiver].params.has(flags::SELF_SHADOWING);
         }
-        !builtin
+        light.is_some_and(|l| self.lights[l].shadows != 0)
             && self.volumes[caster].params.has(flags::CASTS_SHADOWS)
             && self.volumes[receiver].params.has(flags::RECEIVES_SHADOWS)
     }
@@ -296,7 +302,7 @@ impl Integrator<'_> {
         let mut tau = Vec3::ZERO;
         let tau_max = -SHADOW_T_MIN.ln();
         for (caster, v) in self.volumes.iter().enumerate() {
-            if !self.casts(caster, c.volume, c.light.is_none()) {
+            if !self.casts(caster, c.volume, c.light) {
                 continue;
             }
             let m = v.params.texture_from_world;

@@ -72,7 +72,18 @@ impl Occupancy {
         if !(d || t || f || p || v) {
             return Self::everywhere();
         }
-        let resolution = container.resolution();
+        let resolution = container.resolution;
+        // bricks are laid over the container's voxels: grids of another size get no skipping
+        let sizes = [&g.density, &g.temperature, &g.fuel, &g.pressure]
+            .into_iter()
+            .flatten()
+            .map(|x| x.resolution());
+        if sizes
+            .chain(g.velocity.as_ref().map(|v| v.resolution()))
+            .any(|r| r != resolution)
+        {
+            return Self::everywhere();
+        }
         let bricks = (resolution + BRICK - 1) / BRICK;
         let mut occupied = vec![false; (bricks.x * bricks.y * bricks.z) as usize];
         let halo = if interpolation == Interpolation::Smooth {
@@ -290,6 +301,7 @@ mod tests {
         for interpolation in [Interpolation::Linear, Interpolation::Smooth] {
             let container = Container {
                 name: "sparse".into(),
+                resolution: r,
                 grids: Arc::new(Grids {
                     density: Some(grid.clone()),
                     ..Grids::default()

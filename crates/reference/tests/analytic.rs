@@ -19,6 +19,7 @@ const SLAB_TOLERANCE: f32 = 1e-3;
 fn slab(alpha: f32, tau: f32, d: f64) -> Container {
     Container {
         name: "slab".into(),
+        resolution: UVec3::ONE,
         grids: Arc::new(Grids::default()),
         dimensions: DVec3::new(1.0, 1.0, d),
         world_from_local: DMat4::IDENTITY,
@@ -143,18 +144,7 @@ fn absorption_of_a_coloured_transparency() {
 fn self_shadowed_slab_lit_from_the_camera() {
     // Light travels along the view ray: at depth s the sample is shadowed by the same depth s, so
     // C = ∫₀ᵈ σ e^(−σs) e^(−σs) ds = (1 − e^(−2σd))/2; σ = 1, d = 1 → 0.432332.
-    let n = 256;
-    let grid = ScalarGrid::new(UVec3::new(1, 1, n), vec![1.0; n as usize]).unwrap();
-    let mut c = slab(1.0, 0.5, 1.0);
-    c.grids = Arc::new(Grids {
-        density: Some(grid),
-        ..Grids::default()
-    });
-    c.shading.opacity_input = Input::Density;
-    c.shading.density_scale = 1.0;
-    c.shading.opacity = Ramp::linear(&[(0.0, 0.0), (1.0, 1.0)]);
-    c.shading.color = Ramp::constant(Vec3::ONE);
-    c.shading.self_shadowing = true;
+    let c = lit_slab();
     let light = Light {
         kind: LightKind::Directional,
         direction: Vec3::NEG_Z,
@@ -242,6 +232,7 @@ fn lit_slab() -> Container {
     let n = 256;
     let grid = ScalarGrid::new(UVec3::new(1, 1, n), vec![1.0; n as usize]).unwrap();
     let mut c = slab(1.0, 0.5, 1.0);
+    c.resolution = UVec3::new(1, 1, n);
     c.grids = Arc::new(Grids {
         density: Some(grid),
         ..Grids::default()

@@ -126,6 +126,9 @@ pub struct Container {
     pub name: String,
     /// The grids (shared: a sequence of frames or several containers may hold the same).
     pub grids: Arc<Grids>,
+    /// Maya `resolution`: voxels per axis. The grids have this resolution; a container without
+    /// grids (shaded by gradient inputs only) still marches at its voxel size.
+    pub resolution: glam::UVec3,
     /// Maya `dimensions`: the container's size in local units, centred on the local origin.
     pub dimensions: DVec3,
     /// `world_from_local`: the container's transform (local units → world).
@@ -142,14 +145,9 @@ impl Container {
             * DMat4::from_scale(self.dimensions)
     }
 
-    /// Voxels per axis (1×1×1 when the container holds no grid).
-    pub fn resolution(&self) -> glam::UVec3 {
-        self.grids.resolution().unwrap_or(glam::UVec3::ONE)
-    }
-
     /// The march step Δ in local units: the smallest voxel size over quality.
     pub fn step_local(&self) -> f64 {
-        let voxel = self.dimensions / self.resolution().as_dvec3();
+        let voxel = self.dimensions / self.resolution.as_dvec3();
         voxel.min_element() / f64::from(self.shading.quality.max(1e-3))
     }
 }

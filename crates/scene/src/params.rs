@@ -110,7 +110,7 @@ impl ContainerParams {
             step_local: container.step_local() as f32,
             sigma_per_alpha: shading::sigma_per_alpha(Vec3::from(s.transparency)),
             shadow_scale: shading::shadow_scale(s.shadow_opacity),
-            resolution: container.resolution(),
+            resolution: container.resolution,
             flags: bits,
             inputs: UVec4::new(
                 s.color_input as u32,

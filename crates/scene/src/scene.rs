@@ -551,6 +551,7 @@ impl ContainerSpec {
         }
         Ok(Container {
             name: name.clone(),
+            resolution: source.grids.resolution().unwrap_or(glam::UVec3::ONE),
             grids: Arc::new(source.grids),
             dimensions,
             world_from_local: transform.matrix() * source.world_from_local,
@@ -613,7 +614,7 @@ impl CameraSpec {
                 scale: [1.0; 3],
             }
             .matrix(),
-            (None, None) => frame(&mut camera, containers, aspect),
+            (None, None) => frame_containers(&mut camera, containers, aspect),
         };
         Ok(camera)
     }
@@ -638,7 +639,7 @@ pub fn world_bounds(containers: &[Container]) -> Option<(DVec3, DVec3)> {
 }
 
 /// Places `camera` to see every container, from Maya's default perspective direction (1, 0.75, 1).
-fn frame(camera: &mut Camera, containers: &[Container], aspect: f64) -> DMat4 {
+pub fn frame_containers(camera: &mut Camera, containers: &[Container], aspect: f64) -> DMat4 {
     let (lo, hi) = world_bounds(containers).unwrap_or((DVec3::splat(-1.0), DVec3::ONE));
     let centre = 0.5 * (lo + hi);
     let radius = (0.5 * (hi - lo).length()).max(1e-6);

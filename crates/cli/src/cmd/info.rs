@@ -7,22 +7,18 @@ use std::path::PathBuf;
 /// Arguments of `nimbus info`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// An OpenVDB file (.vdb) or a scene file (.toml).
+    /// An OpenVDB file (.vdb), a Maya nCache description (.xml) or a scene file (.toml).
     input: PathBuf,
 }
 
 /// Runs `nimbus info`.
 pub fn run(args: Args) -> Result<()> {
-    let extension = args
-        .input
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match extension.as_deref() {
+    match nimbus_io::scene::extension(&args.input).as_deref() {
         Some("vdb") => vdb_info(&args),
         Some("toml") => scene_info(&args),
+        Some("xml") => ncache_info(&args),
         _ => bail!(
-            "{}: unknown file kind (nimbus info reads .vdb and .toml)",
+            "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache) and .toml)",
             args.input.display()
         ),
     }
@@ -108,7 +104,7 @@ fn scene_info(args: &Args) -> Result<()> {
         scene.render.spp
     );
     for c in &scene.containers {
-        let r = c.resolution();
+        let r = c.resolution;
         let d = c.dimensions;
         println!(
             "container `{}`: {}x{}x{} voxels, dimensions {:.4} {:.4} {:.4}, step {:.5}",
@@ -135,5 +131,71 @@ fn scene_info(args: &Args) -> Result<()> {
         "camera at ({:.4}, {:.4}, {:.4}), focal length {} mm",
         eye.x, eye.y, eye.z, scene.camera.focal_length
     );
+    Ok(())
+}
+
+fn ncache_info(args: &Args) -> Result<()> {
+    use nimbus_io::ncache;
+    let d = ncache::read_description(&args.input)?;
+    let frames = d.frames();
+    let kind = match d.kind {
+        ncache::CacheKind::OneFile => "one file",
+        ncache::CacheKind::OneFilePerFrame => "one file per frame",
+    };
+    println!(
+        "{}: Maya nCache, {kind}, .{}, {} ticks per frame ({:.3} fps), ticks {}..{}",
+        args.input.display(),
+        d.format.extension(),
+        d.ticks_per_frame,
+        6000.0 / f64::from(d.ticks_per_frame.max(1)),
+        d.start_tick,
+        d.end_tick
+    );
+    match (frames.first(), frames.last()) {
+        (Some(first), Some(last)) => {
+            println!("frames      {} with data, {first} .. {last}", frames.len())
+        }
+        _ => println!("frames      none with data"),
+    }
+    for c in &d.channels {
+        println!(
+            "channel     {} ({}, {}, {:?} every {} ticks, {}..{})",
+            c.name,
+            c.kind.name(),
+            c.interpretation,
+            c.sampling,
+            c.sampling_rate,
+            c.start_tick,
+            c.end_tick
+        );
+    }
+    for shape in d.fluid_shapes() {
+        match frames.first().map(|&f| d.read_fluid(&shape, f)) {
+            Some(Ok(fluid)) => {
+                let r = fluid.resolution;
+                let grids = &fluid.grids;
+                let present: Vec<&str> = [
+                    ("density", grids.density.is_some()),
+                    ("temperature", grids.temperature.is_some()),
+                    ("fuel", grids.fuel.is_some()),
+                    ("pressure", grids.pressure.is_some()),
+                    ("velocity", grids.velocity.is_some()),
+                    ("color", fluid.color.is_some()),
+                ]
+                .into_iter()
+                .filter_map(|(name, on)| on.then_some(name))
+                .collect();
+                println!(
+                    "fluid       {shape}: {}x{}x{} voxels; {}",
+                    r.x,
+                    r.y,
+                    r.z,
+                    present.join(", ")
+                );
+            }
+            Some(Err(e)) => println!("fluid       {shape}: {e}"),
+            None => println!("fluid       {shape}"),
+        }
+    }
     Ok(())
 }

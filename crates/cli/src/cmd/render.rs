@@ -30,7 +30,7 @@ pub enum Filter {
 /// Arguments of `nimbus render`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file (.toml) or OpenVDB file (.vdb).
+    /// Scene file (.toml), OpenVDB file (.vdb), Maya nCache (.xml) or Maya ASCII scene (.ma).
     input: PathBuf,
     /// Output image (.png: 8-bit sRGB, straight alpha; .exr: linear float RGBA).
     /// Default: the input's name with .png, in the current folder.
@@ -70,6 +70,10 @@ pub struct Args {
     /// Reference: pixel filter.
     #[arg(long, value_enum, default_value_t = Filter::Box)]
     filter: Filter,
+    /// Maya scenes (.ma): render through this camera (shape or transform name) instead of the
+    /// scene's render camera.
+    #[arg(long)]
+    camera: Option<String>,
     /// Print the effective settings as TOML.
     #[arg(short, long)]
     verbose: bool,
@@ -129,10 +133,14 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let input = nimbus_io::scene::open(&args.input)?;
+    for warning in input.warnings() {
+        eprintln!("warning: {warning}");
+    }
     let overrides = Overrides {
         resolution: args.res,
         spp: args.spp,
         seed: args.seed,
+        camera: args.camera.clone(),
     };
     let loader = FileLoader::default();
     let options = Options {
@@ -275,7 +283,7 @@ pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> St
             t.insert(
                 "resolution".into(),
                 Value::Array(
-                    k.resolution()
+                    k.resolution
                         .to_array()
                         .map(|v| i64::from(v).into())
                         .to_vec(),
