@@ -481,3 +481,155 @@ fn ncache_sequences_render_and_report() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("fireFrame2.mc"), "{}", stderr(&o));
 }
+
+#[test]
+fn maya_scenes_render_their_cached_fluids_through_their_camera() {
+    use nimbus_io::ncache::{CacheKind, Format};
+    let dir = scratch("maya_scenes");
+    std::fs::create_dir_all(dir.join("caches")).unwrap();
+    fire_cache(&dir.join("caches"), CacheKind::OneFile, Format::Mcx);
+    let ma = dir.join("shot.ma");
+    std::fs::write(
+        &ma,
+        "//Maya ASCII 2016 scene\n\
+         requires maya \"2016\";\n\
+         currentUnit -l centimeter -a degree -t film;\n\
+         createNode transform -n \"fire1\";\n\
+         \tsetAttr \".t\" -type \"double3\" 0 0.5 0 ;\n\
+         createNode fluidShape -n \"fireShape\" -p \"fire1\";\n\
+         \tsetAttr \".rw\" 10;\n\tsetAttr \".rh\" 10;\n\tsetAttr \".rd\" 10;\n\
+         \tsetAttr \".dw\" 2;\n\tsetAttr \".dh\" 2;\n\tsetAttr \".dd\" 2;\n\
+         \tsetAttr \".ss\" yes;\n\
+         \tsetAttr \".dsc\" 2;\n\
+         createNode cacheFile -n \"cacheFile1\";\n\
+         \tsetAttr \".cp\" -type \"string\" \"caches\";\n\
+         \tsetAttr \".cn\" -type \"string\" \"fire\";\n\
+         connectAttr \"cacheFile1.ocd\" \"fireShape.inCache\";\n\
+         createNode transform -n \"shotCam\";\n\
+         \tsetAttr \".t\" -type \"double3\" 0 0.5 6 ;\n\
+         createNode camera -n \"shotCamShape\" -p \"shotCam\";\n\
+         \tsetAttr \".fl\" 50;\n\
+         createNode transform -n \"sideCam\";\n\
+         \tsetAttr \".t\" -type \"double3\" 6 0.5 0 ;\n\
+         \tsetAttr \".r\" -type \"double3\" 0 90 0 ;\n\
+         createNode camera -n \"sideCamShape\" -p \"sideCam\";\n\
+         \tsetAttr \".rnd\" no;\n",
+    )
+    .unwrap();
+    let info = nimbus(&["info", ma.to_str().unwrap()]);
+    assert!(info.status.success(), "{}", stderr(&info));
+    let text = String::from_utf8(info.stdout).unwrap();
+    assert!(
+        text.contains("fireShape")
+            && text.contains("fire.xml")
+            && text.contains("shotCam")
+            && text.contains("read"),
+        "{text}"
+    );
+    let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
+    let o = nimbus(&[
+        "render",
+        ma.to_str().unwrap(),
+        "-o",
+        a.to_str().unwrap(),
+        "--res",
+        "40x30",
+        "--frame",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let front = nimbus_io::image::read(&a).unwrap();
+    assert!(
+        front.pixels.iter().any(|p| p[3] > 0.1),
+        "the fire is in view"
+    );
+    let o = nimbus(&[
+        "render",
+        ma.to_str().unwrap(),
+        "-o",
+        b.to_str().unwrap(),
+        "--res",
+        "40x30",
+        "--frame",
+        "2",
+        "--camera",
+        "sideCam",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let side = nimbus_io::image::read(&b).unwrap();
+    assert!(
+        front.difference(&side).unwrap().max_abs > 0.01,
+        "another camera sees another view"
+    );
+    let o = nimbus(&[
+        "render",
+        ma.to_str().unwrap(),
+        "-o",
+        b.to_str().unwrap(),
+        "--camera",
+        "nope",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("no camera `nope`") && stderr(&o).contains("shotCam"),
+        "{}",
+        stderr(&o)
+    );
+    // the cache gone: the error names the path expected
+    std::fs::remove_dir_all(dir.join("caches")).unwrap();
+    let o = nimbus(&[
+        "render",
+        ma.to_str().unwrap(),
+        "-o",
+        dir.join("c.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("caches/fire.xml"), "{}", stderr(&o));
+}
+
+#[test]
+fn every_shared_maya_scene_loads_and_renders_or_warns() {
+    let Some(data) = shared("every_shared_maya_scene_loads_and_renders_or_warns") else {
+        return;
+    };
+    let dir = scratch("shared_maya_scenes");
+    let mut files: Vec<_> = std::fs::read_dir(data.join("maya_ascii"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 4);
+    for file in files {
+        let info = nimbus(&["info", file.to_str().unwrap()]);
+        assert!(
+            info.status.success(),
+            "{}: {}",
+            file.display(),
+            stderr(&info)
+        );
+        assert!(String::from_utf8(info.stdout).unwrap().contains("fluid "));
+        let out = dir.join(file.with_extension("png").file_name().unwrap());
+        let o = nimbus(&[
+            "render",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "48x36",
+        ]);
+        assert!(o.status.success(), "{}: {}", file.display(), stderr(&o));
+        let empty = String::from_utf8(info_text(&file))
+            .unwrap()
+            .contains("renders empty");
+        assert_eq!(
+            stderr(&o).contains("warning:") && stderr(&o).contains("renders empty"),
+            empty,
+            "{}",
+            stderr(&o)
+        );
+    }
+}
+
+fn info_text(file: &Path) -> Vec<u8> {
+    nimbus(&["info", file.to_str().unwrap()]).stdout
+}

@@ -372,3 +372,30 @@ fn another_container_casts_a_shadow_unless_told_not_to() {
         "{p:?}"
     );
 }
+
+#[test]
+fn self_shadowing_needs_no_shadow_flag_on_the_light_but_other_fluids_do() {
+    // Maya: a fluid shadows itself with self_shadowing on even when the light casts no shadows
+    let light = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::NEG_Z,
+        shadows: false,
+        ..Light::default()
+    };
+    let p = centre(&exact(&scene(vec![lit_slab()], vec![light], [0.0; 3])));
+    let expected = (1.0 - (-2.0f32).exp()) / 2.0;
+    assert!((p[0] - expected).abs() < 2e-3, "{p:?} vs {expected}");
+    // while another fluid shadows this one only from a light with shadows on
+    let mut caster = slab(1.0, 0.5, 0.5);
+    caster.world_from_local = DMat4::from_translation(DVec3::new(0.0, 0.0, 1.0));
+    let mut receiver = slab(0.01, 0.5, 0.1);
+    receiver.shading.color = Ramp::constant(Vec3::ONE);
+    let p = centre(&exact(&scene(
+        vec![caster, receiver],
+        vec![light],
+        [0.0; 3],
+    )));
+    // camera through the caster e^−0.5, light unshadowed
+    let expected = (-0.5f32).exp() * (1.0 - (-0.001f32).exp());
+    assert!((p[0] / expected - 1.0).abs() < 0.01, "{p:?} vs {expected}");
+}

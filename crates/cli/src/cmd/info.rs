@@ -7,75 +7,107 @@ use std::path::PathBuf;
 /// Arguments of `nimbus info`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// An OpenVDB file (.vdb), a Maya nCache description (.xml) or a scene file (.toml).
+    /// An OpenVDB file (.vdb), a Maya nCache description (.xml), a Maya ASCII scene (.ma) or a
+    /// scene file (.toml).
     input: PathBuf,
+}
+
+/// Appends a line to a `String`.
+macro_rules! say {
+    ($out:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($out, $($arg)*);
+    }};
 }
 
 /// Runs `nimbus info`.
 pub fn run(args: Args) -> Result<()> {
-    match nimbus_io::scene::extension(&args.input).as_deref() {
+    let text = match nimbus_io::scene::extension(&args.input).as_deref() {
         Some("vdb") => vdb_info(&args),
         Some("toml") => scene_info(&args),
         Some("xml") => ncache_info(&args),
+        Some("ma") => maya_info(&args),
         _ => bail!(
-            "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache) and .toml)",
+            "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache), .ma and .toml)",
             args.input.display()
         ),
+    }?;
+    // a closed pipe (`nimbus info x | head`) is not an error
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
 
-fn vdb_info(args: &Args) -> Result<()> {
+fn vdb_info(args: &Args) -> Result<String> {
+    let mut out = String::new();
     let file = vdb::open(&args.input)?;
     let infos = file.info()?;
     let (major, minor) = file.library_version;
-    println!(
+    say!(
+        out,
         "{}: OpenVDB file version {}, library {major}.{minor}, {} grid(s)",
         args.input.display(),
         file.file_version,
         infos.len()
     );
     for (g, descriptor) in infos.iter().zip(&file.grids) {
-        println!("grid `{}`", g.name);
-        println!(
+        say!(out, "grid `{}`", g.name);
+        say!(
+            out,
             "  type        {} ({})",
             descriptor.type_name,
             g.value_type.kind()
         );
-        println!("  class       {}", class_name(g.class));
+        say!(out, "  class       {}", class_name(g.class));
         match g.active_voxels {
-            Some(n) => println!("  voxels      {n} active"),
-            None => println!("  voxels      not read ({} grid)", g.value_type.kind()),
+            Some(n) => say!(out, "  voxels      {n} active"),
+            None => say!(out, "  voxels      not read ({} grid)", g.value_type.kind()),
         }
         match g.active_bounds {
             Some((lo, hi)) => {
                 let size = hi - lo + 1;
-                println!(
+                say!(
+                    out,
                     "  bounds      [{}, {}, {}] .. [{}, {}, {}] ({}x{}x{} voxels)",
-                    lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, size.x, size.y, size.z
+                    lo.x,
+                    lo.y,
+                    lo.z,
+                    hi.x,
+                    hi.y,
+                    hi.z,
+                    size.x,
+                    size.y,
+                    size.z
                 );
             }
-            None => println!("  bounds      empty"),
+            None => say!(out, "  bounds      empty"),
         }
         match g.voxel_size {
-            Some(v) => println!(
+            Some(v) => say!(
+                out,
                 "  voxel size  {:.6} {:.6} {:.6} ({})",
-                v.x, v.y, v.z, g.map_type
+                v.x,
+                v.y,
+                v.z,
+                g.map_type
             ),
-            None => println!("  voxel size  unknown ({})", g.map_type),
+            None => say!(out, "  voxel size  unknown ({})", g.map_type),
         }
         match g.value_range {
             Some((lo, hi)) if g.value_type.is_vector() => {
-                println!("  values      |v| {lo:.6} .. {hi:.6}")
+                say!(out, "  values      |v| {lo:.6} .. {hi:.6}")
             }
-            Some((lo, hi)) => println!("  values      {lo:.6} .. {hi:.6}"),
-            None => println!("  values      none"),
+            Some((lo, hi)) => say!(out, "  values      {lo:.6} .. {hi:.6}"),
+            None => say!(out, "  values      none"),
         }
         match vdb::Role::for_grid_name(&g.name) {
-            Some(role) => println!("  nimbus      read as {}", role.name()),
-            None => println!("  nimbus      not read unless a scene names it"),
+            Some(role) => say!(out, "  nimbus      read as {}", role.name()),
+            None => say!(out, "  nimbus      not read unless a scene names it"),
         }
     }
-    Ok(())
+    Ok(out)
 }
 
 fn class_name(class: vdb::GridClass) -> &'static str {
@@ -87,14 +119,16 @@ fn class_name(class: vdb::GridClass) -> &'static str {
     }
 }
 
-fn scene_info(args: &Args) -> Result<()> {
+fn scene_info(args: &Args) -> Result<String> {
+    let mut out = String::new();
     let input = nimbus_io::scene::open(&args.input)?;
     let scene = input.resolve(
         1,
         &Default::default(),
         &nimbus_io::scene::FileLoader::default(),
     )?;
-    println!(
+    say!(
+        out,
         "{}: {} container(s), {} light(s), {}x{} at {} spp",
         args.input.display(),
         scene.containers.len(),
@@ -106,7 +140,8 @@ fn scene_info(args: &Args) -> Result<()> {
     for c in &scene.containers {
         let r = c.resolution;
         let d = c.dimensions;
-        println!(
+        say!(
+            out,
             "container `{}`: {}x{}x{} voxels, dimensions {:.4} {:.4} {:.4}, step {:.5}",
             c.name,
             r.x,
@@ -119,7 +154,8 @@ fn scene_info(args: &Args) -> Result<()> {
         );
     }
     for l in &scene.lights {
-        println!(
+        say!(
+            out,
             "light {:?}: intensity {}, colour {:?}",
             l.kind,
             l.intensity,
@@ -127,14 +163,19 @@ fn scene_info(args: &Args) -> Result<()> {
         );
     }
     let eye = scene.camera.position();
-    println!(
+    say!(
+        out,
         "camera at ({:.4}, {:.4}, {:.4}), focal length {} mm",
-        eye.x, eye.y, eye.z, scene.camera.focal_length
+        eye.x,
+        eye.y,
+        eye.z,
+        scene.camera.focal_length
     );
-    Ok(())
+    Ok(out)
 }
 
-fn ncache_info(args: &Args) -> Result<()> {
+fn ncache_info(args: &Args) -> Result<String> {
+    let mut out = String::new();
     use nimbus_io::ncache;
     let d = ncache::read_description(&args.input)?;
     let frames = d.frames();
@@ -142,7 +183,8 @@ fn ncache_info(args: &Args) -> Result<()> {
         ncache::CacheKind::OneFile => "one file",
         ncache::CacheKind::OneFilePerFrame => "one file per frame",
     };
-    println!(
+    say!(
+        out,
         "{}: Maya nCache, {kind}, .{}, {} ticks per frame ({:.3} fps), ticks {}..{}",
         args.input.display(),
         d.format.extension(),
@@ -153,12 +195,17 @@ fn ncache_info(args: &Args) -> Result<()> {
     );
     match (frames.first(), frames.last()) {
         (Some(first), Some(last)) => {
-            println!("frames      {} with data, {first} .. {last}", frames.len())
+            say!(
+                out,
+                "frames      {} with data, {first} .. {last}",
+                frames.len()
+            )
         }
-        _ => println!("frames      none with data"),
+        _ => say!(out, "frames      none with data"),
     }
     for c in &d.channels {
-        println!(
+        say!(
+            out,
             "channel     {} ({}, {}, {:?} every {} ticks, {}..{})",
             c.name,
             c.kind.name(),
@@ -185,7 +232,8 @@ fn ncache_info(args: &Args) -> Result<()> {
                 .into_iter()
                 .filter_map(|(name, on)| on.then_some(name))
                 .collect();
-                println!(
+                say!(
+                    out,
                     "fluid       {shape}: {}x{}x{} voxels; {}",
                     r.x,
                     r.y,
@@ -193,9 +241,109 @@ fn ncache_info(args: &Args) -> Result<()> {
                     present.join(", ")
                 );
             }
-            Some(Err(e)) => println!("fluid       {shape}: {e}"),
-            None => println!("fluid       {shape}"),
+            Some(Err(e)) => say!(out, "fluid       {shape}: {e}"),
+            None => say!(out, "fluid       {shape}"),
         }
     }
-    Ok(())
+    Ok(out)
+}
+
+fn maya_info(args: &Args) -> Result<String> {
+    let mut out = String::new();
+    use nimbus_io::maya_ascii::{self, Contents};
+    let scene = maya_ascii::read(&args.input)?;
+    say!(
+        out,
+        "{}: Maya ASCII{}, units {} / {}, {} fluid(s), {} light(s), {} camera(s)",
+        args.input.display(),
+        scene
+            .maya_version
+            .as_deref()
+            .map(|v| format!(" (Maya {v})"))
+            .unwrap_or_default(),
+        scene.linear_unit,
+        scene.angle_unit,
+        scene.fluids.len(),
+        scene.lights.len(),
+        scene.cameras.len()
+    );
+    for f in &scene.fluids {
+        let [rx, ry, rz] = f.resolution;
+        let [dx, dy, dz] = f.dimensions;
+        let contents = match &f.contents {
+            Contents::Cache(c) => format!(
+                "cache {} (channels {}_*)",
+                c.xml.display(),
+                c.channel_prefix
+            ),
+            Contents::Static { grids, gradients } => {
+                let values = [
+                    ("density", grids.density.is_some()),
+                    ("temperature", grids.temperature.is_some()),
+                    ("fuel", grids.fuel.is_some()),
+                    ("velocity", grids.velocity.is_some()),
+                ];
+                let values: Vec<&str> = values
+                    .iter()
+                    .filter_map(|(n, on)| on.then_some(*n))
+                    .collect();
+                let gradients: Vec<String> = gradients
+                    .iter()
+                    .map(|(c, g)| format!("{} {g:?} gradient", c.maya_name()))
+                    .collect();
+                let all: Vec<String> = values
+                    .iter()
+                    .map(|v| format!("{v} values"))
+                    .chain(gradients)
+                    .collect();
+                if all.is_empty() {
+                    "no grids (shaded by its inputs alone)".into()
+                } else {
+                    all.join(", ")
+                }
+            }
+            Contents::Empty { reason } => format!("renders empty: {reason}"),
+        };
+        let visible = if f.visible { "" } else { ", hidden" };
+        say!(
+            out,
+            "fluid       {}{visible}: {rx}x{ry}x{rz} voxels, dimensions {dx} {dy} {dz}; {contents}",
+            f.name
+        );
+        if f.texture.is_some() {
+            say!(
+                out,
+                "            built-in texture set: not applied yet (nimbus renders it without)"
+            );
+        }
+    }
+    for l in &scene.lights {
+        say!(
+            out,
+            "light       {} ({:?}), intensity {}{}",
+            l.name,
+            l.light.kind,
+            l.light.intensity,
+            if l.visible { "" } else { ", hidden" }
+        );
+    }
+    for (i, c) in scene.cameras.iter().enumerate() {
+        let marker = if scene.render_camera == Some(i) {
+            " (render camera)"
+        } else {
+            ""
+        };
+        say!(
+            out,
+            "camera      {} [{}]{marker}, focal length {} mm",
+            c.transform,
+            c.name,
+            c.camera.focal_length
+        );
+    }
+    say!(out, "attributes and nodes:");
+    for line in scene.report_text().lines() {
+        say!(out, "  {line}");
+    }
+    Ok(out)
 }
