@@ -1,0 +1,198 @@
+//! Shader agreement: the WGSL shading functions, run on the adapter at 10⁴ points, equal their
+//! Rust twins in nimbus_scene::shading within a stated tolerance.
+
+use nimbus_gpu::{shaders, testing};
+use nimbus_scene::generate::lowbias32;
+use nimbus_scene::shading::{self, Dropoff, GridValues, Input};
+use wgpu::util::DeviceExt;
+
+/// f32 transcendental functions (pow, sin, acos) on GPUs are accurate to a few ulp, lavapipe's
+/// to about 1e-6 relative; 1e-4 relative to max(1, |value|) leaves room and still catches any
+/// formula that differs.
+const TOLERANCE: f32 = 1e-4;
+/// The spot cone goes through acos, which WGSL only bounds loosely (lavapipe is off by ~2e-5 rad),
+/// and the penumbra ramp divides that by the 10° penumbra width: 1e-3.
+const SPOT_TOLERANCE: f32 = 1e-3;
+const POINTS: usize = 10_000;
+const OUT_STRIDE: usize = 20;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Point {
+    u: [f32; 3],
+    x: f32,
+    bias: f32,
+    edge: f32,
+    falloff: f32,
+    cos_theta: f32,
+}
+
+fn uniform(i: usize, k: u32) -> f32 {
+    (lowbias32((i as u32).wrapping_mul(0x9E37_79B9) ^ k.wrapping_mul(0x85EB_CA6B)) >> 8) as f32
+        / 16_777_216.0
+}
+
+fn points() -> Vec<Point> {
+    (0..POINTS)
+        .map(|i| Point {
+            // a little outside the unit cube too, where dropoffs must clamp
+            u: [
+                uniform(i, 1) * 1.2 - 0.1,
+                uniform(i, 2) * 1.2 - 0.1,
+                uniform(i, 3) * 1.2 - 0.1,
+            ],
+            x: uniform(i, 4) * 1.5 - 0.25,
+            bias: uniform(i, 5) * 2.2 - 1.1,
+            edge: if i % 10 == 0 {
+                0.0
+            } else {
+                uniform(i, 6) * 0.5
+            },
+            falloff: uniform(i, 7),
+            cos_theta: uniform(i, 8) * 1.2 - 0.2,
+        })
+        .collect()
+}
+
+/// What the kernel computes, from the Rust functions, in its output order.
+fn expected(p: &Point) -> [f32; OUT_STRIDE] {
+    let u = glam::Vec3::from(p.u);
+    let mut out = [0.0; OUT_STRIDE];
+    out[0] = shading::input_bias(p.x, p.bias);
+    for shape in 0..12 {
+        out[1 + shape] = shading::dropoff(
+            u,
+            Dropoff::from_maya(shape as i64).unwrap(),
+            p.edge,
+            p.falloff,
+        );
+    }
+    out[13] = shading::spot_factor(p.cos_theta, 40f32.to_radians(), 10f32.to_radians(), 1.5);
+    let g = GridValues {
+        density: p.x,
+        ..GridValues::default()
+    };
+    for input in 0..5 {
+        out[14 + input] = shading::input_value(Input::from_maya(input as i64).unwrap(), u, &g);
+    }
+    out[19] = shading::decay_factor(3.0 * p.x, 2);
+    out
+}
+
+#[test]
+fn shading_functions_agree_at_ten_thousand_points() {
+    let Some(gpu) = testing::device("shading_functions_agree_at_ten_thousand_points") else {
+        return;
+    };
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let source = [
+        shaders::prelude().as_str(),
+        shaders::PARAMS,
+        shaders::SHADING,
+        shaders::EVAL_SHADING,
+    ]
+    .concat();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("eval_shading"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("eval_shading"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let points = points();
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("eval_shading points"),
+        contents: bytemuck::cast_slice(&points),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let size = (POINTS * OUT_STRIDE * 4) as u64;
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("eval_shading results"),
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("eval_shading readback"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("eval_shading"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: output.as_entire_binding(),
+            },
+        ],
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("eval_shading"),
+    });
+    {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("eval_shading"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(POINTS.div_ceil(64) as u32, 1, 1);
+    }
+    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
+    queue.submit([encoder.finish()]);
+    readback
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.expect("map the results"));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("wait for the GPU");
+    let mapped = readback
+        .slice(..)
+        .get_mapped_range()
+        .expect("mapped results");
+    let results: &[f32] = bytemuck::cast_slice(&mapped);
+
+    let names = ["input_bias"]
+        .into_iter()
+        .map(String::from)
+        .chain((0..12).map(|s| format!("dropoff {:?}", Dropoff::from_maya(s).unwrap())))
+        .chain(["spot_factor".to_string()])
+        .chain((0..5).map(|i| format!("input_value {:?}", Input::from_maya(i).unwrap())))
+        .chain(["decay_factor".to_string()])
+        .collect::<Vec<_>>();
+    let mut worst = vec![0.0f32; OUT_STRIDE];
+    for (i, p) in points.iter().enumerate() {
+        let want = expected(p);
+        for k in 0..OUT_STRIDE {
+            let got = results[i * OUT_STRIDE + k];
+            let err = (got - want[k]).abs() / want[k].abs().max(1.0);
+            worst[k] = worst[k].max(err);
+            let tolerance = if k == 13 { SPOT_TOLERANCE } else { TOLERANCE };
+            assert!(
+                err <= tolerance,
+                "{} at point {i} ({:?}, x {}, bias {}, edge {}): GPU {got}, Rust {}",
+                names[k],
+                p.u,
+                p.x,
+                p.bias,
+                p.edge,
+                want[k]
+            );
+        }
+    }
+    eprintln!(
+        "worst relative error per function: {:?}",
+        names.iter().zip(&worst).collect::<Vec<_>>()
+    );
+}
