@@ -45,52 +45,36 @@ pub struct Overrides {
     pub camera: Option<String>,
 }
 
-/// Opens `path`: a `.toml` scene file, or a `.vdb` that becomes a one-container scene with Maya's
-/// default shading (self-shadowing on), an automatically framed camera and the default key light.
+/// A grid file (`.vdb`, or a Maya nCache `.xml` read at the rendered frame) as a one-container
+/// scene with Maya's default shading, an automatically framed camera and the default key light.
+/// Self-shadowing is on, unlike Maya's default: a volume lit without it renders as a flat
+/// silhouette.
+fn grid_file_scene(path: &Path) -> Input {
+    let mut container = ContainerSpec {
+        name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+        file: Some(
+            path.file_name()
+                .map(PathBuf::from)
+                .unwrap_or_else(|| path.to_owned()),
+        ),
+        ..ContainerSpec::default()
+    };
+    container.shading.self_shadowing = true;
+    let file = SceneFile {
+        containers: vec![container],
+        ..SceneFile::default()
+    };
+    Input::Scene {
+        file,
+        path: path.to_owned(),
+    }
+}
+
+/// Opens `path`: a `.toml` scene file, a `.ma` Maya scene, or a grid file (`.vdb`, `.xml`) as a
+/// one-container scene.
 pub fn open(path: &Path) -> Result<Input, SceneError> {
     match extension(path).as_deref() {
-        Some("vdb") => {
-            // Maya's default shading, except that the key light's shadows are on: a volume lit
-            // without them renders as a flat silhouette.
-            let mut container = ContainerSpec {
-                name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
-                file: Some(
-                    path.file_name()
-                        .map(PathBuf::from)
-                        .unwrap_or_else(|| path.to_owned()),
-                ),
-                ..ContainerSpec::default()
-            };
-            container.shading.self_shadowing = true;
-            let file = SceneFile {
-                containers: vec![container],
-                ..SceneFile::default()
-            };
-            Ok(Input::Scene {
-                file,
-                path: path.to_owned(),
-            })
-        }
-        Some("xml") => {
-            let mut container = ContainerSpec {
-                name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
-                file: Some(
-                    path.file_name()
-                        .map(PathBuf::from)
-                        .unwrap_or_else(|| path.to_owned()),
-                ),
-                ..ContainerSpec::default()
-            };
-            container.shading.self_shadowing = true;
-            let file = SceneFile {
-                containers: vec![container],
-                ..SceneFile::default()
-            };
-            Ok(Input::Scene {
-                file,
-                path: path.to_owned(),
-            })
-        }
+        Some("vdb" | "xml") => Ok(grid_file_scene(path)),
         Some("ma") => maya_ascii::read(path)
             .map(Input::Maya)
             .map_err(|e| SceneError::Invalid {

@@ -8,10 +8,9 @@
     reason = "values are written with the digits the .ma files use"
 )]
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use glam::{DMat4, DVec3, Vec3};
 use nimbus_io::maya_ascii::{self, Channel, Contents, Error, Gradient, MayaScene, Method, Status};
@@ -23,53 +22,14 @@ use nimbus_scene::ramp::{Ramp, RampEntry, RampInterp};
 use nimbus_scene::shading::{Decay, Dropoff, Input};
 use nimbus_scene::transform::{RotateOrder, Transform};
 
-// ---------------------------------------------------------------------------------------------
-// Allocation watch: the largest single allocation made by this test binary.
+mod common;
 
-struct Watch;
-
-static LARGEST_ALLOCATION: AtomicUsize = AtomicUsize::new(0);
-
-#[allow(
-    unsafe_code,
-    reason = "a global allocator is an unsafe impl; this one only forwards to System"
-)]
-// SAFETY: each method hands its arguments to `System` unchanged.
-unsafe impl GlobalAlloc for Watch {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LARGEST_ALLOCATION.fetch_max(layout.size(), Ordering::Relaxed);
-        // SAFETY: the caller upholds `GlobalAlloc::alloc`'s contract; forwarded as is.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` was allocated by `System` with `layout` (through `alloc`/`realloc`).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        LARGEST_ALLOCATION.fetch_max(new_size, Ordering::Relaxed);
-        // SAFETY: the caller upholds `GlobalAlloc::realloc`'s contract; forwarded as is.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Watch = Watch;
+use common::LARGEST_ALLOCATION;
 
 /// No test here legitimately allocates anything near this in one piece.
 const ABSURD_ALLOCATION: usize = 64 << 20;
 
-// ---------------------------------------------------------------------------------------------
-// Helpers.
-
-fn shared(test: &str) -> Option<PathBuf> {
-    match std::env::var_os("NIMBUS_SHARED_DATA") {
-        Some(dir) => Some(PathBuf::from(dir)),
-        None => {
-            eprintln!("NIMBUS_SHARED_DATA unset: skipped {test}");
-            None
-        }
-    }
-}
+use common::shared;
 
 const PATH: &str = "/scenes/test.ma";
 

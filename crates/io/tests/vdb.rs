@@ -4,61 +4,21 @@
 //! Real files are read from `$NIMBUS_SHARED_DATA/vdb` (and `$NIMBUS_SHARED_DATA/../bench`);
 //! without the variable those tests print a note and pass.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use glam::{DVec3, IVec3};
 use nimbus_io::vdb::{self, ErrorKind, GridClass, LoadOptions, Role, ValueType};
 
-// ---------------------------------------------------------------------------------------------
-// Allocation watch: the largest single allocation made by this test binary.
+mod common;
 
-struct Watch;
-
-static LARGEST_ALLOCATION: AtomicUsize = AtomicUsize::new(0);
-
-#[allow(
-    unsafe_code,
-    reason = "a global allocator must be an unsafe impl; it only forwards to System"
-)]
-// SAFETY: every method forwards to `System` with the caller's arguments unchanged.
-unsafe impl GlobalAlloc for Watch {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LARGEST_ALLOCATION.fetch_max(layout.size(), Ordering::Relaxed);
-        // SAFETY: forwarded unchanged; the caller upholds `GlobalAlloc::alloc`'s contract.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System` through `alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        LARGEST_ALLOCATION.fetch_max(new_size, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged; the caller upholds `GlobalAlloc::realloc`'s contract.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Watch = Watch;
+use common::LARGEST_ALLOCATION;
 
 /// Nothing any test here loads legitimately comes near this.
 const ABSURD_ALLOCATION: usize = 256 << 20;
 
-// ---------------------------------------------------------------------------------------------
-// Shared data.
-
-fn shared(test: &str) -> Option<PathBuf> {
-    match std::env::var_os("NIMBUS_SHARED_DATA") {
-        Some(dir) => Some(PathBuf::from(dir)),
-        None => {
-            eprintln!("NIMBUS_SHARED_DATA unset: skipped {test}");
-            None
-        }
-    }
-}
+use common::shared;
 
 fn vdb_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("vdb"))
