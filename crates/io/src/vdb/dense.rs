@@ -18,7 +18,8 @@ use super::info::TreeStats;
 use super::tree::{Node, Tree};
 use super::values::Value;
 
-/// Default cap on the voxels of a dense box: 2³⁰, i.e. 4 GiB of `f32`.
+/// Default cap on what dense loading may allocate, in `f32` values over all the grids loaded
+/// together (a vector grid counts 3 per voxel): 2³⁰ values, 4 GiB.
 pub const DEFAULT_MAX_DENSE_VOXELS: u64 = 1 << 30;
 
 /// A dense grid of either kind.
@@ -135,7 +136,12 @@ impl VdbFile {
             .ok_or_else(|| ErrorKind::NoActiveVoxels(names.clone()))?;
         let dims = (hi.as_i64vec3() - lo.as_i64vec3() + 1).as_u64vec3();
         let voxels = u128::from(dims.x) * u128::from(dims.y) * u128::from(dims.z);
-        if voxels > u128::from(max_dense_voxels) {
+        // every grid of the set is allocated over the whole box
+        let components: u128 = grids
+            .iter()
+            .map(|g| if g.desc.value_type.is_vector() { 3 } else { 1 })
+            .sum();
+        if voxels * components.max(1) > u128::from(max_dense_voxels) {
             return Err(ErrorKind::TooLarge {
                 grids: names,
                 min: lo.to_array(),

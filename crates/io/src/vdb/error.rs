@@ -69,8 +69,8 @@ pub enum ErrorKind {
     },
     /// The dense box is larger than the allowed voxel count.
     #[error(
-        "grid {grids}: the active box {min:?}..={max:?} is {}, over the limit of {limit} voxels \
-         (LoadOptions::max_dense_voxels)",
+        "grid {grids}: the active box {min:?}..={max:?} is {} per grid, over the limit of \
+         {limit} values for all these grids together (LoadOptions::max_dense_voxels)",
         box_size(.min, .max)
     )]
     TooLarge {
