@@ -633,3 +633,51 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
 fn info_text(file: &Path) -> Vec<u8> {
     nimbus(&["info", file.to_str().unwrap()]).stdout
 }
+
+#[test]
+fn maya_sequences_follow_animation_curves() {
+    let dir = scratch("maya_animation");
+    let ma = dir.join("anim.ma");
+    // a gradient-shaded fluid (no grids needed) moving along +X from frame 1 to frame 10
+    std::fs::write(
+        &ma,
+        "//Maya ASCII 2016 scene\n\
+         requires maya \"2016\";\n\
+         createNode transform -n \"puff\";\n\
+         createNode fluidShape -n \"puffShape\" -p \"puff\";\n\
+         \tsetAttr \".rw\" 8;\n\tsetAttr \".rh\" 8;\n\tsetAttr \".rd\" 8;\n\
+         \tsetAttr \".dw\" 2;\n\tsetAttr \".dh\" 2;\n\tsetAttr \".dd\" 2;\n\
+         \tsetAttr \".dmt\" 0;\n\tsetAttr \".vmt\" 0;\n\
+         \tsetAttr \".opi\" 4;\n\
+         \tsetAttr \".dos\" 1;\n\
+         createNode animCurveTL -n \"puff_translateX\";\n\
+         \tsetAttr -s 2 \".ktv[0:1]\"  1 -2 10 2;\n\
+         connectAttr \"puff_translateX.o\" \"puff.tx\";\n\
+         createNode transform -n \"cam\";\n\
+         \tsetAttr \".t\" -type \"double3\" 0 0 12 ;\n\
+         createNode camera -n \"camShape\" -p \"cam\";\n\
+         select -ne :time1;\n\
+         \tsetAttr \".o\" 1;\n",
+    )
+    .unwrap();
+    let render = |frame: Option<&str>, out: &Path| {
+        let mut args = vec!["render", ma.to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "48x24"];
+        if let Some(f) = frame {
+            args.extend_from_slice(&["--frame", f]);
+        }
+        let o = nimbus(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        nimbus_io::image::read(out).unwrap()
+    };
+    let saved = render(None, &dir.join("saved.exr"));
+    let first = render(Some("1"), &dir.join("f1.exr"));
+    let last = render(Some("10"), &dir.join("f10.exr"));
+    // without --frame the file's current time (1) renders
+    assert_eq!(saved.difference(&first).unwrap().max_abs, 0.0);
+    // the puff moved from the left half to the right half
+    let half = |image: &nimbus_scene::image::Image, right: bool| -> f32 {
+        image.pixels.iter().enumerate().filter(|(i, _)| ((*i as u32 % image.width) >= image.width / 2) == right).map(|(_, p)| p[3]).sum()
+    };
+    assert!(half(&first, false) > 2.0 * half(&first, true), "frame 1: the puff is on the left");
+    assert!(half(&last, true) > 2.0 * half(&last, false), "frame 10: the puff is on the right");
+}

@@ -22,7 +22,12 @@ pub enum Input {
         path: PathBuf,
     },
     /// A Maya ASCII scene: its fluids, lights and cameras.
-    Maya(maya_ascii::MayaScene),
+    Maya {
+        /// The scene at the file's current time.
+        scene: MayaScene,
+        /// The file's text, parsed again for frames at other times (animation curves).
+        text: String,
+    },
 }
 
 /// The lower-case extension of `path`.
@@ -75,12 +80,16 @@ fn grid_file_scene(path: &Path) -> Input {
 pub fn open(path: &Path) -> Result<Input, SceneError> {
     match extension(path).as_deref() {
         Some("vdb" | "xml") => Ok(grid_file_scene(path)),
-        Some("ma") => maya_ascii::read(path)
-            .map(Input::Maya)
-            .map_err(|e| SceneError::Invalid {
+        Some("ma") => {
+            let invalid = |message: String| SceneError::Invalid {
                 path: path.to_owned(),
-                message: e.to_string(),
-            }),
+                message,
+            };
+            let bytes = std::fs::read(path).map_err(|e| invalid(e.to_string()))?;
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            let scene = maya_ascii::parse(path, &text).map_err(|e| invalid(e.to_string()))?;
+            Ok(Input::Maya { scene, text })
+        }
         Some("toml") => Ok(Input::Scene {
             file: SceneFile::read(path)?,
             path: path.to_owned(),
@@ -123,7 +132,26 @@ impl Input {
                 }
                 file.resolve_frame(path, loader, frame)
             }
-            Input::Maya(maya) => maya_scene(maya, frame, overrides),
+            Input::Maya { scene, text } => {
+                if f64::from(frame) == scene.current_time {
+                    return maya_scene(scene, frame, overrides);
+                }
+                let at = maya_ascii::parse_at(&scene.path, text, Some(f64::from(frame))).map_err(
+                    |e| SceneError::Invalid {
+                        path: scene.path.clone(),
+                        message: e.to_string(),
+                    },
+                )?;
+                maya_scene(&at, frame, overrides)
+            }
+        }
+    }
+
+    /// The frame rendered when none is asked for: a Maya scene's current time, else 1.
+    pub fn default_frame(&self) -> i32 {
+        match self {
+            Input::Maya { scene, .. } => scene.current_time.round() as i32,
+            Input::Scene { .. } => 1,
         }
     }
 
@@ -131,7 +159,7 @@ impl Input {
     pub fn warnings(&self) -> Vec<String> {
         match self {
             Input::Scene { .. } => Vec::new(),
-            Input::Maya(maya) => maya
+            Input::Maya { scene: maya, .. } => maya
                 .fluids
                 .iter()
                 .filter_map(|f| match &f.contents {

@@ -48,9 +48,10 @@ pub struct Args {
     /// Seed of the jitter (default: the scene's, else 0).
     #[arg(long)]
     seed: Option<u32>,
-    /// Frame to render (enters the jitter hash; selects cache frames and `####` file names).
-    #[arg(long, default_value_t = 1, conflicts_with = "frames")]
-    frame: i32,
+    /// Frame to render (enters the jitter hash; selects cache frames, `####` file names and a Maya
+    /// scene's animation). Default: a Maya scene's current time, else 1.
+    #[arg(long, conflicts_with = "frames")]
+    frame: Option<i32>,
     /// A sequence: A-B or A-BxSTEP. The output name needs a run of `#` for the frame number
     /// (out/frame.####.exr); each frame is written as soon as it is done.
     #[arg(long, value_parser = FrameRange::parse)]
@@ -122,17 +123,20 @@ pub fn run(args: Args) -> Result<()> {
     // Fail on a bad output name before spending time on the render.
     nimbus_io::image::Kind::of(&output)?;
     let pattern = output.to_string_lossy().into_owned();
-    let frames = args.frames.unwrap_or(FrameRange {
-        first: args.frame,
-        last: args.frame,
-        step: 1,
-    });
-    if frames.len() > 1 && !has_frame_pattern(&pattern) {
+    if args.frames.is_some_and(|f| f.len() > 1) && !has_frame_pattern(&pattern) {
         bail!(
             "{pattern}: a sequence needs `#` in the output name for the frame number (e.g. out/frame.####.exr)"
         );
     }
     let input = nimbus_io::scene::open(&args.input)?;
+    let frames = args.frames.unwrap_or_else(|| {
+        let frame = args.frame.unwrap_or_else(|| input.default_frame());
+        FrameRange {
+            first: frame,
+            last: frame,
+            step: 1,
+        }
+    });
     for warning in input.warnings() {
         eprintln!("warning: {warning}");
     }

@@ -54,8 +54,8 @@ struct Link {
     source_plug: String,
 }
 
-pub(crate) fn extract(path: &Path, mut raw: RawScene) -> MayaScene {
-    let current_time = current_time(&raw);
+pub(crate) fn extract(path: &Path, mut raw: RawScene, time: Option<f64>) -> MayaScene {
+    let current_time = time.unwrap_or_else(|| current_time(&raw));
     let radians_per_angle_unit = raw.units.radians_per_angle_unit();
     let links: Vec<Link> = raw
         .connections

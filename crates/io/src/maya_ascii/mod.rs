@@ -74,14 +74,21 @@ pub fn read(path: &Path) -> Result<MayaScene> {
     parse(path, &String::from_utf8_lossy(&bytes))
 }
 
-/// Parses `.ma` text; `path` names it in messages and anchors relative cache paths.
+/// Parses `.ma` text; `path` names it in messages and anchors relative cache paths. Animation
+/// curves are evaluated at the file's current time (`time1`).
 pub fn parse(path: &Path, text: &str) -> Result<MayaScene> {
+    parse_at(path, text, None)
+}
+
+/// Parses `.ma` text with animation curves evaluated at frame `time` (the file's current time
+/// when `None`).
+pub fn parse_at(path: &Path, text: &str, time: Option<f64>) -> Result<MayaScene> {
     let raw = commands::parse_commands(text).map_err(|e| Error::Syntax {
         path: path.to_owned(),
         line: e.line,
         message: e.message,
     })?;
-    Ok(extract::extract(path, raw))
+    Ok(extract::extract(path, raw, time))
 }
 
 /// A parsed Maya ASCII scene.
