@@ -661,7 +661,14 @@ fn maya_sequences_follow_animation_curves() {
     )
     .unwrap();
     let render = |frame: Option<&str>, out: &Path| {
-        let mut args = vec!["render", ma.to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "48x24"];
+        let mut args = vec![
+            "render",
+            ma.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "48x24",
+        ];
         if let Some(f) = frame {
             args.extend_from_slice(&["--frame", f]);
         }
@@ -676,8 +683,20 @@ fn maya_sequences_follow_animation_curves() {
     assert_eq!(saved.difference(&first).unwrap().max_abs, 0.0);
     // the puff moved from the left half to the right half
     let half = |image: &nimbus_scene::image::Image, right: bool| -> f32 {
-        image.pixels.iter().enumerate().filter(|(i, _)| ((*i as u32 % image.width) >= image.width / 2) == right).map(|(_, p)| p[3]).sum()
+        image
+            .pixels
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| ((*i as u32 % image.width) >= image.width / 2) == right)
+            .map(|(_, p)| p[3])
+            .sum()
     };
-    assert!(half(&first, false) > 2.0 * half(&first, true), "frame 1: the puff is on the left");
-    assert!(half(&last, true) > 2.0 * half(&last, false), "frame 10: the puff is on the right");
+    assert!(
+        half(&first, false) > 2.0 * half(&first, true),
+        "frame 1: the puff is on the left"
+    );
+    assert!(
+        half(&last, true) > 2.0 * half(&last, false),
+        "frame 10: the puff is on the right"
+    );
 }

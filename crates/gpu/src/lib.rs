@@ -5,5 +5,6 @@
 pub mod device;
 pub mod shaders;
 pub mod testing;
+pub mod volume;
 
 pub use device::Gpu;

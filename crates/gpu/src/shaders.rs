@@ -9,6 +9,8 @@ use nimbus_scene::shading::{self, Dropoff, Input};
 pub const PARAMS: &str = include_str!("../shaders/lib/params.inc.wgsl");
 /// The shading functions (`lib/shading.inc.wgsl`).
 pub const SHADING: &str = include_str!("../shaders/lib/shading.inc.wgsl");
+/// The volume pass (`march.wgsl`).
+pub const MARCH: &str = include_str!("../shaders/march.wgsl");
 /// The agreement kernel (`test/eval_shading.wgsl`).
 pub const EVAL_SHADING: &str = include_str!("../shaders/test/eval_shading.wgsl");
 

@@ -1,0 +1,197 @@
+//! Image agreement: the GPU march against the CPU reference on whole scenes, sample for sample
+//! (no jitter: pixel centres, the same march offsets). Shadows are not on the GPU yet, so these
+//! scenes have none. On failure the images go to target/test-output/.
+
+use nimbus_gpu::{testing, volume};
+use nimbus_reference::Options;
+use nimbus_scene::image::Image;
+use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
+use std::path::Path;
+
+/// Each scene and its PSNR threshold (dB) against the reference, in one table.
+const SCENES: [(&str, &str, f64); 6] = [
+    (
+        "s1a",
+        include_str!("../../../examples/s1a-emission/scene.toml"),
+        35.0,
+    ),
+    ("fire-unshadowed", FIRE, 35.0),
+    ("overlap", OVERLAP, 35.0),
+    ("inside", INSIDE, 35.0),
+    ("rotated-scaled", ROTATED, 35.0),
+    ("point-and-spot", LIGHTS, 35.0),
+];
+
+const FIRE: &str = r#"
+[camera]
+eye = [0.95, 0.55, 1.3]
+[[container]]
+generator = { kind = "fire_ball", resolution = 48, seed = 3 }
+[container.shading]
+density_scale = 1.5
+opacity = [{ position = 0.0, value = 0.0, interp = "smooth" }, { position = 0.6, value = 0.8 }, { position = 1.0, value = 1.0 }]
+color_input = "density"
+color = [{ position = 0.0, value = [0.25, 0.22, 0.2] }, { position = 1.0, value = [0.05, 0.045, 0.04] }]
+incandescence_input_bias = 0.2
+incandescence = [{ position = 0.0, value = [0.0, 0.0, 0.0] }, { position = 0.35, value = [1.2, 0.15, 0.0], interp = "smooth" }, { position = 0.7, value = [3.0, 1.1, 0.1], interp = "spline" }, { position = 1.0, value = [5.0, 4.2, 2.5] }]
+dropoff_shape = "sphere"
+edge_dropoff = 0.2
+[[light]]
+type = "directional"
+direction = [-0.6, -1.0, -0.4]
+"#;
+
+const OVERLAP: &str = r#"
+[camera]
+eye = [0.0, 0.4, 3.0]
+[[container]]
+generator = { kind = "s1_smoke", resolution = 48 }
+translate = [-0.25, 0.0, 0.0]
+[container.shading]
+density_scale = 4.0
+transparency = [0.2, 0.3, 0.5]
+[[container]]
+generator = { kind = "smoke_plume", resolution = 40, seed = 2 }
+translate = [0.3, 0.0, 0.1]
+[container.shading]
+density_scale = 3.0
+color = [{ position = 0.0, value = [1.0, 0.6, 0.3] }]
+dropoff_shape = "double_cone"
+"#;
+
+const INSIDE: &str = r#"
+[camera]
+eye = [0.05, 0.0, 0.1]
+target = [0.0, 0.0, -1.0]
+[[container]]
+generator = { kind = "s1_smoke", resolution = 40 }
+dimensions = [2.0, 2.0, 2.0]
+[container.shading]
+density_scale = 2.0
+opacity_input = "center_gradient"
+opacity_input_bias = 0.3
+dropoff_shape = "off"
+"#;
+
+const ROTATED: &str = r#"
+[camera]
+eye = [1.3, 0.7, 1.7]
+[[container]]
+generator = { kind = "fire_ball", resolution = 40 }
+rotate = [30.0, 45.0, 10.0]
+rotate_order = "zxy"
+scale = [1.5, 0.6, 1.0]
+dimensions = [1.0, 0.8, 1.2]
+[container.shading]
+density_scale = 6.0
+incandescence_input = "fuel"
+color_input = "y_gradient"
+color = [{ position = 0.0, value = [0.2, 0.4, 1.0] }, { position = 1.0, value = [1.0, 1.0, 0.8], interp = "smooth" }]
+dropoff_shape = "cube"
+edge_dropoff = 0.3
+"#;
+
+const LIGHTS: &str = r#"
+[camera]
+eye = [0.0, 0.5, 2.5]
+[[container]]
+generator = { kind = "smoke_plume", resolution = 40 }
+[container.shading]
+density_scale = 2.0
+[[light]]
+type = "point"
+position = [1.0, 0.5, 1.0]
+intensity = 3.0
+decay_rate = "quadratic"
+color = [1.0, 0.5, 0.2]
+[[light]]
+type = "spot"
+position = [-1.0, 1.5, 1.0]
+target = [0.0, 0.0, 0.0]
+cone_angle = 30.0
+penumbra_angle = 8.0
+dropoff = 2.0
+intensity = 2.0
+[[light]]
+type = "ambient"
+intensity = 0.1
+"#;
+
+struct NoFiles;
+impl SourceLoader for NoFiles {
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+        Err(format!(
+            "{}: these scenes need no files",
+            request.path.display()
+        ))
+    }
+}
+
+fn scene(name: &str, text: &str) -> Scene {
+    let path = Path::new(name);
+    let mut file = SceneFile::parse(text, path).unwrap();
+    file.render.resolution = [160, 120];
+    let mut scene = file.resolve(path, &NoFiles).unwrap();
+    scene.render.jitter = false;
+    scene.render.spp = 1;
+    scene
+}
+
+fn write_evidence(name: &str, gpu: &Image, reference: &Image) -> std::path::PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output");
+    std::fs::create_dir_all(&dir).unwrap();
+    let write_png = |suffix: &str, image: &Image| {
+        let path = dir.join(format!("{name}-{suffix}.ppm"));
+        // plain PPM: nimbus-gpu does not depend on the io crate
+        let mut bytes = format!("P6\n{} {}\n255\n", image.width, image.height).into_bytes();
+        for p in &image.pixels {
+            bytes.extend(
+                p[..3]
+                    .iter()
+                    .map(|v| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0) as u8),
+            );
+        }
+        std::fs::write(&path, bytes).unwrap();
+    };
+    write_png("gpu", gpu);
+    write_png("reference", reference);
+    write_png("diff", &gpu.heat_map(reference, 0.05).unwrap());
+    dir
+}
+
+#[test]
+fn gpu_images_agree_with_the_reference() {
+    let Some(gpu) = testing::device("gpu_images_agree_with_the_reference") else {
+        return;
+    };
+    let mut failures = Vec::new();
+    for (name, text, threshold) in SCENES {
+        let scene = scene(name, text);
+        let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+        let coverage = reference
+            .pixels
+            .iter()
+            .map(|p| f64::from(p[3]))
+            .sum::<f64>()
+            / reference.pixels.len() as f64;
+        assert!(
+            coverage > 0.02,
+            "{name}: the scene shows almost nothing (mean alpha {coverage})"
+        );
+        let image = volume::render(&gpu, &scene).unwrap();
+        let d = image.difference(&reference).unwrap();
+        eprintln!(
+            "{name}: PSNR {:.2} dB (threshold {threshold}), max abs {:.4}",
+            d.psnr, d.max_abs
+        );
+        if d.psnr < threshold {
+            let dir = write_evidence(name, &image, &reference);
+            failures.push(format!(
+                "{name}: {:.2} dB < {threshold} dB (images in {})",
+                d.psnr,
+                dir.display()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
