@@ -40,16 +40,14 @@ fn hash(x: u32) -> u32 {
 
 // The atlas coordinate of texture position u in container c, clamped to its own voxel centres
 // (clamp-to-edge inside the atlas, so neighbouring containers never bleed in).
-fn atlas_uvw(c: u32, u: vec3<f32>) -> vec3<f32> {
-    let size = vec3<f32>(textureDimensions(grids));
-    let r = vec3<f32>(containers[c].resolution);
-    let texel = clamp(u * r, vec3<f32>(0.5), r - 0.5) + vec3<f32>(0.0, 0.0, f32(slots[c].origin_z));
-    return texel / size;
+fn atlas_uvw(p: ContainerParams, origin_z: f32, atlas_size: vec3<f32>, u: vec3<f32>) -> vec3<f32> {
+    let r = vec3<f32>(p.resolution);
+    let texel = clamp(u * r, vec3<f32>(0.5), r - 0.5) + vec3<f32>(0.0, 0.0, origin_z);
+    return texel / atlas_size;
 }
 
-fn ramp(c: u32, which: u32, x: f32) -> vec4<f32> {
-    let row = containers[c].ramp_row + which;
-    let rows = f32(textureDimensions(ramps).y);
+fn ramp(p: ContainerParams, which: u32, rows: f32, x: f32) -> vec4<f32> {
+    let row = p.ramp_row + which;
     let s = clamp(x, 0.0, 1.0) * (RAMP_TEXELS - 1.0) / RAMP_TEXELS + 0.5 / RAMP_TEXELS;
     return textureSampleLevel(ramps, linear_clamp, vec2<f32>(s, (f32(row) + 0.5) / rows), 0.0);
 }
@@ -61,10 +59,9 @@ struct Sample {
 }
 
 // mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
-fn sample_container(c: u32, u: vec3<f32>) -> Sample {
+fn sample_container(p: ContainerParams, origin_z: f32, atlas_size: vec3<f32>, rows: f32, u: vec3<f32>) -> Sample {
     var s: Sample;
-    let p = containers[c];
-    let uvw = atlas_uvw(c, u);
+    let uvw = atlas_uvw(p, origin_z, atlas_size, u);
     let v = textureSampleLevel(grids, linear_clamp, uvw, 0.0);
     let e = textureSampleLevel(extras, linear_clamp, uvw, 0.0);
     // e.xyz is velocity ⊙ velocity_scale, e.w the falloff grid (1 where there is none)
@@ -74,18 +71,20 @@ fn sample_container(c: u32, u: vec3<f32>) -> Sample {
         return s;
     }
     let x_o = input_bias(input_value(p.inputs.z, u, g), p.biases.z);
-    let alpha = max(0.0, ramp(c, 2u, x_o).x) * drop;
+    let alpha = max(0.0, ramp(p, 2u, rows, x_o).x) * drop;
+    if alpha <= 0.0 {
+        return s;
+    }
     s.sigma = alpha * p.sigma_per_alpha;
     let x_c = input_bias(input_value(p.inputs.x, u, g), p.biases.x);
     let x_i = input_bias(input_value(p.inputs.y, u, g), p.biases.y);
-    s.color = ramp(c, 0u, x_c).xyz;
-    s.emission = ramp(c, 1u, x_i).xyz;
+    s.color = ramp(p, 0u, rows, x_c).xyz;
+    s.emission = ramp(p, 1u, rows, x_i).xyz;
     return s;
 }
 
 // The light reaching world point q in container c, unshadowed (mirrors Light::incident).
-fn lighting(c: u32, q: vec3<f32>) -> vec3<f32> {
-    let p = containers[c];
+fn lighting(p: ContainerParams, q: vec3<f32>) -> vec3<f32> {
     var total = p.ambient;
     if (p.flags & FLAG_BUILTIN_LIGHT) != 0u {
         return total + p.builtin_light;
@@ -159,6 +158,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             delta = min(delta, containers[c].step_local / max(k[c], 1e-20));
         }
     }
+    let atlas_size = vec3<f32>(textureDimensions(grids));
+    let rows = f32(textureDimensions(ramps).y);
     var c_acc = vec3<f32>(0.0);
     var t_acc = vec3<f32>(1.0);
     var t = t_start + offset.z * delta;
@@ -168,10 +169,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let q = origin + t * dir;
         for (var c = 0u; c < count; c++) {
             if t0[c] <= t && t < t1[c] {
-                let s = sample_container(c, o_u[c] + t * d_u[c]);
-                let sigma_world = s.sigma * k[c];
-                sigma_total += sigma_world;
-                source_sum += sigma_world * (s.color * lighting(c, q) + s.emission);
+                let p = containers[c];
+                let s = sample_container(p, f32(slots[c].origin_z), atlas_size, rows, o_u[c] + t * d_u[c]);
+                if any(s.sigma > vec3<f32>(0.0)) {
+                    let sigma_world = s.sigma * k[c];
+                    sigma_total += sigma_world;
+                    source_sum += sigma_world * (s.color * lighting(p, q) + s.emission);
+                }
             }
         }
         if any(sigma_total > vec3<f32>(0.0)) {
