@@ -28,7 +28,14 @@ fn shared(test: &str) -> Option<PathBuf> {
     match std::env::var_os("NIMBUS_SHARED_DATA") {
         Some(d) => Some(PathBuf::from(d)),
         None => {
-            eprintln!("NIMBUS_SHARED_DATA unset: skipped {test}");
+            {
+                // straight to the terminal: the test harness captures eprintln!, and a skip must show
+                use std::io::Write as _;
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "NIMBUS_SHARED_DATA unset: skipped {test}"
+                );
+            }
             None
         }
     }

@@ -13,7 +13,11 @@ pub fn device(test: &str) -> Option<Gpu> {
         }
         Err(e) if std::env::var_os("CI").is_some() => panic!("{test}: CI is set but {e}"),
         Err(e) => {
-            eprintln!("NO GPU ADAPTER: skipped {test} ({e})");
+            {
+                // straight to the terminal: the test harness captures eprintln!, and a skip must show
+                use std::io::Write as _;
+                let _ = writeln!(std::io::stderr(), "NO GPU ADAPTER: skipped {test} ({e})");
+            }
             None
         }
     }

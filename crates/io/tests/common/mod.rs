@@ -45,7 +45,14 @@ pub fn shared(test: &str) -> Option<PathBuf> {
     match std::env::var_os("NIMBUS_SHARED_DATA") {
         Some(dir) => Some(PathBuf::from(dir)),
         None => {
-            eprintln!("NIMBUS_SHARED_DATA unset: skipped {test}");
+            {
+                // straight to the terminal: the test harness captures eprintln!, and a skip must show
+                use std::io::Write as _;
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "NIMBUS_SHARED_DATA unset: skipped {test}"
+                );
+            }
             None
         }
     }
