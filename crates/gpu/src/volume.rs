@@ -294,70 +294,72 @@ pub fn render(gpu: &Gpu, scene: &Scene) -> Result<Image, Error> {
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
+    // the camera and background are the same for every sample; only the jitter seed changes
+    let mut frame = FrameParams::new(
+        &scene.camera,
+        w,
+        h,
+        Vec3::from(scene.render.background),
+        n as u32,
+    );
+    frame.resolution_frame_sample.w = u32::from(scene.render.jitter);
+    let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("march frame"),
+        contents: bytemuck::bytes_of(&frame),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    });
+    let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+    let (grid_view, extra_view, ramp_view, out_view) =
+        (view(&grids), view(&extras), view(&ramps), view(&output));
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("march"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: container_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: slot_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: light_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: wgpu::BindingResource::TextureView(&grid_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: wgpu::BindingResource::TextureView(&extra_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: wgpu::BindingResource::TextureView(&ramp_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: wgpu::BindingResource::Sampler(&sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 8,
+                resource: wgpu::BindingResource::TextureView(&out_view),
+            },
+        ],
+    });
     let mut sum = vec![[0.0f32; 4]; (w * h) as usize];
     let spp = scene.render.spp.max(1);
     for sample in 0..spp {
-        let mut frame = FrameParams::new(
-            &scene.camera,
-            w,
-            h,
-            Vec3::from(scene.render.background),
-            n as u32,
-        );
         frame.resolution_frame_sample.z = (scene.render.frame as u32).wrapping_mul(0x9E37_79B9)
             ^ sample
             ^ scene.render.seed.wrapping_mul(0x85EB_CA6B);
-        frame.resolution_frame_sample.w = u32::from(scene.render.jitter);
-        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("march frame"),
-            contents: bytemuck::bytes_of(&frame),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        let (grid_view, extra_view, ramp_view, out_view) =
-            (view(&grids), view(&extras), view(&ramps), view(&output));
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("march"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: container_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: slot_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: light_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&grid_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::TextureView(&extra_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: wgpu::BindingResource::TextureView(&ramp_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 7,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: wgpu::BindingResource::TextureView(&out_view),
-                },
-            ],
-        });
+        queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&frame));
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("march"),
         });

@@ -63,7 +63,11 @@ pub fn render(scene: &Scene, options: &Options, progress: &(dyn Fn(u32) + Sync))
     let rays = RayGenerator::new(&scene.camera, width, height);
     let integrator = Integrator {
         volumes: scene.containers.iter().map(Volume::new).collect(),
-        lights: scene.lights.iter().map(LightParams::new).collect(),
+        lights: scene
+            .lights
+            .iter()
+            .map(|l| LightParams::new(l).light())
+            .collect(),
         step_scale: options.step_scale.max(1e-3),
         shadow_rays: if r.jitter {
             options.shadow_rays

@@ -13,8 +13,8 @@ use crate::sampler::Sampler;
 use crate::volume::{Sample, Volume};
 use glam::Vec3;
 use nimbus_scene::camera::Ray;
-use nimbus_scene::light::{Incident, LightKind};
-use nimbus_scene::params::{LightParams, flags};
+use nimbus_scene::light::{Incident, Light, LightKind};
+use nimbus_scene::params::flags;
 use nimbus_scene::shading::T_MIN;
 
 /// Shadow transmittance below which a shadow ray stops (it can no longer matter).
@@ -66,8 +66,9 @@ fn slab(o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32)> {
 pub struct Integrator<'a> {
     /// The containers.
     pub volumes: Vec<Volume<'a>>,
-    /// The scene's lights.
-    pub lights: Vec<LightParams>,
+    /// The scene's lights, resolved once through [`nimbus_scene::params::LightParams`] (as the GPU reads them) and
+    /// turned back into the model type for the exact per-sample evaluation.
+    pub lights: Vec<Light>,
     /// World march step = container step / this.
     pub step_scale: f32,
     /// Shadow-ray strategy.
@@ -220,12 +221,8 @@ impl Integrator<'_> {
             add(incident, None, true);
         } else {
             for (index, light) in self.lights.iter().enumerate() {
-                let incident = light.light().incident(point);
-                add(
-                    incident,
-                    Some(index),
-                    light.kind != LightKind::Ambient as u32,
-                );
+                let incident = light.incident(point);
+                add(incident, Some(index), light.kind != LightKind::Ambient);
             }
         }
         direct
@@ -243,7 +240,7 @@ impl Integrator<'_> {
         if caster == receiver {
             return self.volumes[receiver].params.has(flags::SELF_SHADOWING);
         }
-        light.is_some_and(|l| self.lights[l].shadows != 0)
+        light.is_some_and(|l| self.lights[l].shadows)
             && self.volumes[caster].params.has(flags::CASTS_SHADOWS)
             && self.volumes[receiver].params.has(flags::RECEIVES_SHADOWS)
     }
@@ -295,7 +292,7 @@ impl Integrator<'_> {
                 f32::INFINITY,
             ),
             Some(l) => {
-                let i = self.lights[l].light().incident(c.point);
+                let i = self.lights[l].incident(c.point);
                 (i.to_light, i.distance)
             }
         };
