@@ -30,7 +30,12 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The adapter's limits (what `nimbus info --gpu` prints).
     pub limits: wgpu::Limits,
+    /// Why the device was lost, once it has been.
+    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
+
+/// How long one submission may run before nimbus calls the device hung.
+pub const SUBMISSION_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
 
 impl Gpu {
     /// The best adapter there is, with its own limits.
@@ -62,12 +67,56 @@ impl Gpu {
                 adapter: info.name.clone(),
                 message: e.to_string(),
             })?;
+        let lost = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let record = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = record.lock() {
+                *slot = Some(format!("{reason:?}: {message}"));
+            }
+        });
         Ok(Self {
             device,
             queue,
             info,
             limits,
+            lost,
         })
+    }
+
+    /// Waits for every submission, failing (not hanging) on a lost or hung device.
+    pub fn wait(&self) -> Result<(), crate::march::Error> {
+        let status = self.device.poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: Some(SUBMISSION_TIMEOUT),
+        });
+        if let Some(reason) = self.lost.lock().ok().and_then(|l| l.clone()) {
+            return Err(crate::march::Error::Device(format!(
+                "the device was lost ({reason})"
+            )));
+        }
+        status
+            .map(|_| ())
+            .map_err(|e| crate::march::Error::Device(format!("waiting for the GPU: {e}")))
+    }
+
+    /// Copies a MAP_READ buffer's contents back.
+    pub fn read(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, crate::march::Error> {
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        let fail = |e: String| crate::march::Error::Device(format!("reading back: {e}"));
+        rx.recv()
+            .map_err(|e| fail(e.to_string()))?
+            .map_err(|e| fail(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| fail(e.to_string()))?
+            .to_vec();
+        buffer.unmap();
+        Ok(data)
     }
 
     /// One line naming the adapter: name, backend, device type, driver.

@@ -1,10 +1,11 @@
-//! The nimbus GPU renderer on wgpu (issue 3, in progress): headless device setup, the WGSL mirror
-//! of the shading model and its parameter records, and the tests that hold them to the Rust
-//! definitions. The volume pass itself is not here yet.
+//! The nimbus GPU renderer on wgpu: headless device setup, the volume pass (march) with its
+//! Fourier-opacity-map shadows (shadow), the WGSL mirror of the shading model and its parameter
+//! records, and the tests that hold them to the Rust definitions and to the CPU reference.
 
 pub mod device;
+pub mod march;
 pub mod shaders;
+pub mod shadow;
 pub mod testing;
-pub mod volume;
 
 pub use device::Gpu;

@@ -2,6 +2,7 @@
 //! the shading model is typed twice (STYLE §2). Shaders are composed by plain concatenation:
 //! `[prelude(), PARAMS, SHADING, <pass>].concat()`.
 
+use nimbus_scene::light::LightKind;
 use nimbus_scene::params::flags;
 use nimbus_scene::shading::{self, Dropoff, Input};
 
@@ -9,8 +10,16 @@ use nimbus_scene::shading::{self, Dropoff, Input};
 pub const PARAMS: &str = include_str!("../shaders/lib/params.inc.wgsl");
 /// The shading functions (`lib/shading.inc.wgsl`).
 pub const SHADING: &str = include_str!("../shaders/lib/shading.inc.wgsl");
-/// The volume pass (`march.wgsl`).
+/// The volume as every pass reads it (`lib/volume.inc.wgsl`).
+pub const VOLUME: &str = include_str!("../shaders/lib/volume.inc.wgsl");
+/// The volume pass (`march.wgsl`), after the scene block.
 pub const MARCH: &str = include_str!("../shaders/march.wgsl");
+/// Fourier opacity maps: records and lookups (`shadow.wgsl`).
+pub const SHADOW: &str = include_str!("../shaders/shadow.wgsl");
+/// The map build pass (`fom_build.wgsl`).
+pub const FOM_BUILD: &str = include_str!("../shaders/fom_build.wgsl");
+/// The light cache bake pass (`fom_bake.wgsl`).
+pub const FOM_BAKE: &str = include_str!("../shaders/fom_bake.wgsl");
 /// The agreement kernel (`test/eval_shading.wgsl`).
 pub const EVAL_SHADING: &str = include_str!("../shaders/test/eval_shading.wgsl");
 
@@ -52,6 +61,17 @@ pub fn prelude() -> String {
     ] {
         uint(format!("FLAG_{name}"), bit);
     }
+    for kind in [
+        LightKind::Directional,
+        LightKind::Point,
+        LightKind::Spot,
+        LightKind::Ambient,
+    ] {
+        uint(
+            format!("LIGHT_{}", upper_snake(&format!("{kind:?}"))),
+            kind as u32,
+        );
+    }
     out
 }
 
@@ -78,6 +98,7 @@ pub fn all() -> Vec<(&'static str, String)> {
             "eval_shading",
             [prelude().as_str(), PARAMS, SHADING, EVAL_SHADING].concat(),
         ),
+        ("fom_bake", crate::shadow::bake_source()),
     ]
 }
 

@@ -1,15 +1,15 @@
 //! Image agreement: the GPU march against the CPU reference on whole scenes, sample for sample
-//! (no jitter: pixel centres, the same march offsets). Shadows are not on the GPU yet, so these
-//! scenes have none. On failure the images go to target/test-output/.
+//! (no jitter: pixel centres, the same march offsets; the reference traces every shadow ray, the
+//! GPU reads its Fourier opacity maps). On failure the images go to target/test-output/.
 
-use nimbus_gpu::{testing, volume};
+use nimbus_gpu::{march, testing};
 use nimbus_reference::Options;
 use nimbus_scene::image::Image;
 use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
 use std::path::Path;
 
 /// Each scene and its PSNR threshold (dB) against the reference, in one table.
-const SCENES: [(&str, &str, f64); 6] = [
+const SCENES: [(&str, &str, f64); 12] = [
     (
         "s1a",
         include_str!("../../../examples/s1a-emission/scene.toml"),
@@ -20,7 +20,118 @@ const SCENES: [(&str, &str, f64); 6] = [
     ("inside", INSIDE, 35.0),
     ("rotated-scaled", ROTATED, 35.0),
     ("point-and-spot", LIGHTS, 35.0),
+    (
+        "s1b-self-shadowed",
+        include_str!("../../../examples/s1-smoke/scene.toml"),
+        35.0,
+    ),
+    ("fire-shadowed", FIRE_SHADOWED, 35.0),
+    ("cross-shadow", CROSS, 35.0),
+    ("point-spot-shadowed", LIGHTS_SHADOWED, 35.0),
+    ("builtin-light", BUILTIN, 35.0),
+    ("smooth", SMOOTH, 35.0),
 ];
+
+const FIRE_SHADOWED: &str = r#"
+[camera]
+eye = [0.95, 0.55, 1.3]
+[[container]]
+generator = { kind = "fire_ball", resolution = 48, seed = 3 }
+[container.shading]
+density_scale = 2.5
+self_shadowing = true
+shadow_opacity = 0.7
+incandescence_input = "temperature"
+incandescence = [{ position = 0.0, value = [0.0, 0.0, 0.0] }, { position = 0.5, value = [1.5, 0.3, 0.0], interp = "smooth" }, { position = 1.0, value = [4.0, 2.5, 0.8] }]
+transparency = [0.3, 0.4, 0.6]
+[[light]]
+type = "directional"
+direction = [-0.6, -1.0, -0.4]
+intensity = 1.5
+"#;
+
+// A dense slab between a light and a plume: the plume sits in the slab's shadow.
+const CROSS: &str = r#"
+[camera]
+eye = [0.0, 0.6, 3.0]
+[[container]]
+name = "slab"
+generator = { kind = "s1_smoke", resolution = 40 }
+translate = [0.0, 0.9, 0.0]
+dimensions = [1.2, 0.3, 1.2]
+[container.shading]
+density_scale = 6.0
+opacity_input = "constant"
+opacity = [{ position = 0.0, value = 0.4 }]
+self_shadowing = true
+[[container]]
+name = "plume"
+generator = { kind = "smoke_plume", resolution = 40, seed = 2 }
+[container.shading]
+density_scale = 3.0
+self_shadowing = false
+[[light]]
+type = "directional"
+direction = [0.2, -1.0, -0.1]
+intensity = 1.5
+"#;
+
+const LIGHTS_SHADOWED: &str = r#"
+[camera]
+eye = [0.0, 0.5, 2.5]
+[[container]]
+generator = { kind = "smoke_plume", resolution = 40 }
+[container.shading]
+density_scale = 3.0
+self_shadowing = true
+[[light]]
+type = "point"
+position = [1.0, 0.5, 1.0]
+intensity = 3.0
+decay_rate = "quadratic"
+color = [1.0, 0.5, 0.2]
+[[light]]
+type = "spot"
+position = [-1.0, 1.5, 1.0]
+target = [0.0, 0.0, 0.0]
+cone_angle = 40.0
+penumbra_angle = 8.0
+dropoff = 2.0
+intensity = 2.0
+[[light]]
+type = "point"
+position = [0.05, -0.1, 0.0]
+intensity = 0.3
+decay_rate = "linear"
+"#;
+
+const BUILTIN: &str = r#"
+[camera]
+eye = [0.9, 0.4, 1.6]
+[[container]]
+generator = { kind = "smoke_plume", resolution = 40, seed = 5 }
+[container.shading]
+density_scale = 4.0
+real_lights = false
+self_shadowing = true
+directional_light = [0.5, 0.8, 0.5]
+light_brightness = 1.2
+ambient_brightness = 0.1
+"#;
+
+const SMOOTH: &str = r#"
+[camera]
+eye = [0.0, 0.3, 1.8]
+[[container]]
+generator = { kind = "fire_ball", resolution = 24, seed = 7 }
+[container.shading]
+render_interpolator = "smooth"
+density_scale = 3.0
+self_shadowing = true
+[[light]]
+type = "directional"
+direction = [0.5, -1.0, -0.3]
+"#;
 
 const FIRE: &str = r#"
 [camera]
@@ -178,7 +289,7 @@ fn gpu_images_agree_with_the_reference() {
             coverage > 0.02,
             "{name}: the scene shows almost nothing (mean alpha {coverage})"
         );
-        let image = volume::render(&gpu, &scene).unwrap();
+        let image = march::render(&gpu, &scene).unwrap();
         let d = image.difference(&reference).unwrap();
         eprintln!(
             "{name}: PSNR {:.2} dB (threshold {threshold}), max abs {:.4}",

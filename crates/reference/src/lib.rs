@@ -61,8 +61,10 @@ pub fn render(scene: &Scene, options: &Options, progress: &(dyn Fn(u32) + Sync))
     let r = &scene.render;
     let (width, height) = (r.width, r.height);
     let rays = RayGenerator::new(&scene.camera, width, height);
+    let volumes: Vec<Volume> = scene.containers.iter().map(Volume::new).collect();
     let integrator = Integrator {
-        volumes: scene.containers.iter().map(Volume::new).collect(),
+        params: volumes.iter().map(|v| v.params).collect(),
+        volumes,
         lights: scene
             .lights
             .iter()

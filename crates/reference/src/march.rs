@@ -14,7 +14,7 @@ use crate::volume::{Sample, Volume};
 use glam::Vec3;
 use nimbus_scene::camera::Ray;
 use nimbus_scene::light::{Incident, Light, LightKind};
-use nimbus_scene::params::flags;
+use nimbus_scene::params::{self, ContainerParams, flags};
 use nimbus_scene::shading::T_MIN;
 
 /// Shadow transmittance below which a shadow ray stops (it can no longer matter).
@@ -69,6 +69,8 @@ pub struct Integrator<'a> {
     /// The scene's lights, resolved once through [`nimbus_scene::params::LightParams`] (as the GPU reads them) and
     /// turned back into the model type for the exact per-sample evaluation.
     pub lights: Vec<Light>,
+    /// The containers' records (as [`params::shadows`] reads them).
+    pub params: Vec<ContainerParams>,
     /// World march step = container step / this.
     pub step_scale: f32,
     /// Shadow-ray strategy.
@@ -237,12 +239,12 @@ impl Integrator<'_> {
     /// self_shadowing is on, whatever the light (Maya's self-shadowing needs no shadow flag on the
     /// light); other fluids only from a real light whose `shadows` flag is on.
     fn casts(&self, caster: usize, receiver: usize, light: Option<usize>) -> bool {
-        if caster == receiver {
-            return self.volumes[receiver].params.has(flags::SELF_SHADOWING);
-        }
-        light.is_some_and(|l| self.lights[l].shadows)
-            && self.volumes[caster].params.has(flags::CASTS_SHADOWS)
-            && self.volumes[receiver].params.has(flags::RECEIVES_SHADOWS)
+        params::shadows(
+            &self.params,
+            caster,
+            receiver,
+            light.map(|l| self.lights[l].shadows),
+        )
     }
 
     fn shadowed_light(

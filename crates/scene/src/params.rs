@@ -162,6 +162,25 @@ impl ContainerParams {
     }
 }
 
+/// Whether container `caster` shadows container `receiver` from a light (`None`: the receiver's
+/// built-in light; otherwise whether that light's `shadows` flag is on): a fluid shadows itself
+/// when self_shadowing is on, whatever the light (Maya's self-shadowing needs no shadow flag on
+/// the light); other fluids only from a real light whose flag is on, when the caster casts and
+/// the receiver receives (docs/shading.md §shadows). Both renderers ask this one function.
+pub fn shadows(
+    containers: &[ContainerParams],
+    caster: usize,
+    receiver: usize,
+    light_shadows: Option<bool>,
+) -> bool {
+    if caster == receiver {
+        return containers[receiver].has(flags::SELF_SHADOWING);
+    }
+    light_shadows == Some(true)
+        && containers[caster].has(flags::CASTS_SHADOWS)
+        && containers[receiver].has(flags::RECEIVES_SHADOWS)
+}
+
 /// One light, resolved.
 ///
 /// ```text
@@ -242,7 +261,7 @@ impl LightParams {
 /// ```text
 ///  0 world_from_clip  mat4
 /// 64 resolution (w, h) uvec2, frame, sample
-/// 80 background  vec3            92 container_count
+/// 80 background  vec3            92 accumulate
 /// 96
 /// ```
 #[repr(C)]
@@ -254,24 +273,18 @@ pub struct FrameParams {
     pub resolution_frame_sample: UVec4,
     /// Background colour (linear).
     pub background: Vec3,
-    /// How many containers the scene has.
-    pub container_count: u32,
+    /// 0: the pass writes its sample to the accumulation buffer; 1: it adds to it.
+    pub accumulate: u32,
 }
 
 impl FrameParams {
     /// Resolves the camera for a `width`×`height` image.
-    pub fn new(
-        camera: &Camera,
-        width: u32,
-        height: u32,
-        background: Vec3,
-        containers: u32,
-    ) -> Self {
+    pub fn new(camera: &Camera, width: u32, height: u32, background: Vec3) -> Self {
         Self {
             world_from_clip: RayGenerator::new(camera, width, height).world_from_clip(),
             resolution_frame_sample: UVec4::new(width, height, 0, 0),
             background,
-            container_count: containers,
+            accumulate: 0,
         }
     }
 }

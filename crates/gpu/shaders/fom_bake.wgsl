@@ -1,0 +1,92 @@
+// Bakes one layer of the light cache (see shadow.wgsl): one invocation per voxel of a receiving
+// container, the transmittance towards one light through every map in
+// maps[first_map .. first_map + map_count].
+
+@group(0) @binding(0) var<uniform> bake: BakeParams;
+@group(0) @binding(1) var<storage, read> maps: array<MapParams>;
+@group(0) @binding(2) var<storage, read> coefficients: array<f32>;
+@group(0) @binding(3) var light_cache: texture_storage_3d<rgba16float, write>;
+
+// The optical depth per unit opacity at depth d from one texel's coefficients (its series spans
+// depths coefficients[base] to coefficients[base + 1]).
+fn optical_depth(texel: u32, d: f32) -> f32 {
+    let lo = coefficients[texel];
+    let hi = coefficients[texel + 1u];
+    if hi <= lo {
+        return 0.0;
+    }
+    let x = clamp((d - lo) / (hi - lo), 0.0, 1.0);
+    let base = texel + 2u;
+    let a0 = coefficients[base];
+    var tau = 0.5 * a0 * x;
+    let angle = TWO_PI * x;
+    let c1 = cos(angle);
+    let s1 = sin(angle);
+    var ck = 1.0;
+    var sk = 0.0;
+    for (var k = 1u; k <= HARMONICS; k++) {
+        let c = ck * c1 - sk * s1;
+        sk = sk * c1 + ck * s1;
+        ck = c;
+        // Lanczos σ factor sinc(k / (n + 1))
+        let z = PI * f32(k) / f32(HARMONICS + 1u);
+        let lanczos = sin(z) / z;
+        let kf = TWO_PI * f32(k);
+        tau += lanczos * (coefficients[base + k] * sk + coefficients[base + HARMONICS + k] * (1.0 - ck)) / kf;
+    }
+    return clamp(tau, 0.0, 0.5 * a0);
+}
+
+// The bilinearly filtered optical depth of map m at map position (xy in [-1, 1]², depth d).
+fn map_depth(m: MapParams, xy: vec2<f32>, d: f32) -> f32 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let texel = (xy * 0.5 + 0.5) * f32(MAP_SIZE) - 0.5;
+    let i = floor(texel);
+    let f = texel - i;
+    let last = i32(MAP_SIZE) - 1;
+    let i0 = clamp(vec2<i32>(i), vec2<i32>(0), vec2<i32>(last));
+    let i1 = clamp(vec2<i32>(i) + 1, vec2<i32>(0), vec2<i32>(last));
+    var tau = 0.0;
+    tau += (1.0 - f.x) * (1.0 - f.y) * optical_depth(m.offset + (u32(i0.y) * MAP_SIZE + u32(i0.x)) * COEFFICIENTS, d);
+    tau += f.x * (1.0 - f.y) * optical_depth(m.offset + (u32(i0.y) * MAP_SIZE + u32(i1.x)) * COEFFICIENTS, d);
+    tau += (1.0 - f.x) * f.y * optical_depth(m.offset + (u32(i1.y) * MAP_SIZE + u32(i0.x)) * COEFFICIENTS, d);
+    tau += f.x * f.y * optical_depth(m.offset + (u32(i1.y) * MAP_SIZE + u32(i1.x)) * COEFFICIENTS, d);
+    return tau;
+}
+
+@compute @workgroup_size(4, 4, 4)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if any(id >= bake.resolution) {
+        return;
+    }
+    let u = (vec3<f32>(id) + 0.5) / vec3<f32>(bake.resolution);
+    let q = (bake.world_from_texture * vec4<f32>(u, 1.0)).xyz;
+    var tau = vec3<f32>(0.0);
+    for (var n = 0u; n < bake.map_count; n++) {
+        let m = maps[bake.first_map + n];
+        if m.face != SINGLE_FACE && cube_face(q - m.origin) != m.face {
+            continue;
+        }
+        let pos = map_position(m, q);
+        // a point off the map's footprint has no caster between it and the light
+        if any(abs(pos.xy) > vec2<f32>(1.0)) {
+            continue;
+        }
+        var depth = 0.0;
+        if m.blur > 0.0 {
+            // shadow_diffusion: a 3×3 binomial blur of the map at a spacing of `blur` texels
+            let step = 2.0 * m.blur / f32(MAP_SIZE);
+            for (var j = 0; j < 9; j++) {
+                let o = vec2<f32>(f32(j % 3 - 1), f32(j / 3 - 1));
+                let w = (2.0 - abs(o.x)) * (2.0 - abs(o.y)) / 16.0;
+                depth += w * map_depth(m, clamp(pos.xy + o * step, vec2<f32>(-1.0), vec2<f32>(1.0)), pos.z);
+            }
+        } else {
+            depth = map_depth(m, pos.xy, pos.z);
+        }
+        tau += depth * m.sigma;
+    }
+    textureStore(light_cache, vec3<u32>(id.xy, id.z + bake.origin_z), vec4<f32>(exp(-tau), 1.0));
+}

@@ -1,0 +1,182 @@
+// The volume as every pass reads it: the grid and extras atlases, the ramp atlas and the brick
+// occupancy (bindings 1–5, the same in march.wgsl and shadow.wgsl), and the functions that answer
+// "what is here?" at a texture position of one container (mirroring nimbus_reference::volume).
+// The container's ContainerParams and Slot are constants of the scene block
+// (nimbus_gpu::march::constants_block), so every branch on a shading choice folds away.
+
+@group(0) @binding(1) var<storage, read> bricks: array<u32>;
+@group(0) @binding(2) var grids: texture_3d<f32>;
+@group(0) @binding(3) var extras: texture_3d<f32>;
+@group(0) @binding(4) var ramps: texture_2d<f32>;
+@group(0) @binding(5) var linear_clamp: sampler;
+
+const RAMP_TEXELS: f32 = 1024.0;
+const BRICK: u32 = 8u;
+// no brick table: every brick may hold extinction
+const EVERYWHERE: u32 = 0xffffffffu;
+const FAR: f32 = 1e30;
+
+// Where a container's data sits in the atlases (emitted as constants).
+struct Slot {
+    // first z texel of its grids in the grid and extras atlases
+    origin_z: f32,
+    // first entry of its bricks in `bricks`, or EVERYWHERE
+    brick_offset: u32,
+    // bricks per axis
+    bricks: vec3<u32>,
+}
+
+// A ray's stretch through one container, in its texture space.
+struct Span {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    t0: f32,
+    t1: f32,
+    // local units per world unit along the ray
+    k: f32,
+}
+
+fn hash(x: u32) -> u32 {
+    // lowbias32, as nimbus_scene::generate::lowbias32
+    var h = x;
+    h ^= h >> 16u;
+    h *= 0x7feb352du;
+    h ^= h >> 15u;
+    h *= 0x846ca68bu;
+    h ^= h >> 16u;
+    return h;
+}
+
+// The slab-clipped stretch of the ray origin + t·dir (t < t_far) through container p.
+fn span(p: ContainerParams, origin: vec3<f32>, dir: vec3<f32>, t_far: f32) -> Span {
+    var s: Span;
+    s.o = (p.texture_from_world * vec4<f32>(origin, 1.0)).xyz;
+    s.d = (p.texture_from_world * vec4<f32>(dir, 0.0)).xyz;
+    let inv = 1.0 / s.d;
+    let a = (vec3<f32>(0.0) - s.o) * inv;
+    let b = (vec3<f32>(1.0) - s.o) * inv;
+    s.t0 = max(max(max(min(a.x, b.x), min(a.y, b.y)), min(a.z, b.z)), 0.0);
+    s.t1 = min(min(min(max(a.x, b.x), max(a.y, b.y)), max(a.z, b.z)), t_far);
+    s.k = length(p.local_per_texture * s.d);
+    return s;
+}
+
+// The world step this container asks for along the ray (FAR where the ray misses it).
+fn span_step(p: ContainerParams, s: Span) -> f32 {
+    return select(FAR, p.step_local / max(s.k, 1e-20), s.t0 < s.t1);
+}
+
+// The atlas coordinate of texel position x (voxel centres at n + ½) in a container whose data
+// starts at z texel origin_z, clamped to its own voxel centres (clamp-to-edge inside the atlas:
+// neighbouring containers never bleed in).
+fn atlas_at(p: ContainerParams, origin_z: f32, size: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
+    let r = vec3<f32>(p.resolution);
+    return (clamp(x, vec3<f32>(0.5), r - 0.5) + vec3<f32>(0.0, 0.0, origin_z)) / size;
+}
+
+// An atlas reconstructed at texture position u: trilinear (one filtered fetch) or the tricubic
+// B-spline of grid::ScalarGrid::sample as eight filtered fetches (Sigg and Hadwiger's trick).
+fn reconstruct(atlas: texture_3d<f32>, p: ContainerParams, origin_z: f32, u: vec3<f32>) -> vec4<f32> {
+    let size = vec3<f32>(textureDimensions(atlas));
+    let x = u * vec3<f32>(p.resolution);
+    if (p.flags & FLAG_SMOOTH) == 0u {
+        return textureSampleLevel(atlas, linear_clamp, atlas_at(p, origin_z, size, x), 0.0);
+    }
+    let c = x - 0.5;
+    let i = floor(c);
+    let f = c - i;
+    let f2 = f * f;
+    let f3 = f2 * f;
+    let s = 1.0 - f;
+    // bspline_weights(f) per axis
+    let w0 = s * s * s / 6.0;
+    let w1 = (3.0 * f3 - 6.0 * f2 + 4.0) / 6.0;
+    let w2 = (-3.0 * f3 + 3.0 * f2 + 3.0 * f + 1.0) / 6.0;
+    let w3 = f3 / 6.0;
+    let g0 = w0 + w1;
+    let g1 = w2 + w3;
+    // texel positions of the two filtered fetches per axis (centres at n + ½)
+    let h0 = i - 0.5 + w1 / g0;
+    let h1 = i + 1.5 + w3 / g1;
+    var acc = vec4<f32>(0.0);
+    for (var n = 0u; n < 8u; n++) {
+        let pick = vec3<bool>((n & 1u) != 0u, (n & 2u) != 0u, (n & 4u) != 0u);
+        let h = select(h0, h1, pick);
+        let g = select(g0, g1, pick);
+        acc += g.x * g.y * g.z * textureSampleLevel(atlas, linear_clamp, atlas_at(p, origin_z, size, h), 0.0);
+    }
+    return acc;
+}
+
+fn ramp(p: ContainerParams, which: u32, x: f32) -> vec4<f32> {
+    let rows = f32(textureDimensions(ramps).y);
+    let row = p.ramp_row + which;
+    let s = clamp(x, 0.0, 1.0) * (RAMP_TEXELS - 1.0) / RAMP_TEXELS + 0.5 / RAMP_TEXELS;
+    return textureSampleLevel(ramps, linear_clamp, vec2<f32>(s, (f32(row) + 0.5) / rows), 0.0);
+}
+
+fn uses_extras(p: ContainerParams) -> bool {
+    return p.inputs.x == INPUT_SPEED || p.inputs.y == INPUT_SPEED || p.inputs.z == INPUT_SPEED
+        || p.inputs.w == DROPOFF_USE_FALLOFF_GRID;
+}
+
+// The grids at one point: the scaled values and the falloff grid (1 where there is none).
+struct Here {
+    g: GridValues,
+    falloff: f32,
+}
+
+fn here(p: ContainerParams, slot: Slot, u: vec3<f32>) -> Here {
+    let v = reconstruct(grids, p, slot.origin_z, u);
+    // e.xyz is velocity ⊙ velocity_scale, e.w the falloff grid
+    var e = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    if uses_extras(p) {
+        e = reconstruct(extras, p, slot.origin_z, u);
+    }
+    return Here(GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz)), e.w);
+}
+
+// The opacity α at u (mirrors the first half of Volume::sigma): σ = α · sigma_per_alpha.
+fn alpha(p: ContainerParams, u: vec3<f32>, h: Here) -> f32 {
+    let drop = dropoff(u, p.inputs.w, p.biases.w, h.falloff);
+    let x_o = input_bias(input_value(p.inputs.z, u, h.g), p.biases.z);
+    return max(0.0, max(0.0, ramp(p, 2u, x_o).x) * drop);
+}
+
+struct Sample {
+    sigma: vec3<f32>,
+    color: vec3<f32>,
+    emission: vec3<f32>,
+}
+
+// mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
+fn sample_container(p: ContainerParams, slot: Slot, u: vec3<f32>) -> Sample {
+    let h = here(p, slot, u);
+    var s: Sample;
+    s.sigma = alpha(p, u, h) * p.sigma_per_alpha;
+    s.color = ramp(p, 0u, input_bias(input_value(p.inputs.x, u, h.g), p.biases.x)).xyz;
+    s.emission = ramp(p, 1u, input_bias(input_value(p.inputs.y, u, h.g), p.biases.y)).xyz;
+    return s;
+}
+
+// The ray parameter where the ray of span s leaves the brick holding texture position u.
+fn brick_exit(p: ContainerParams, s: Span, u: vec3<f32>) -> f32 {
+    let r = p.resolution;
+    let v = min(vec3<u32>(u * vec3<f32>(r)), r - 1u) / BRICK;
+    let lo = vec3<f32>(v * BRICK) / vec3<f32>(r);
+    let hi = vec3<f32>(min((v + 1u) * BRICK, r)) / vec3<f32>(r);
+    let bound = select(lo, hi, s.d > vec3<f32>(0.0));
+    let t = select(vec3<f32>(FAR), (bound - s.o) / s.d, s.d != vec3<f32>(0.0));
+    return min(min(t.x, t.y), t.z);
+}
+
+fn may_hold(p: ContainerParams, slot: Slot, u: vec3<f32>) -> bool {
+    if slot.brick_offset == EVERYWHERE {
+        return true;
+    }
+    let r = p.resolution;
+    let v = min(vec3<u32>(u * vec3<f32>(r)), r - 1u) / BRICK;
+    let b = slot.bricks;
+    return bricks[slot.brick_offset + v.x + b.x * (v.y + b.y * v.z)] != 0u;
+}
+

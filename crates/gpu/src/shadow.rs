@@ -1,0 +1,587 @@
+//! Light and shadow for fluids: Fourier opacity maps (shaders/shadow.wgsl, fom_build.wgsl) per
+//! light and casting container, and the light cache (fom_bake.wgsl) that the volume pass reads:
+//! per receiving container and shadowed light, the transmittance towards the light at every voxel.
+//!
+//! A map covers one caster as tightly as the light allows: an orthographic footprint for
+//! directional lights, a perspective frustum around the caster's bounding sphere for point and
+//! spot lights outside it, six cube faces for a light inside it. Each map is built once per
+//! caster, so which containers shadow which (self_shadowing, casts/receive_shadows, the light's
+//! shadow flag: [`nimbus_scene::params::shadows`]) is decided per receiver when the cache sums
+//! them, and each caster keeps its own colour (sigma_per_alpha) and shadow_opacity exactly.
+
+use crate::device::Gpu;
+use crate::march::{self, Error, Layout, Uploaded, storage_entry, uniform_entry};
+use crate::shaders;
+use glam::{Mat4, UVec3, Vec3};
+use nimbus_scene::params::{self, LightParams, flags};
+use nimbus_scene::scene::Scene;
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use wgpu::util::DeviceExt;
+
+/// Texels along each side of a map. Chosen by measurement (docs/performance.md §shadows).
+pub const MAP_SIZE: u32 = 256;
+/// Fourier harmonics per map texel (2n + 1 coefficients). Chosen by measurement.
+pub const HARMONICS: u32 = 8;
+/// shadow_diffusion 1 blurs the map with a 3×3 binomial kernel of this spacing, in texels.
+pub const DIFFUSION_TEXELS: f32 = MAP_SIZE as f32 / 32.0;
+
+/// A light as a receiver sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightRef {
+    /// The container's built-in light (real_lights off).
+    Builtin,
+    /// The scene's light with this index.
+    Scene(usize),
+}
+
+/// Per container, each light it sees and the first z texel of its transmittance layer in the
+/// light cache (`None`: nothing shadows it from that light).
+pub type Layers = Vec<Vec<(LightRef, Option<u32>)>>;
+
+/// The light cache on the GPU and its layers.
+pub struct LightCache {
+    /// The cache texture (rgba16float, the grid atlas's x and y, layers stacked along z).
+    pub view: wgpu::TextureView,
+    /// Which layer holds what.
+    pub layers: Layers,
+}
+
+/// Who shadows whom: the cache layers and, per layer, its receiver, light and casters.
+pub(crate) struct Plan {
+    pub layers: Layers,
+    bakes: Vec<(usize, LightRef, Vec<usize>, u32)>,
+}
+
+impl Plan {
+    pub fn new(up: &Layout) -> Self {
+        let n = up.params.len();
+        let mut layers: Layers = vec![Vec::new(); n];
+        let mut bakes = Vec::new();
+        let mut origin_z = 0u32;
+        for (i, p) in up.params.iter().enumerate() {
+            let seen: Vec<(LightRef, Option<bool>)> = if p.has(flags::BUILTIN_LIGHT) {
+                vec![(LightRef::Builtin, None)]
+            } else {
+                up.lights
+                    .iter()
+                    .enumerate()
+                    .map(|(j, l)| (LightRef::Scene(j), Some(l.shadows != 0)))
+                    .collect()
+            };
+            for (light, shadow_flag) in seen {
+                let ambient = matches!(light, LightRef::Scene(j) if up.lights[j].kind == 3);
+                let casters: Vec<usize> = (0..n)
+                    .filter(|&c| !ambient && params::shadows(&up.params, c, i, shadow_flag))
+                    .filter(|&c| up.params[c].shadow_scale > 0.0)
+                    .collect();
+                if casters.is_empty() {
+                    layers[i].push((light, None));
+                } else {
+                    layers[i].push((light, Some(origin_z)));
+                    bakes.push((i, light, casters, origin_z));
+                    origin_z = origin_z.saturating_add(p.resolution.z);
+                }
+            }
+        }
+        Self { layers, bakes }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct MapParams {
+    u_axis: Vec3,
+    kind: u32,
+    v_axis: Vec3,
+    face: u32,
+    axis: Vec3,
+    extent: f32,
+    origin: Vec3,
+    near: f32,
+    sigma: Vec3,
+    far: f32,
+    offset: u32,
+    caster: u32,
+    blur: f32,
+    _pad: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct BakeParams {
+    world_from_texture: Mat4,
+    resolution: UVec3,
+    origin_z: u32,
+    first_map: u32,
+    map_count: u32,
+    _pad: [u32; 2],
+}
+
+const ORTHOGRAPHIC: u32 = 0;
+const PERSPECTIVE: u32 = 1;
+const SINGLE_FACE: u32 = 6;
+/// Floats per map texel: its depth range, then 2n + 1 coefficients.
+const COEFFICIENTS: u32 = 2 * HARMONICS + 3;
+
+/// Where a light is, for its maps.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    /// Travelling along this unit direction.
+    Directional(Vec3),
+    /// At this point.
+    Point(Vec3),
+}
+
+/// Two unit vectors completing `axis` to an orthonormal frame.
+fn frame(axis: Vec3) -> (Vec3, Vec3) {
+    let helper = if axis.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let u = axis.cross(helper).normalize();
+    (u, axis.cross(u))
+}
+
+/// The maps (without offsets) that cover `corners` (a caster's world-space box) from `source`.
+fn maps_for(source: Source, corners: &[Vec3; 8]) -> Vec<MapParams> {
+    let map = |kind, face, axis: Vec3, extent, origin, near: f32, far: f32| {
+        let (u_axis, v_axis) = frame(axis);
+        MapParams {
+            u_axis,
+            kind,
+            v_axis,
+            face,
+            axis,
+            extent,
+            origin,
+            near,
+            sigma: Vec3::ZERO,
+            far: far.max(near + 1e-6),
+            offset: 0,
+            caster: 0,
+            blur: 0.0,
+            _pad: 0.0,
+        }
+    };
+    match source {
+        Source::Directional(axis) => {
+            let (u, v) = frame(axis);
+            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for p in corners {
+                let l = Vec3::new(p.dot(u), p.dot(v), p.dot(axis));
+                lo = lo.min(l);
+                hi = hi.max(l);
+            }
+            let centre = (lo + hi) * 0.5;
+            // half a texel of margin so the footprint's edge texels see the caster's edge
+            let extent = (hi - lo).truncate().max_element() * 0.5 * (1.0 + 1.0 / MAP_SIZE as f32);
+            let origin = u * centre.x + v * centre.y + axis * lo.z;
+            vec![map(
+                ORTHOGRAPHIC,
+                SINGLE_FACE,
+                axis,
+                extent.max(1e-6),
+                origin,
+                0.0,
+                hi.z - lo.z,
+            )]
+        }
+        Source::Point(position) => {
+            let centre = corners.iter().copied().sum::<Vec3>() / 8.0;
+            let radius = corners
+                .iter()
+                .map(|p| p.distance(centre))
+                .fold(0.0, f32::max);
+            let distance = centre.distance(position);
+            let far = corners
+                .iter()
+                .map(|p| p.distance(position))
+                .fold(0.0, f32::max);
+            if distance > radius * 1.05 {
+                // the tangent cone around the bounding sphere, a little wider
+                let tan = radius / (distance * distance - radius * radius).sqrt() * 1.01;
+                vec![map(
+                    PERSPECTIVE,
+                    SINGLE_FACE,
+                    (centre - position) / distance,
+                    tan,
+                    position,
+                    (distance - radius).max(0.0),
+                    far,
+                )]
+            } else {
+                [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z]
+                    .into_iter()
+                    .enumerate()
+                    .map(|(face, axis)| {
+                        map(PERSPECTIVE, face as u32, axis, 1.0, position, 0.0, far)
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+fn corners(c: &nimbus_scene::fluid::Container) -> [Vec3; 8] {
+    let m = c.world_from_texture();
+    std::array::from_fn(|k| {
+        let u = glam::DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, (k >> 2) as f64);
+        m.transform_point3(u).as_vec3()
+    })
+}
+
+/// `const` lines for the map size and harmonic count.
+fn constants() -> String {
+    format!("const MAP_SIZE: u32 = {MAP_SIZE}u;\nconst HARMONICS: u32 = {HARMONICS}u;\n")
+}
+
+/// The map build shader for a scene (the caster chosen by the `CASTER` override).
+pub(crate) fn build_source(up: &Layout) -> String {
+    let mut glue = String::from("override CASTER: u32 = 0u;\n");
+    for (name, ty, prefix) in [
+        ("caster", "ContainerParams", "C"),
+        ("caster_slot", "Slot", "S"),
+    ] {
+        let _ = write!(glue, "fn {name}() -> {ty} {{\n    switch CASTER {{\n");
+        for i in 0..up.params.len() {
+            let _ = writeln!(glue, "        case {i}u: {{ return {prefix}{i}; }}");
+        }
+        let _ = write!(
+            glue,
+            "        default: {{ return {prefix}0; }}\n    }}\n}}\n"
+        );
+    }
+    [
+        shaders::prelude().as_str(),
+        &constants(),
+        shaders::PARAMS,
+        shaders::SHADING,
+        shaders::VOLUME,
+        &march::constants_block(up),
+        &glue,
+        shaders::SHADOW,
+        shaders::FOM_BUILD,
+    ]
+    .concat()
+}
+
+/// The cache bake shader.
+pub fn bake_source() -> String {
+    [
+        shaders::prelude().as_str(),
+        &constants(),
+        shaders::SHADOW,
+        shaders::FOM_BAKE,
+    ]
+    .concat()
+}
+
+/// Builds the Fourier opacity maps of `scene` and bakes the light cache.
+pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCache, Error> {
+    let device = &gpu.device;
+    let plan = Plan::new(&up.layout);
+    let bake_list = &plan.bakes;
+    let up_gpu = up;
+    let up = &up_gpu.layout;
+    // the maps: one set per (light, caster); a built-in light belongs to its own container
+    let source_of = |receiver: usize, light: LightRef| match light {
+        LightRef::Builtin => Source::Directional(-up.params[receiver].builtin_light_dir),
+        LightRef::Scene(j) => {
+            let l: &LightParams = &up.lights[j];
+            if l.kind == 0 {
+                Source::Directional(l.direction.normalize_or(Vec3::NEG_Y))
+            } else {
+                Source::Point(l.position)
+            }
+        }
+    };
+    let texel_floats = u64::from(MAP_SIZE * MAP_SIZE * COEFFICIENTS);
+    let mut maps: Vec<MapParams> = Vec::new();
+    let mut sets: HashMap<(LightRef, usize, usize), std::ops::Range<usize>> = HashMap::new();
+    for (receiver, light, casters, _) in bake_list {
+        for &c in casters {
+            // built-in lights are per container: key them by the receiver too
+            let owner = if *light == LightRef::Builtin {
+                *receiver
+            } else {
+                0
+            };
+            sets.entry((*light, c, owner)).or_insert_with(|| {
+                let start = maps.len();
+                let container = &scene.containers[c];
+                for mut m in maps_for(source_of(*receiver, *light), &corners(container)) {
+                    m.offset = (maps.len() as u64 * texel_floats) as u32;
+                    m.caster = c as u32;
+                    m.sigma = up.params[c].sigma_per_alpha;
+                    m.blur = container.shading.shadow_diffusion.clamp(0.0, 1.0) * DIFFUSION_TEXELS;
+                    maps.push(m);
+                }
+                start..maps.len()
+            });
+        }
+    }
+    let cache_depth: u32 = bake_list
+        .iter()
+        .map(|(i, _, _, _)| up.params[*i].resolution.z)
+        .sum();
+    let cache_size = up.atlas.with_z(cache_depth.max(1));
+    if let Some((i, _, _, _)) = bake_list.first() {
+        march::check_3d(gpu, "light cache", &scene.containers[*i], cache_size, 8)?;
+    }
+    let cache = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("light cache"),
+        size: wgpu::Extent3d {
+            width: cache_size.x,
+            height: cache_size.y,
+            depth_or_array_layers: cache_size.z,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D3,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
+        view_formats: &[],
+    });
+    let view = cache.create_view(&wgpu::TextureViewDescriptor::default());
+    if bake_list.is_empty() {
+        return Ok(LightCache {
+            view,
+            layers: plan.layers,
+        });
+    }
+    let coefficient_bytes = maps.len() as u64 * texel_floats * 4;
+    let limit = gpu.limits.max_storage_buffer_binding_size;
+    if coefficient_bytes > limit {
+        return Err(Error::OutOfMemory {
+            what: format!(
+                "{} Fourier opacity maps of {MAP_SIZE}x{MAP_SIZE} texels",
+                maps.len()
+            ),
+            bytes: coefficient_bytes,
+            limit,
+        });
+    }
+    let coefficients = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("fourier opacity maps"),
+        size: coefficient_bytes,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+
+    // build every map with its caster's pipeline
+    let mut entries = vec![uniform_entry(0)];
+    entries.extend(march::volume_layout_entries());
+    entries.push(storage_entry(6, false));
+    let build_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("fom build"),
+        entries: &entries,
+    });
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("fom build"),
+        source: wgpu::ShaderSource::Wgsl(build_source(up).into()),
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("fom build"),
+        bind_group_layouts: &[Some(&build_layout)],
+        immediate_size: 0,
+    });
+    let mut pipelines: HashMap<u32, wgpu::ComputePipeline> = HashMap::new();
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("shadows"),
+    });
+    let mut keep = Vec::new();
+    for m in &maps {
+        let pipeline = pipelines.entry(m.caster).or_insert_with(|| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("fom build"),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some("build"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[("CASTER", f64::from(m.caster))],
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        });
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("fom map"),
+            contents: bytemuck::bytes_of(m),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let mut all = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }];
+        all.extend(up_gpu.entries());
+        all.push(wgpu::BindGroupEntry {
+            binding: 6,
+            resource: coefficients.as_entire_binding(),
+        });
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("fom build"),
+            layout: &build_layout,
+            entries: &all,
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("fom build"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(MAP_SIZE.div_ceil(8), MAP_SIZE.div_ceil(8), 1);
+        drop(pass);
+        keep.push(uniform);
+    }
+
+    // bake each (receiver, light) layer from the maps of its casters
+    let mut records: Vec<MapParams> = Vec::new();
+    let mut bakes = Vec::new();
+    for (receiver, light, casters, origin_z) in bake_list {
+        let first = records.len() as u32;
+        for &c in casters {
+            let owner = if *light == LightRef::Builtin {
+                *receiver
+            } else {
+                0
+            };
+            records.extend_from_slice(&maps[sets[&(*light, c, owner)].clone()]);
+        }
+        let container = &scene.containers[*receiver];
+        bakes.push(BakeParams {
+            world_from_texture: container.world_from_texture().as_mat4(),
+            resolution: container.resolution,
+            origin_z: *origin_z,
+            first_map: first,
+            map_count: records.len() as u32 - first,
+            _pad: [0; 2],
+        });
+    }
+    let record_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("fom records"),
+        contents: bytemuck::cast_slice(&records),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let bake_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("fom bake"),
+        entries: &[
+            uniform_entry(0),
+            storage_entry(1, true),
+            storage_entry(2, true),
+            wgpu::BindGroupLayoutEntry {
+                binding: 3,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: wgpu::TextureFormat::Rgba16Float,
+                    view_dimension: wgpu::TextureViewDimension::D3,
+                },
+                count: None,
+            },
+        ],
+    });
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("fom bake"),
+        source: wgpu::ShaderSource::Wgsl(bake_source().into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("fom bake"),
+        layout: Some(
+            &device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("fom bake"),
+                bind_group_layouts: &[Some(&bake_layout)],
+                immediate_size: 0,
+            }),
+        ),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    for b in &bakes {
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("fom bake"),
+            contents: bytemuck::bytes_of(b),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("fom bake"),
+            layout: &bake_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: record_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: coefficients.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("fom bake"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        let r = b.resolution;
+        pass.dispatch_workgroups(r.x.div_ceil(4), r.y.div_ceil(4), r.z.div_ceil(4));
+        drop(pass);
+        keep.push(uniform);
+    }
+    gpu.queue.submit([encoder.finish()]);
+    gpu.wait()?;
+    Ok(LightCache {
+        view,
+        layers: plan.layers,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn maps_hold_their_caster() {
+        // a unit box at the origin, seen from a directional light, a far point light, a point
+        // light inside: every corner lands on a map with depth in [0, 1]
+        let corners: [Vec3; 8] = std::array::from_fn(|k| {
+            Vec3::new((k & 1) as f32, ((k >> 1) & 1) as f32, (k >> 2) as f32) - 0.5
+        });
+        for source in [
+            Source::Directional(Vec3::new(1.0, -1.0, -0.5).normalize()),
+            Source::Point(Vec3::new(2.0, 3.0, 1.0)),
+            Source::Point(Vec3::new(0.1, 0.0, 0.2)),
+        ] {
+            let maps = maps_for(source, &corners);
+            for p in corners.iter().map(|c| *c * 0.999) {
+                let hit = maps.iter().any(|m| {
+                    let rel = p - m.origin;
+                    let along = rel.dot(m.axis);
+                    let (xy, d) = if m.kind == ORTHOGRAPHIC {
+                        (
+                            glam::Vec2::new(rel.dot(m.u_axis), rel.dot(m.v_axis)) / m.extent,
+                            along / (m.far - m.near),
+                        )
+                    } else {
+                        (
+                            glam::Vec2::new(rel.dot(m.u_axis), rel.dot(m.v_axis))
+                                / (along * m.extent),
+                            (rel.length() - m.near) / (m.far - m.near),
+                        )
+                    };
+                    (m.kind == ORTHOGRAPHIC || along > 0.0)
+                        && xy.abs().max_element() <= 1.0
+                        && (-1e-4..=1.0001).contains(&d)
+                });
+                assert!(hit, "{source:?}: {p} is on no map");
+            }
+        }
+    }
+}
