@@ -30,6 +30,8 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The adapter's limits (what `nimbus info --gpu` prints).
     pub limits: wgpu::Limits,
+    /// The features the device was created with (timestamp queries where the adapter has them).
+    pub features: wgpu::Features,
     /// Why the device was lost, once it has been.
     lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
@@ -56,10 +58,12 @@ impl Gpu {
             .map_err(|_| Error::NoAdapter)?;
         let info = adapter.get_info();
         let limits = adapter.limits();
+        let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("nimbus"),
                 required_limits: limits.clone(),
+                required_features: features,
                 ..wgpu::DeviceDescriptor::default()
             })
             .await
@@ -79,6 +83,7 @@ impl Gpu {
             queue,
             info,
             limits,
+            features,
             lost,
         })
     }

@@ -9,6 +9,15 @@ use std::path::PathBuf;
 pub struct Args {
     /// An OpenVDB file (.vdb), a Maya nCache description (.xml), a Maya ASCII scene (.ma) or a
     /// scene file (.toml).
+    #[arg(required_unless_present = "gpu")]
+    input: Option<PathBuf>,
+    /// Print the GPU adapter nimbus renders on: name, backend, type, driver, limits, features.
+    #[arg(long)]
+    gpu: bool,
+}
+
+/// The file being described.
+struct File {
     input: PathBuf,
 }
 
@@ -20,18 +29,77 @@ macro_rules! say {
     }};
 }
 
+/// The adapter, its limits and features.
+fn gpu_info() -> Result<String> {
+    let gpu = nimbus_gpu::Gpu::new()?;
+    let mut out = String::new();
+    let i = &gpu.info;
+    say!(out, "adapter     {}", i.name);
+    say!(out, "backend     {:?}", i.backend);
+    say!(out, "type        {:?}", i.device_type);
+    say!(out, "driver      {} ({})", i.driver, i.driver_info);
+    say!(out, "vendor/device 0x{:04x}/0x{:04x}", i.vendor, i.device);
+    let l = &gpu.limits;
+    say!(out, "limits");
+    say!(
+        out,
+        "  max_texture_dimension_3d          {}",
+        l.max_texture_dimension_3d
+    );
+    say!(
+        out,
+        "  max_texture_dimension_2d          {}",
+        l.max_texture_dimension_2d
+    );
+    say!(
+        out,
+        "  max_buffer_size                   {}",
+        l.max_buffer_size
+    );
+    say!(
+        out,
+        "  max_storage_buffer_binding_size   {}",
+        l.max_storage_buffer_binding_size
+    );
+    say!(
+        out,
+        "  max_compute_workgroup_size        {}x{}x{}",
+        l.max_compute_workgroup_size_x,
+        l.max_compute_workgroup_size_y,
+        l.max_compute_workgroup_size_z
+    );
+    say!(
+        out,
+        "  max_compute_invocations_per_workgroup {}",
+        l.max_compute_invocations_per_workgroup
+    );
+    say!(
+        out,
+        "  max_compute_workgroups_per_dimension {}",
+        l.max_compute_workgroups_per_dimension
+    );
+    say!(out, "features    {:?}", gpu.features);
+    Ok(out)
+}
+
 /// Runs `nimbus info`.
 pub fn run(args: Args) -> Result<()> {
-    let text = match nimbus_io::scene::extension(&args.input).as_deref() {
-        Some("vdb") => vdb_info(&args),
-        Some("toml") => scene_info(&args),
-        Some("xml") => ncache_info(&args),
-        Some("ma") => maya_info(&args),
-        _ => bail!(
-            "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache), .ma and .toml)",
-            args.input.display()
-        ),
-    }?;
+    let mut text = if args.gpu { gpu_info()? } else { String::new() };
+    if let Some(input) = &args.input {
+        let file = File {
+            input: input.clone(),
+        };
+        text += &match nimbus_io::scene::extension(input).as_deref() {
+            Some("vdb") => vdb_info(&file),
+            Some("toml") => scene_info(&file),
+            Some("xml") => ncache_info(&file),
+            Some("ma") => maya_info(&file),
+            _ => bail!(
+                "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache), .ma and .toml)",
+                input.display()
+            ),
+        }?;
+    }
     // a closed pipe (`nimbus info x | head`) is not an error
     use std::io::Write as _;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
@@ -40,7 +108,7 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-fn vdb_info(args: &Args) -> Result<String> {
+fn vdb_info(args: &File) -> Result<String> {
     let mut out = String::new();
     let file = vdb::open(&args.input)?;
     let infos = file.info()?;
@@ -119,7 +187,7 @@ fn class_name(class: vdb::GridClass) -> &'static str {
     }
 }
 
-fn scene_info(args: &Args) -> Result<String> {
+fn scene_info(args: &File) -> Result<String> {
     let mut out = String::new();
     let input = nimbus_io::scene::open(&args.input)?;
     let scene = input.resolve(
@@ -174,7 +242,7 @@ fn scene_info(args: &Args) -> Result<String> {
     Ok(out)
 }
 
-fn ncache_info(args: &Args) -> Result<String> {
+fn ncache_info(args: &File) -> Result<String> {
     let mut out = String::new();
     use nimbus_io::ncache;
     let d = ncache::read_description(&args.input)?;
@@ -248,7 +316,7 @@ fn ncache_info(args: &Args) -> Result<String> {
     Ok(out)
 }
 
-fn maya_info(args: &Args) -> Result<String> {
+fn maya_info(args: &File) -> Result<String> {
     let mut out = String::new();
     use nimbus_io::maya_ascii::{self, Contents};
     let scene = maya_ascii::read(&args.input)?;

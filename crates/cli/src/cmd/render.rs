@@ -12,10 +12,45 @@ use std::time::Instant;
 /// Which renderer draws the frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Renderer {
-    /// The best available (the CPU reference until the GPU renderer lands).
+    /// The GPU when an adapter exists (and the scene fits it), else the CPU reference.
     Auto,
-    /// The CPU reference renderer.
+    /// The GPU renderer (wgpu): an error when there is no adapter.
+    Gpu,
+    /// The CPU reference renderer: exact, slow.
     Reference,
+}
+
+/// The renderer a run settled on.
+pub enum Engine {
+    /// The GPU, on this device.
+    Gpu(nimbus_gpu::Gpu),
+    /// The CPU reference.
+    Reference,
+}
+
+impl Engine {
+    /// Resolves `choice`: `auto` falls back to the reference with a one-line notice.
+    pub fn new(choice: Renderer) -> Result<Self> {
+        match choice {
+            Renderer::Reference => Ok(Self::Reference),
+            Renderer::Gpu => Ok(Self::Gpu(nimbus_gpu::Gpu::new().context("--renderer gpu")?)),
+            Renderer::Auto => match nimbus_gpu::Gpu::new() {
+                Ok(gpu) => Ok(Self::Gpu(gpu)),
+                Err(e) => {
+                    eprintln!("notice: {e}; rendering with the CPU reference");
+                    Ok(Self::Reference)
+                }
+            },
+        }
+    }
+
+    /// "gpu" or "reference".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Gpu(_) => "gpu",
+            Self::Reference => "reference",
+        }
+    }
 }
 
 /// Reconstruction filter of the reference.
@@ -62,13 +97,13 @@ pub struct Args {
     /// No jitter: pixel centres and fixed march offsets, for sample-for-sample comparisons.
     #[arg(long)]
     no_jitter: bool,
-    /// Reference: march this many times finer than the scene's quality asks.
+    /// Reference only: march this many times finer than the scene's quality asks.
     #[arg(long, default_value_t = Options::default().step_scale)]
     step_scale: f32,
-    /// Reference: shadow rays per camera ray (a number), or `all` for one per step and light.
+    /// Reference only: shadow rays per camera ray (a number), or `all` for one per step and light.
     #[arg(long, default_value = "16", value_parser = parse_shadow_rays)]
     shadow_rays: ShadowRays,
-    /// Reference: pixel filter.
+    /// Reference only: pixel filter.
     #[arg(long, value_enum, default_value_t = Filter::Box)]
     filter: Filter,
     /// Maya scenes (.ma): render through this camera (shape or transform name) instead of the
@@ -156,6 +191,7 @@ pub fn run(args: Args) -> Result<()> {
         },
     };
     let sequence = frames.len() > 1;
+    let mut engine = Engine::new(args.renderer)?;
     let bar = progress_bar(frames.len() as u64, "frames");
     for frame in frames.frames() {
         let out = PathBuf::from(substitute_frame(&pattern, frame));
@@ -167,27 +203,48 @@ pub fn run(args: Args) -> Result<()> {
             .resolve(frame, &overrides, &loader)
             .with_context(|| format!("frame {frame}"))?;
         scene.render.jitter = !args.no_jitter;
-        let settings = settings_toml(&scene, &options, args.renderer);
+        let start = Instant::now();
+        let mut image = None;
+        if let Engine::Gpu(gpu) = &engine {
+            match nimbus_gpu::march::render(gpu, &scene) {
+                Ok(i) => image = Some(i),
+                Err(e) if args.renderer == Renderer::Gpu => {
+                    return Err(e).with_context(|| format!("frame {frame} on {}", gpu.info.name));
+                }
+                Err(e) => {
+                    bar.suspend(|| {
+                        eprintln!(
+                            "notice: the GPU cannot render this scene ({e}); rendering with the CPU reference"
+                        )
+                    });
+                    engine = Engine::Reference;
+                }
+            }
+        }
+        let image = match image {
+            Some(i) => i,
+            None if sequence => nimbus_reference::render(&scene, &options, &|_| {}),
+            None => render_reference(&scene, &options),
+        };
+        let seconds = start.elapsed().as_secs_f64();
+        let settings = settings_toml(&scene, &options, engine.name());
         if args.verbose {
             bar.suspend(|| print!("{settings}"));
         }
-        let start = Instant::now();
-        let image = if sequence {
-            nimbus_reference::render(&scene, &options, &|_| {})
-        } else {
-            render_reference(&scene, &options)
-        };
-        let seconds = start.elapsed().as_secs_f64();
         nimbus_io::image::write(&out, &image, scene.render.background, Some(&settings))
             .with_context(|| format!("writing {}", out.display()))?;
         let r = &scene.render;
         bar.suspend(|| {
             eprintln!(
-                "{}: {}x{} at {} spp in {seconds:.2} s (reference)",
+                "{}: {}x{} at {} spp in {seconds:.2} s ({})",
                 out.display(),
                 r.width,
                 r.height,
-                r.spp
+                r.spp,
+                match &engine {
+                    Engine::Gpu(gpu) => format!("gpu: {}", gpu.info.name),
+                    Engine::Reference => "reference".into(),
+                }
             )
         });
         bar.inc(1);
@@ -228,15 +285,12 @@ pub fn render_reference(scene: &Scene, options: &Options) -> Image {
 }
 
 /// The effective settings, as TOML: printed by --verbose and stored in EXR headers.
-pub fn settings_toml(scene: &Scene, options: &Options, renderer: Renderer) -> String {
+pub fn settings_toml(scene: &Scene, options: &Options, renderer: &str) -> String {
     use toml::{Table, Value};
     let floats = |v: &[f64]| Value::Array(v.iter().map(|&x| Value::Float(x)).collect());
     let r = &scene.render;
     let mut render = Table::new();
-    render.insert(
-        "renderer".into(),
-        Value::String(format!("{renderer:?}").to_lowercase()),
-    );
+    render.insert("renderer".into(), Value::String(renderer.into()));
     render.insert(
         "resolution".into(),
         Value::Array(vec![i64::from(r.width).into(), i64::from(r.height).into()]),
