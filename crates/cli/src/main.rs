@@ -20,11 +20,11 @@ struct Cli {
 enum Command {
     /// Render a scene file (.toml) or an OpenVDB file (.vdb) to PNG or EXR.
     Render(cmd::render::Args),
-    /// Show what a file holds (.vdb grids, .toml scene).
+    /// Show what a file holds (.vdb, .xml, .ma, .toml), or the GPU adapter (--gpu).
     Info(cmd::info::Args),
     /// Compare two images: PSNR, RMSE, mean and max absolute error, a difference image.
     Compare(cmd::compare::Args),
-    /// Time the reference on the benchmark scenes and measure its error against Mitsuba.
+    /// Time the GPU renderer and the reference side by side on the benchmark scenes.
     Bench(cmd::bench::Args),
 }
 

@@ -76,6 +76,9 @@ pub(crate) struct Slot {
     pub bricks: UVec3,
 }
 
+/// A ramp as one linear segment (p0, v0, p1, v1), values widened to vec4.
+pub(crate) type Segment = (f32, Vec4, f32, Vec4);
+
 /// Where a scene's containers go in the atlases, and their records: what the shaders are
 /// specialised from (no GPU needed).
 pub(crate) struct Layout {
@@ -86,6 +89,12 @@ pub(crate) struct Layout {
     pub atlas: UVec3,
     /// Every container's brick flags, one u32 each.
     pub brick_table: Vec<u32>,
+    /// Per container, its colour, incandescence and opacity ramps where the shader evaluates them
+    /// without a fetch: (p0, v0, p1, v1) of a one-segment ramp, or its value at a constant input.
+    pub analytic_ramps: Vec<[Option<Segment>; 3]>,
+    /// Whether no container reads temperature, fuel or pressure: the grid atlas then holds only
+    /// density (r16float), a cheaper fetch.
+    pub density_only: bool,
 }
 
 impl Layout {
@@ -125,7 +134,54 @@ impl Layout {
         if brick_table.is_empty() {
             brick_table.push(0);
         }
+        let analytic_ramps = containers
+            .iter()
+            .map(|c| {
+                let s = &c.shading;
+                let form = |input: nimbus_scene::shading::Input,
+                            at_one: Vec4,
+                            segment: Option<Segment>| {
+                    // a constant input is 1 whatever its bias (1^x = 1)
+                    if input == nimbus_scene::shading::Input::Constant {
+                        Some((0.0, at_one, 0.0, at_one))
+                    } else {
+                        segment
+                    }
+                };
+                let rgb = |r: &nimbus_scene::ramp::Ramp<Vec3>| {
+                    r.segment()
+                        .map(|(p0, v0, p1, v1)| (p0, v0.extend(1.0), p1, v1.extend(1.0)))
+                };
+                let grey = |v: f32| Vec4::new(v, 0.0, 0.0, 1.0);
+                [
+                    form(s.color_input, s.color.eval(1.0).extend(1.0), rgb(&s.color)),
+                    form(
+                        s.incandescence_input,
+                        s.incandescence.eval(1.0).extend(1.0),
+                        rgb(&s.incandescence),
+                    ),
+                    form(
+                        s.opacity_input,
+                        grey(s.opacity.eval(1.0)),
+                        s.opacity
+                            .segment()
+                            .map(|(p0, v0, p1, v1)| (p0, grey(v0), p1, grey(v1))),
+                    ),
+                ]
+            })
+            .collect();
+        let density_only = containers.iter().all(|c| {
+            let s = &c.shading;
+            [s.color_input, s.incandescence_input, s.opacity_input]
+                .into_iter()
+                .all(|input| {
+                    let (_, t, f, p, _) = nimbus_scene::occupancy::needs(input);
+                    !(t || f || p)
+                })
+        });
         Self {
+            analytic_ramps,
+            density_only,
             params,
             lights: scene.lights.iter().map(LightParams::new).collect(),
             slots,
@@ -226,7 +282,16 @@ impl Uploaded {
                 }
             }
         }
-        let atlas_texture = |label: &str, data: &[[f32; 4]]| {
+        let atlas_texture = |label: &str, data: &[[f32; 4]], density_only: bool| {
+            let (format, bytes) = if density_only {
+                let r: Vec<u8> = data
+                    .iter()
+                    .flat_map(|t| f16::from_f32(t[0]).to_bits().to_le_bytes())
+                    .collect();
+                (wgpu::TextureFormat::R16Float, r)
+            } else {
+                (wgpu::TextureFormat::Rgba16Float, texels(data))
+            };
             device.create_texture_with_data(
                 queue,
                 &wgpu::TextureDescriptor {
@@ -239,17 +304,21 @@ impl Uploaded {
                     mip_level_count: 1,
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D3,
-                    format: wgpu::TextureFormat::Rgba16Float,
+                    format,
                     usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                     view_formats: &[],
                 },
                 wgpu::util::TextureDataOrder::LayerMajor,
-                &texels(data),
+                &bytes,
             )
         };
         let view = |t: wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        let grids = view(atlas_texture("grid atlas", &grid_texels));
-        let extras = view(atlas_texture("extras atlas", &extra_texels));
+        let grids = view(atlas_texture(
+            "grid atlas",
+            &grid_texels,
+            layout.density_only,
+        ));
+        let extras = view(atlas_texture("extras atlas", &extra_texels, false));
 
         // ramps: colour, incandescence, opacity rows per container
         let rows = (3 * containers.len()).max(1) as u32;
@@ -482,6 +551,24 @@ pub(crate) fn constants_block(up: &Layout) -> String {
     let _ = writeln!(s, "const CONTAINER_COUNT: u32 = {n}u;");
     for (i, (p, slot)) in up.params.iter().zip(&up.slots).enumerate() {
         let _ = writeln!(s, "const C{i}: ContainerParams = {};", container_literal(p));
+        let form = |f: Option<Segment>| match f {
+            Some((p0, v0, p1, v1)) => format!(
+                "RampForm(1u, {}, {}, {}, {})",
+                float(p0),
+                float(p1),
+                vec4f(v0),
+                vec4f(v1)
+            ),
+            None => "RampForm(0u, 0.0f, 0.0f, vec4<f32>(), vec4<f32>())".into(),
+        };
+        let [color, incandescence, opacity] = up.analytic_ramps[i];
+        let _ = writeln!(
+            s,
+            "const K{i}: Ramps = Ramps({}, {}, {});",
+            form(color),
+            form(incandescence),
+            form(opacity)
+        );
         let _ = writeln!(
             s,
             "const S{i}: Slot = Slot({}, {}u, {});",
@@ -551,7 +638,7 @@ pub(crate) fn glue_block(up: &Layout, layers: &shadow::Layers) -> String {
     for i in 0..n {
         let _ = writeln!(
             s,
-            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        gather(C{i}, S{i}, s, t, u, lighting_{i}(q, u), g);\n    }}"
+            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        gather(C{i}, S{i}, K{i}, s, t, u, lighting_{i}(q, u), g);\n    }}"
         );
     }
     s.push_str("}\n");
@@ -579,13 +666,79 @@ pub fn sources(scene: &Scene) -> Vec<(String, String)> {
     let plan = shadow::Plan::new(&layout);
     vec![
         ("march".into(), source(&layout, &plan.layers)),
-        ("fom build".into(), shadow::build_source(&layout)),
+        (
+            "fom build".into(),
+            shadow::build_source(&layout, &shadow::MapOptions::default()),
+        ),
     ]
+}
+
+/// A timestamp query pair and its buffers.
+struct Timestamps {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    period: f32,
+}
+
+impl Timestamps {
+    fn new(gpu: &Gpu) -> Option<Self> {
+        if !gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) {
+            return None;
+        }
+        let device = &gpu.device;
+        let buffer = |label, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Some(Self {
+            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("march timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            }),
+            resolve: buffer(
+                "timestamp resolve",
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            ),
+            readback: buffer(
+                "timestamp readback",
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+            period: gpu.queue.get_timestamp_period(),
+        })
+    }
+}
+
+/// How the GPU renders, beyond the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// The volume pass runs at this fraction of the output resolution (in (0, 1]) and is
+    /// upsampled bilinearly: 0.5 marches a quarter of the rays.
+    pub fluid_scale: f32,
+    /// The Fourier opacity maps' size.
+    pub maps: shadow::MapOptions,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            fluid_scale: 1.0,
+            maps: shadow::MapOptions::default(),
+        }
+    }
 }
 
 /// A scene uploaded and its march pipeline built: renders frames.
 pub struct Prepared<'g> {
     gpu: &'g Gpu,
+    /// The output size.
+    output: (u32, u32),
+    /// The volume pass's size.
     width: u32,
     height: u32,
     frame: FrameParams,
@@ -596,13 +749,15 @@ pub struct Prepared<'g> {
     uniform: wgpu::Buffer,
     accumulation: wgpu::Buffer,
     readback: wgpu::Buffer,
+    /// Begin/end timestamps of the march, where the device has timestamp queries.
+    timestamps: Option<Timestamps>,
     /// Seconds spent building the Fourier opacity maps and the light cache.
     pub shadow_seconds: f64,
 }
 
 impl<'g> Prepared<'g> {
     /// Uploads `scene`, builds its shadows and its march pipeline.
-    pub fn new(gpu: &'g Gpu, scene: &Scene) -> Result<Self, Error> {
+    pub fn new(gpu: &'g Gpu, scene: &Scene, options: &Options) -> Result<Self, Error> {
         let n = scene.containers.len();
         if n > MAX_CONTAINERS {
             return Err(Error::TooManyContainers(n));
@@ -612,9 +767,12 @@ impl<'g> Prepared<'g> {
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let up = Uploaded::new(gpu, scene)?;
         let start = std::time::Instant::now();
-        let cache = shadow::build(gpu, scene, &up)?;
+        let cache = shadow::build(gpu, scene, &up, &options.maps)?;
         let shadow_seconds = start.elapsed().as_secs_f64();
-        let (w, h) = (scene.render.width, scene.render.height);
+        let output = (scene.render.width, scene.render.height);
+        let scale = options.fluid_scale.clamp(0.05, 1.0);
+        let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
+        let (w, h) = (reduce(output.0), reduce(output.1));
         let pixels = u64::from(w) * u64::from(h);
         if pixels * 16 > gpu.limits.max_storage_buffer_binding_size {
             return Err(Error::OutOfMemory {
@@ -701,6 +859,7 @@ impl<'g> Prepared<'g> {
         }
         Ok(Self {
             gpu,
+            output,
             width: w,
             height: h,
             frame,
@@ -712,6 +871,7 @@ impl<'g> Prepared<'g> {
             uniform,
             accumulation,
             readback,
+            timestamps: Timestamps::new(gpu),
             shadow_seconds,
         })
     }
@@ -726,11 +886,45 @@ impl<'g> Prepared<'g> {
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&self.frame));
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("march"),
-            timestamp_writes: None,
+            timestamp_writes: self
+                .timestamps
+                .as_ref()
+                .map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.queries,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: Some(1),
+                }),
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind, &[]);
         pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+    }
+
+    /// Marches sample `sample` and waits: the wall time of submit-to-done and, where the device
+    /// has timestamp queries, the GPU time of the pass, in seconds.
+    pub fn march_timed(&mut self, sample: u32) -> Result<(f64, Option<f64>), Error> {
+        let start = std::time::Instant::now();
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        self.encode(&mut encoder, sample);
+        if let Some(t) = &self.timestamps {
+            encoder.resolve_query_set(&t.queries, 0..2, &t.resolve, 0);
+            encoder.copy_buffer_to_buffer(&t.resolve, 0, &t.readback, 0, 16);
+        }
+        self.gpu.queue.submit([encoder.finish()]);
+        self.gpu.wait()?;
+        let wall = start.elapsed().as_secs_f64();
+        let gpu = match &self.timestamps {
+            Some(t) => {
+                let data = self.gpu.read(&t.readback)?;
+                let ticks: &[u64] = bytemuck::cast_slice(&data);
+                Some(ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(t.period) * 1e-9)
+            }
+            None => None,
+        };
+        Ok((wall, gpu))
     }
 
     /// Marches sample `sample` and waits for it.
@@ -759,10 +953,15 @@ impl<'g> Prepared<'g> {
             .iter()
             .map(|p| p.map(|v| v * scale))
             .collect();
-        Ok(Image {
+        let image = Image {
             width: self.width,
             height: self.height,
             pixels,
+        };
+        Ok(if (self.width, self.height) == self.output {
+            image
+        } else {
+            image.upsample(self.output.0, self.output.1)
         })
     }
 
@@ -776,7 +975,7 @@ impl<'g> Prepared<'g> {
 }
 
 /// Renders `scene`, averaging `scene.render.spp` jittered frames.
-pub fn render(gpu: &Gpu, scene: &Scene) -> Result<Image, Error> {
+pub fn render(gpu: &Gpu, scene: &Scene, options: &Options) -> Result<Image, Error> {
     if scene.containers.is_empty() {
         let b = scene.render.background;
         return Ok(Image {
@@ -788,7 +987,7 @@ pub fn render(gpu: &Gpu, scene: &Scene) -> Result<Image, Error> {
             ],
         });
     }
-    Prepared::new(gpu, scene)?.render(scene.render.spp)
+    Prepared::new(gpu, scene, options)?.render(scene.render.spp)
 }
 
 #[cfg(test)]

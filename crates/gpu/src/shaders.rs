@@ -98,7 +98,10 @@ pub fn all() -> Vec<(&'static str, String)> {
             "eval_shading",
             [prelude().as_str(), PARAMS, SHADING, EVAL_SHADING].concat(),
         ),
-        ("fom_bake", crate::shadow::bake_source()),
+        (
+            "fom_bake",
+            crate::shadow::bake_source(&crate::shadow::MapOptions::default()),
+        ),
     ]
 }
 

@@ -19,12 +19,36 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 use wgpu::util::DeviceExt;
 
-/// Texels along each side of a map. Chosen by measurement (docs/performance.md §shadows).
-pub const MAP_SIZE: u32 = 256;
-/// Fourier harmonics per map texel (2n + 1 coefficients). Chosen by measurement.
-pub const HARMONICS: u32 = 8;
-/// shadow_diffusion 1 blurs the map with a 3×3 binomial kernel of this spacing, in texels.
-pub const DIFFUSION_TEXELS: f32 = MAP_SIZE as f32 / 32.0;
+/// The size of the Fourier opacity maps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MapOptions {
+    /// Texels along each side of a map.
+    pub size: u32,
+    /// Fourier harmonics per texel (2n + 1 coefficients and the texel's depth range).
+    pub harmonics: u32,
+}
+
+impl Default for MapOptions {
+    /// 256² texels, 8 harmonics: chosen by measurement (docs/performance.md §shadows).
+    fn default() -> Self {
+        Self {
+            size: 256,
+            harmonics: 8,
+        }
+    }
+}
+
+impl MapOptions {
+    /// Floats per map texel: its depth range, then 2n + 1 coefficients.
+    fn floats(&self) -> u32 {
+        2 * self.harmonics + 3
+    }
+
+    /// shadow_diffusion 1 blurs the map with a 3×3 binomial kernel of this spacing, in texels.
+    fn diffusion_texels(&self) -> f32 {
+        self.size as f32 / 32.0
+    }
+}
 
 /// A light as a receiver sees it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -121,8 +145,6 @@ struct BakeParams {
 const ORTHOGRAPHIC: u32 = 0;
 const PERSPECTIVE: u32 = 1;
 const SINGLE_FACE: u32 = 6;
-/// Floats per map texel: its depth range, then 2n + 1 coefficients.
-const COEFFICIENTS: u32 = 2 * HARMONICS + 3;
 
 /// Where a light is, for its maps.
 #[derive(Clone, Copy, Debug)]
@@ -141,7 +163,7 @@ fn frame(axis: Vec3) -> (Vec3, Vec3) {
 }
 
 /// The maps (without offsets) that cover `corners` (a caster's world-space box) from `source`.
-fn maps_for(source: Source, corners: &[Vec3; 8]) -> Vec<MapParams> {
+fn maps_for(source: Source, corners: &[Vec3; 8], size: u32) -> Vec<MapParams> {
     let map = |kind, face, axis: Vec3, extent, origin, near: f32, far: f32| {
         let (u_axis, v_axis) = frame(axis);
         MapParams {
@@ -172,7 +194,7 @@ fn maps_for(source: Source, corners: &[Vec3; 8]) -> Vec<MapParams> {
             }
             let centre = (lo + hi) * 0.5;
             // half a texel of margin so the footprint's edge texels see the caster's edge
-            let extent = (hi - lo).truncate().max_element() * 0.5 * (1.0 + 1.0 / MAP_SIZE as f32);
+            let extent = (hi - lo).truncate().max_element() * 0.5 * (1.0 + 1.0 / size as f32);
             let origin = u * centre.x + v * centre.y + axis * lo.z;
             vec![map(
                 ORTHOGRAPHIC,
@@ -229,16 +251,20 @@ fn corners(c: &nimbus_scene::fluid::Container) -> [Vec3; 8] {
 }
 
 /// `const` lines for the map size and harmonic count.
-fn constants() -> String {
-    format!("const MAP_SIZE: u32 = {MAP_SIZE}u;\nconst HARMONICS: u32 = {HARMONICS}u;\n")
+fn constants(o: &MapOptions) -> String {
+    format!(
+        "const MAP_SIZE: u32 = {}u;\nconst HARMONICS: u32 = {}u;\n",
+        o.size, o.harmonics
+    )
 }
 
 /// The map build shader for a scene (the caster chosen by the `CASTER` override).
-pub(crate) fn build_source(up: &Layout) -> String {
+pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
     let mut glue = String::from("override CASTER: u32 = 0u;\n");
     for (name, ty, prefix) in [
         ("caster", "ContainerParams", "C"),
         ("caster_slot", "Slot", "S"),
+        ("caster_ramps", "Ramps", "K"),
     ] {
         let _ = write!(glue, "fn {name}() -> {ty} {{\n    switch CASTER {{\n");
         for i in 0..up.params.len() {
@@ -251,7 +277,7 @@ pub(crate) fn build_source(up: &Layout) -> String {
     }
     [
         shaders::prelude().as_str(),
-        &constants(),
+        &constants(o),
         shaders::PARAMS,
         shaders::SHADING,
         shaders::VOLUME,
@@ -264,10 +290,10 @@ pub(crate) fn build_source(up: &Layout) -> String {
 }
 
 /// The cache bake shader.
-pub fn bake_source() -> String {
+pub fn bake_source(o: &MapOptions) -> String {
     [
         shaders::prelude().as_str(),
-        &constants(),
+        &constants(o),
         shaders::SHADOW,
         shaders::FOM_BAKE,
     ]
@@ -275,7 +301,12 @@ pub fn bake_source() -> String {
 }
 
 /// Builds the Fourier opacity maps of `scene` and bakes the light cache.
-pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCache, Error> {
+pub(crate) fn build(
+    gpu: &Gpu,
+    scene: &Scene,
+    up: &Uploaded,
+    o: &MapOptions,
+) -> Result<LightCache, Error> {
     let device = &gpu.device;
     let plan = Plan::new(&up.layout);
     let bake_list = &plan.bakes;
@@ -293,7 +324,7 @@ pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCach
             }
         }
     };
-    let texel_floats = u64::from(MAP_SIZE * MAP_SIZE * COEFFICIENTS);
+    let texel_floats = u64::from(o.size * o.size * o.floats());
     let mut maps: Vec<MapParams> = Vec::new();
     let mut sets: HashMap<(LightRef, usize, usize), std::ops::Range<usize>> = HashMap::new();
     for (receiver, light, casters, _) in bake_list {
@@ -307,11 +338,12 @@ pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCach
             sets.entry((*light, c, owner)).or_insert_with(|| {
                 let start = maps.len();
                 let container = &scene.containers[c];
-                for mut m in maps_for(source_of(*receiver, *light), &corners(container)) {
+                for mut m in maps_for(source_of(*receiver, *light), &corners(container), o.size) {
                     m.offset = (maps.len() as u64 * texel_floats) as u32;
                     m.caster = c as u32;
                     m.sigma = up.params[c].sigma_per_alpha;
-                    m.blur = container.shading.shadow_diffusion.clamp(0.0, 1.0) * DIFFUSION_TEXELS;
+                    m.blur =
+                        container.shading.shadow_diffusion.clamp(0.0, 1.0) * o.diffusion_texels();
                     maps.push(m);
                 }
                 start..maps.len()
@@ -352,8 +384,10 @@ pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCach
     if coefficient_bytes > limit {
         return Err(Error::OutOfMemory {
             what: format!(
-                "{} Fourier opacity maps of {MAP_SIZE}x{MAP_SIZE} texels",
-                maps.len()
+                "{} Fourier opacity maps of {}x{} texels",
+                maps.len(),
+                o.size,
+                o.size
             ),
             bytes: coefficient_bytes,
             limit,
@@ -376,7 +410,7 @@ pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCach
     });
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("fom build"),
-        source: wgpu::ShaderSource::Wgsl(build_source(up).into()),
+        source: wgpu::ShaderSource::Wgsl(build_source(up, o).into()),
     });
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("fom build"),
@@ -427,7 +461,7 @@ pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCach
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(MAP_SIZE.div_ceil(8), MAP_SIZE.div_ceil(8), 1);
+        pass.dispatch_workgroups(o.size.div_ceil(8), o.size.div_ceil(8), 1);
         drop(pass);
         keep.push(uniform);
     }
@@ -480,7 +514,7 @@ pub(crate) fn build(gpu: &Gpu, scene: &Scene, up: &Uploaded) -> Result<LightCach
     });
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("fom bake"),
-        source: wgpu::ShaderSource::Wgsl(bake_source().into()),
+        source: wgpu::ShaderSource::Wgsl(bake_source(o).into()),
     });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("fom bake"),
@@ -559,7 +593,7 @@ mod tests {
             Source::Point(Vec3::new(2.0, 3.0, 1.0)),
             Source::Point(Vec3::new(0.1, 0.0, 0.2)),
         ] {
-            let maps = maps_for(source, &corners);
+            let maps = maps_for(source, &corners, 256);
             for p in corners.iter().map(|c| *c * 0.999) {
                 let hit = maps.iter().any(|m| {
                     let rel = p - m.origin;

@@ -289,7 +289,7 @@ fn gpu_images_agree_with_the_reference() {
             coverage > 0.02,
             "{name}: the scene shows almost nothing (mean alpha {coverage})"
         );
-        let image = march::render(&gpu, &scene).unwrap();
+        let image = march::render(&gpu, &scene, &march::Options::default()).unwrap();
         let d = image.difference(&reference).unwrap();
         eprintln!(
             "{name}: PSNR {:.2} dB (threshold {threshold}), max abs {:.4}",
@@ -305,4 +305,67 @@ fn gpu_images_agree_with_the_reference() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A grid over the adapter's 3D texture limit is refused with an error naming the container, its
+/// size and the limit (not a panic or a validation crash).
+#[test]
+fn a_grid_over_the_texture_limit_is_a_clear_error() {
+    let Some(gpu) = testing::device("a_grid_over_the_texture_limit_is_a_clear_error") else {
+        return;
+    };
+    let mut scene = scene("tall", FIRE);
+    let limit = gpu.limits.max_texture_dimension_3d;
+    let r = glam::UVec3::new(2, 2, limit + 1);
+    let grid = nimbus_scene::grid::ScalarGrid::from_fn(r, |_, _, k| (k % 2) as f32).unwrap();
+    let c = &mut scene.containers[0];
+    c.name = "tall".into();
+    c.resolution = r;
+    c.grids = std::sync::Arc::new(nimbus_scene::grid::Grids {
+        density: Some(grid),
+        ..Default::default()
+    });
+    let message = match march::render(&gpu, &scene, &march::Options::default()) {
+        Ok(_) => panic!("a {r} grid rendered on a {limit} limit"),
+        Err(e) => e.to_string(),
+    };
+    for part in ["tall", &format!("{}", limit + 1), &format!("{limit}")] {
+        assert!(message.contains(part), "`{message}` does not name {part}");
+    }
+}
+
+/// How the Fourier opacity map's size and harmonic count trade error for time on the
+/// self-shadowed benchmark smoke (run by hand: `cargo test --release -p nimbus-gpu --test images
+/// -- --ignored --nocapture`; the table is in docs/performance.md §shadows).
+#[test]
+#[ignore = "a measurement, not a check"]
+fn fourier_opacity_map_sweep() {
+    let Some(gpu) = testing::device("fourier_opacity_map_sweep") else {
+        return;
+    };
+    let mut scene = scene("s1b", include_str!("../../../examples/s1-smoke/scene.toml"));
+    scene.render.width = 400;
+    scene.render.height = 300;
+    let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+    eprintln!(
+        "| map size | harmonics | PSNR vs exact shadow rays | max abs | maps + cache + compile |"
+    );
+    eprintln!("|---|---|---|---|---|");
+    for size in [128, 256, 512] {
+        for harmonics in [2, 4, 8, 12] {
+            let options = march::Options {
+                maps: nimbus_gpu::shadow::MapOptions { size, harmonics },
+                ..Default::default()
+            };
+            let mut prepared = march::Prepared::new(&gpu, &scene, &options).unwrap();
+            let image = prepared.render(1).unwrap();
+            let d = image.difference(&reference).unwrap();
+            eprintln!(
+                "| {size} | {harmonics} | {:.2} dB | {:.4} | {:.0} ms |",
+                d.psnr,
+                d.max_abs,
+                prepared.shadow_seconds * 1e3
+            );
+        }
+    }
 }

@@ -107,3 +107,57 @@ fn mirrored_records_match_their_rust_layout() {
         }),
     );
 }
+
+/// The march and map-build shaders are generated per scene: validate them for a scene that
+/// exercises every branch the generator emits (two containers, each light type, shadows, the
+/// built-in light, smooth interpolation, constant, gradient and grid inputs).
+#[test]
+fn specialised_shaders_validate() {
+    use nimbus_scene::scene::{LoadedSource, SceneFile, SourceLoader, SourceRequest};
+    struct NoFiles;
+    impl SourceLoader for NoFiles {
+        fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+            Err(format!("{}: no files here", request.path.display()))
+        }
+    }
+    const SCENE: &str = r#"
+[[container]]
+generator = { kind = "s1_smoke", resolution = 12 }
+[container.shading]
+self_shadowing = true
+render_interpolator = "smooth"
+color_input = "y_gradient"
+color = [{ position = 0.0, value = [0.2, 0.4, 1.0] }, { position = 0.5, value = [1.0, 1.0, 0.8], interp = "smooth" }, { position = 1.0, value = [1.0, 1.0, 1.0] }]
+dropoff_shape = "sphere"
+[[container]]
+generator = { kind = "fire_ball", resolution = 10 }
+translate = [0.5, 0.0, 0.0]
+[container.shading]
+real_lights = false
+self_shadowing = true
+incandescence_input = "temperature"
+opacity_input = "speed"
+dropoff_shape = "use_falloff_grid"
+[[light]]
+type = "directional"
+direction = [0.0, -1.0, 0.0]
+[[light]]
+type = "point"
+position = [0.2, 0.1, 0.0]
+[[light]]
+type = "spot"
+position = [2.0, 2.0, 2.0]
+target = [0.0, 0.0, 0.0]
+[[light]]
+type = "ambient"
+intensity = 0.2
+"#;
+    let path = std::path::Path::new("specialised.toml");
+    let scene = SceneFile::parse(SCENE, path)
+        .unwrap()
+        .resolve(path, &NoFiles)
+        .unwrap();
+    for (name, source) in nimbus_gpu::march::sources(&scene) {
+        module(&name, &source);
+    }
+}

@@ -37,6 +37,35 @@ impl Image {
         }
     }
 
+    /// This image resampled bilinearly to `width`×`height` (pixel centres aligned, edges
+    /// clamped): how a reduced-resolution volume pass is brought to the output size.
+    pub fn upsample(&self, width: u32, height: u32) -> Self {
+        let axis = |out: u32, src: u32, i: u32| {
+            let x = ((i as f32 + 0.5) * src as f32 / out as f32 - 0.5).max(0.0);
+            let i0 = (x as u32).min(src - 1);
+            (i0, (i0 + 1).min(src - 1), x - i0 as f32)
+        };
+        let mut pixels = Vec::with_capacity(width as usize * height as usize);
+        for y in 0..height {
+            let (y0, y1, fy) = axis(height, self.height, y);
+            for x in 0..width {
+                let (x0, x1, fx) = axis(width, self.width, x);
+                let at = |x: u32, y: u32| self.pixels[(y * self.width + x) as usize];
+                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+                pixels.push(std::array::from_fn(|k| {
+                    let top = a[k] + (b[k] - a[k]) * fx;
+                    let bottom = c[k] + (d[k] - c[k]) * fx;
+                    top + (bottom - top) * fy
+                }));
+            }
+        }
+        Self {
+            width,
+            height,
+            pixels,
+        }
+    }
+
     /// The pixel at (x, y).
     pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
         self.pixels[y as usize * self.width as usize + x as usize]
@@ -105,6 +134,22 @@ impl Image {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn upsampling_keeps_constants_and_linear_ramps() {
+        let ramp = Image {
+            width: 4,
+            height: 1,
+            pixels: (0..4).map(|i| [i as f32, 1.0, 0.0, 1.0]).collect(),
+        };
+        let up = ramp.upsample(8, 3);
+        assert_eq!((up.width, up.height), (8, 3));
+        // output centres 0.5..7.5 map to source 0.25 - 0.5 ..: interior pixels are linear
+        assert!((up.pixels[3][0] - 1.25).abs() < 1e-6, "{:?}", up.pixels[3]);
+        assert_eq!(up.pixels[0][0], 0.0);
+        assert_eq!(up.pixels[7][0], 3.0);
+        assert!(up.pixels.iter().all(|p| p[1] == 1.0));
+    }
 
     #[test]
     fn psnr_of_a_uniform_error() {

@@ -132,6 +132,20 @@ impl<T: RampValue> Ramp<T> {
         )
     }
 
+    /// The ramp as one linear segment `(p0, v0, p1, v1)` where it is one: a single entry
+    /// (constant, p0 = p1) or two entries at distinct positions, the left one linear. Then
+    /// `eval(x)` is v0 below p0, v1 above p1 and linear between (the GPU evaluates these
+    /// exactly instead of reading a baked ramp).
+    pub fn segment(&self) -> Option<(f32, T, f32, T)> {
+        match self.entries.as_slice() {
+            [e] => Some((e.position, e.value, e.position, e.value)),
+            [a, b] if b.position > a.position && a.interp == RampInterp::Linear => {
+                Some((a.position, a.value, b.position, b.value))
+            }
+            _ => None,
+        }
+    }
+
     /// The entries, sorted by position.
     pub fn entries(&self) -> &[RampEntry<T>] {
         &self.entries
@@ -193,6 +207,36 @@ fn catmull_rom_weights(t: f32) -> [f32; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn segments_evaluate_like_the_ramp() {
+        let ramps = [Ramp::linear(&[(0.2, 0.1), (0.7, 0.9)]), Ramp::constant(0.4)];
+        for ramp in ramps {
+            let (p0, v0, p1, v1) = ramp.segment().unwrap();
+            for i in -10..=30 {
+                let x = i as f32 / 20.0;
+                let t = if p1 > p0 {
+                    ((x - p0) / (p1 - p0)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                assert!((v0 + (v1 - v0) * t - ramp.eval(x)).abs() < 1e-6, "{x}");
+            }
+        }
+        let smooth = Ramp::new(vec![
+            RampEntry {
+                position: 0.0,
+                value: 0.0,
+                interp: RampInterp::Smooth,
+            },
+            RampEntry {
+                position: 1.0,
+                value: 1.0,
+                interp: RampInterp::Linear,
+            },
+        ]);
+        assert!(smooth.segment().is_none());
+    }
 
     fn entry(position: f32, value: f32, interp: RampInterp) -> RampEntry<f32> {
         RampEntry {

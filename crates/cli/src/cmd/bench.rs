@@ -1,11 +1,15 @@
-//! `nimbus bench`: times the reference renderer on the benchmark scenes at several sample counts
-//! and measures its error against the Mitsuba 3 image of S1b (../shared/bench).
+//! `nimbus bench`: the GPU renderer and the CPU reference side by side on the benchmark scenes.
 //!
-//! The scenes are the repository's examples, compiled in, so the command runs from anywhere. Times
-//! are wall-clock seconds of the render alone (no file output), one run each, on all cores rayon uses.
+//! GPU rows: the median over `--frames` frames (after warm-up) of one 1-spp march, wall time from
+//! submit to done, plus the pass's GPU time from timestamp queries where the adapter has them;
+//! "prepare" is the first frame's cost (upload, Fourier opacity maps, pipeline compiles). Reference
+//! rows: wall-clock seconds of one render on all cores. Every image's PSNR is measured against the
+//! reference at `--ground-truth-spp`, and S1b's RMSE against the Mitsuba 3 image in ../shared/bench.
+//! The scenes are the repository's examples, compiled in, so the command runs from anywhere.
 
 use anyhow::{Context, Result};
 use nimbus_reference::Options;
+use nimbus_scene::image::Image;
 use nimbus_scene::scene::SceneFile;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -32,7 +36,7 @@ pub const SCENES: [(&str, &str, bool); 3] = [
 /// Arguments of `nimbus bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Samples per pixel to time, comma-separated.
+    /// Reference sample counts to time, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,16,64")]
     spp: Vec<u32>,
     /// Which scenes (s1a, s1b, fire), comma-separated.
@@ -44,9 +48,25 @@ pub struct Args {
     /// Image size WxH.
     #[arg(long, default_value = "800x600")]
     res: String,
-    /// Write each image here as <scene>-<spp>spp.exr.
+    /// Write each image here as <scene>-<renderer>-<spp>spp.exr.
     #[arg(long)]
     out_dir: Option<PathBuf>,
+    /// Which renderers: gpu, reference or both, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "gpu,reference")]
+    renderers: Vec<String>,
+    /// GPU: timed frames per configuration (after 3 warm-up frames); the median is reported.
+    #[arg(long, default_value_t = 21)]
+    frames: u32,
+    /// GPU: volume-pass scales to time, comma-separated (1 = full resolution).
+    #[arg(long, value_delimiter = ',', default_value = "1,0.5")]
+    fluid_scale: Vec<f32>,
+    /// The reference image each GPU frame's PSNR is measured against is the reference at this
+    /// many samples per pixel (it is rendered, or read from --cache-dir when it is there).
+    #[arg(long, default_value_t = 64)]
+    ground_truth_spp: u32,
+    /// Keep the ground-truth reference images here and reuse them on later runs.
+    #[arg(long)]
+    cache_dir: Option<PathBuf>,
 }
 
 /// Runs `nimbus bench`.
@@ -70,13 +90,25 @@ pub fn run(args: Args) -> Result<()> {
             None
         }
     };
+    let wants = |r: &str| args.renderers.iter().any(|x| x == r);
+    let gpu = if wants("gpu") {
+        Some(nimbus_gpu::Gpu::new().context("nimbus bench: the GPU rows need an adapter")?)
+    } else {
+        None
+    };
     let threads = rayon_threads();
     println!(
-        "reference renderer, {}x{}, {threads} threads",
-        resolution[0], resolution[1]
+        "{}x{}; reference on {threads} threads{}",
+        resolution[0],
+        resolution[1],
+        gpu.as_ref()
+            .map_or(String::new(), |g| format!("; GPU: {}", g.describe()))
     );
-    println!("| scene | spp | seconds | Msamples/s/core | RMSE vs Mitsuba |");
-    println!("|---|---|---|---|---|");
+    println!(
+        "| scene | renderer | spp / fluid scale | frame (median) | GPU time | prepare | speed-up vs reference 1 spp | PSNR vs reference {} spp | RMSE vs Mitsuba |",
+        args.ground_truth_spp
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
     for (name, text, against_mitsuba) in SCENES {
         if !args.scenes.iter().any(|s| s == name) {
             continue;
@@ -84,32 +116,125 @@ pub fn run(args: Args) -> Result<()> {
         let path = Path::new(name);
         let mut file = SceneFile::parse(text, path)?;
         file.render.resolution = resolution;
-        for &spp in &args.spp {
-            file.render.spp = spp.max(1);
-            let scene = file.resolve(path, &nimbus_io::scene::FileLoader::default())?;
-            let start = Instant::now();
-            let image = nimbus_reference::render(&scene, &Options::default(), &|_| {});
-            let seconds = start.elapsed().as_secs_f64();
-            let samples = f64::from(resolution[0]) * f64::from(resolution[1]) * f64::from(spp);
-            let rmse = match (&mitsuba, against_mitsuba) {
-                (Some(m), true) => image
-                    .difference(m)
-                    .map_or("size differs".into(), |d| format!("{:.4}", d.rmse)),
-                _ => "–".into(),
-            };
-            println!(
-                "| {name} | {spp} | {seconds:.2} | {:.3} | {rmse} |",
-                samples / seconds / 1e6 / threads as f64
-            );
-            if let Some(dir) = &args.out_dir {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("creating {}", dir.display()))?;
-                let out = dir.join(format!("{name}-{spp}spp.exr"));
-                nimbus_io::image::write(&out, &image, scene.render.background, None)?;
+        let scene_at = |spp: u32| -> Result<nimbus_scene::scene::Scene> {
+            let mut f = file.clone();
+            f.render.spp = spp.max(1);
+            Ok(f.resolve(path, &nimbus_io::scene::FileLoader::default())?)
+        };
+        let truth = ground_truth(&args, name, &scene_at(args.ground_truth_spp)?)?;
+        let mitsuba_rmse = |image: &Image| match (&mitsuba, against_mitsuba) {
+            (Some(m), true) => image
+                .difference(m)
+                .map_or("size differs".into(), |d| format!("{:.4}", d.rmse)),
+            _ => "–".into(),
+        };
+        let psnr = |image: &Image| {
+            image
+                .difference(&truth)
+                .map_or("size differs".into(), |d| format!("{:.1} dB", d.psnr))
+        };
+        let mut reference_1spp = None;
+        if wants("reference") {
+            for &spp in &args.spp {
+                let scene = scene_at(spp)?;
+                let start = Instant::now();
+                let image = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+                let seconds = start.elapsed().as_secs_f64();
+                if spp == 1 {
+                    reference_1spp = Some(seconds);
+                }
+                println!(
+                    "| {name} | reference | {spp} spp | {seconds:.3} s | – | – | – | {} | {} |",
+                    psnr(&image),
+                    mitsuba_rmse(&image)
+                );
+                save(&args, &format!("{name}-reference-{spp}spp"), &image, &scene)?;
             }
+        }
+        let Some(gpu) = &gpu else { continue };
+        let scene = scene_at(1)?;
+        for &fluid_scale in &args.fluid_scale {
+            let start = Instant::now();
+            let options = nimbus_gpu::march::Options {
+                fluid_scale,
+                ..Default::default()
+            };
+            let mut prepared = nimbus_gpu::march::Prepared::new(gpu, &scene, &options)
+                .with_context(|| format!("{name} on the GPU"))?;
+            prepared.march(0)?;
+            let prepare = start.elapsed().as_secs_f64();
+            let image = prepared.read(1)?;
+            for sample in 1..4 {
+                prepared.march(sample)?;
+            }
+            let mut walls = Vec::new();
+            let mut gpus = Vec::new();
+            for sample in 0..args.frames.max(1) {
+                let (wall, gpu_time) = prepared.march_timed(4 + sample)?;
+                walls.push(wall);
+                gpus.extend(gpu_time);
+            }
+            let wall = median(&mut walls);
+            let gpu_time = (!gpus.is_empty()).then(|| median(&mut gpus));
+            let speed_up = reference_1spp.map_or("–".into(), |r| format!("{:.0}×", r / wall));
+            println!(
+                "| {name} | gpu | 1 spp, scale {fluid_scale} | {:.1} ms | {} | {:.2} s (shadows {:.2} s) | {speed_up} | {} | {} |",
+                wall * 1e3,
+                gpu_time.map_or("–".into(), |t| format!("{:.1} ms", t * 1e3)),
+                prepare,
+                prepared.shadow_seconds,
+                psnr(&image),
+                mitsuba_rmse(&image)
+            );
+            save(
+                &args,
+                &format!("{name}-gpu-scale{fluid_scale}"),
+                &image,
+                &scene,
+            )?;
         }
     }
     Ok(())
+}
+
+/// The reference at the ground-truth sample count: read from the cache or rendered (and cached).
+fn ground_truth(args: &Args, name: &str, scene: &nimbus_scene::scene::Scene) -> Result<Image> {
+    let cached = args.cache_dir.as_ref().map(|d| {
+        d.join(format!(
+            "{name}-{}x{}-{}spp.exr",
+            scene.render.width, scene.render.height, scene.render.spp
+        ))
+    });
+    if let Some(path) = cached.as_ref().filter(|p| p.exists()) {
+        return nimbus_io::image::read(path)
+            .with_context(|| format!("reading the cached reference {}", path.display()));
+    }
+    eprintln!(
+        "{name}: rendering the {}-spp reference (the ground truth)…",
+        scene.render.spp
+    );
+    let image = nimbus_reference::render(scene, &Options::default(), &|_| {});
+    if let Some(path) = &cached {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        nimbus_io::image::write(path, &image, scene.render.background, None)?;
+    }
+    Ok(image)
+}
+
+fn save(args: &Args, stem: &str, image: &Image, scene: &nimbus_scene::scene::Scene) -> Result<()> {
+    if let Some(dir) = &args.out_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let out = dir.join(format!("{stem}.exr"));
+        nimbus_io::image::write(&out, image, scene.render.background, None)?;
+    }
+    Ok(())
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
 }
 
 fn rayon_threads() -> usize {

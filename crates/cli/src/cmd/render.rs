@@ -23,7 +23,7 @@ pub enum Renderer {
 /// The renderer a run settled on.
 pub enum Engine {
     /// The GPU, on this device.
-    Gpu(nimbus_gpu::Gpu),
+    Gpu(Box<nimbus_gpu::Gpu>),
     /// The CPU reference.
     Reference,
 }
@@ -33,9 +33,11 @@ impl Engine {
     pub fn new(choice: Renderer) -> Result<Self> {
         match choice {
             Renderer::Reference => Ok(Self::Reference),
-            Renderer::Gpu => Ok(Self::Gpu(nimbus_gpu::Gpu::new().context("--renderer gpu")?)),
+            Renderer::Gpu => Ok(Self::Gpu(Box::new(
+                nimbus_gpu::Gpu::new().context("--renderer gpu")?,
+            ))),
             Renderer::Auto => match nimbus_gpu::Gpu::new() {
-                Ok(gpu) => Ok(Self::Gpu(gpu)),
+                Ok(gpu) => Ok(Self::Gpu(Box::new(gpu))),
                 Err(e) => {
                     eprintln!("notice: {e}; rendering with the CPU reference");
                     Ok(Self::Reference)
@@ -97,6 +99,9 @@ pub struct Args {
     /// No jitter: pixel centres and fixed march offsets, for sample-for-sample comparisons.
     #[arg(long)]
     no_jitter: bool,
+    /// GPU only: run the volume pass at this fraction of the image size (0.05–1) and upsample it.
+    #[arg(long, default_value_t = 1.0)]
+    fluid_scale: f32,
     /// Reference only: march this many times finer than the scene's quality asks.
     #[arg(long, default_value_t = Options::default().step_scale)]
     step_scale: f32,
@@ -147,6 +152,9 @@ fn parse_shadow_rays(s: &str) -> Result<ShadowRays, String> {
 pub fn run(args: Args) -> Result<()> {
     if args.spp == Some(0) {
         bail!("--spp must be at least 1");
+    }
+    if !(args.fluid_scale >= 0.05 && args.fluid_scale <= 1.0) {
+        bail!("--fluid-scale {} is outside [0.05, 1]", args.fluid_scale);
     }
     if !(args.step_scale > 0.0 && args.step_scale <= 64.0) {
         bail!("--step-scale {} is outside (0, 64]", args.step_scale);
@@ -206,7 +214,11 @@ pub fn run(args: Args) -> Result<()> {
         let start = Instant::now();
         let mut image = None;
         if let Engine::Gpu(gpu) = &engine {
-            match nimbus_gpu::march::render(gpu, &scene) {
+            let gpu_options = nimbus_gpu::march::Options {
+                fluid_scale: args.fluid_scale,
+                ..Default::default()
+            };
+            match nimbus_gpu::march::render(gpu, &scene, &gpu_options) {
                 Ok(i) => image = Some(i),
                 Err(e) if args.renderer == Renderer::Gpu => {
                     return Err(e).with_context(|| format!("frame {frame} on {}", gpu.info.name));

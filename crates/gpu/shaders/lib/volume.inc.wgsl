@@ -108,6 +108,23 @@ fn reconstruct(atlas: texture_3d<f32>, p: ContainerParams, origin_z: f32, u: vec
     return acc;
 }
 
+// A ramp the shader evaluates without a fetch (analytic = 1): v0 below p0, v1 above p1, linear
+// between (Ramp::segment; a constant input gives p0 = p1 and its value). Emitted per container.
+struct RampForm {
+    analytic: u32,
+    p0: f32,
+    p1: f32,
+    v0: vec4<f32>,
+    v1: vec4<f32>,
+}
+
+// A container's colour, incandescence and opacity ramp forms.
+struct Ramps {
+    color: RampForm,
+    incandescence: RampForm,
+    opacity: RampForm,
+}
+
 fn ramp(p: ContainerParams, which: u32, x: f32) -> vec4<f32> {
     let rows = f32(textureDimensions(ramps).y);
     let row = p.ramp_row + which;
@@ -136,11 +153,19 @@ fn here(p: ContainerParams, slot: Slot, u: vec3<f32>) -> Here {
     return Here(GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz)), e.w);
 }
 
+// Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input` with bias `bias`.
+fn ramp_at(p: ContainerParams, f: RampForm, which: u32, input: u32, bias: f32, u: vec3<f32>, g: GridValues) -> vec4<f32> {
+    let x = input_bias(input_value(input, u, g), bias);
+    if f.analytic != 0u {
+        return mix(f.v0, f.v1, select(0.0, clamp((x - f.p0) / (f.p1 - f.p0), 0.0, 1.0), f.p1 > f.p0));
+    }
+    return ramp(p, which, x);
+}
+
 // The opacity α at u (mirrors the first half of Volume::sigma): σ = α · sigma_per_alpha.
-fn alpha(p: ContainerParams, u: vec3<f32>, h: Here) -> f32 {
+fn alpha(p: ContainerParams, k: Ramps, u: vec3<f32>, h: Here) -> f32 {
     let drop = dropoff(u, p.inputs.w, p.biases.w, h.falloff);
-    let x_o = input_bias(input_value(p.inputs.z, u, h.g), p.biases.z);
-    return max(0.0, max(0.0, ramp(p, 2u, x_o).x) * drop);
+    return max(0.0, max(0.0, ramp_at(p, k.opacity, 2u, p.inputs.z, p.biases.z, u, h.g).x) * drop);
 }
 
 struct Sample {
@@ -150,12 +175,12 @@ struct Sample {
 }
 
 // mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
-fn sample_container(p: ContainerParams, slot: Slot, u: vec3<f32>) -> Sample {
+fn sample_container(p: ContainerParams, slot: Slot, k: Ramps, u: vec3<f32>) -> Sample {
     let h = here(p, slot, u);
     var s: Sample;
-    s.sigma = alpha(p, u, h) * p.sigma_per_alpha;
-    s.color = ramp(p, 0u, input_bias(input_value(p.inputs.x, u, h.g), p.biases.x)).xyz;
-    s.emission = ramp(p, 1u, input_bias(input_value(p.inputs.y, u, h.g), p.biases.y)).xyz;
+    s.sigma = alpha(p, k, u, h) * p.sigma_per_alpha;
+    s.color = ramp_at(p, k.color, 0u, p.inputs.x, p.biases.x, u, h.g).xyz;
+    s.emission = ramp_at(p, k.incandescence, 1u, p.inputs.y, p.biases.y, u, h.g).xyz;
     return s;
 }
 
