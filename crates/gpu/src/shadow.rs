@@ -46,7 +46,7 @@ impl MapOptions {
 
     /// shadow_diffusion 1 blurs the map with a 3×3 binomial kernel of this spacing, in texels.
     fn diffusion_texels(&self) -> f32 {
-        self.size as f32 / 32.0
+        self.size as f32 / 16.0
     }
 }
 

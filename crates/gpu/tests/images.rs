@@ -369,3 +369,27 @@ fn fourier_opacity_map_sweep() {
         }
     }
 }
+
+/// shadow_diffusion softens the shadow the slab casts on the plume: the image changes, but only
+/// near shadow edges (the reference has no diffusion, so this holds the GPU to itself).
+#[test]
+fn shadow_diffusion_softens_shadows() {
+    let Some(gpu) = testing::device("shadow_diffusion_softens_shadows") else {
+        return;
+    };
+    let sharp = scene("cross", CROSS);
+    let mut soft = sharp.clone();
+    for c in &mut soft.containers {
+        c.shading.shadow_diffusion = 1.0;
+    }
+    let options = march::Options::default();
+    let a = march::render(&gpu, &sharp, &options).unwrap();
+    let b = march::render(&gpu, &soft, &options).unwrap();
+    let d = a.difference(&b).unwrap();
+    eprintln!(
+        "diffusion 1 vs 0: max abs {:.4}, PSNR {:.1} dB",
+        d.max_abs, d.psnr
+    );
+    assert!(d.max_abs > 0.01, "shadow_diffusion changed nothing: {d:?}");
+    assert!(d.psnr > 25.0, "shadow_diffusion changed too much: {d:?}");
+}
