@@ -1,5 +1,5 @@
 // Builds one Fourier opacity map (see shadow.wgsl): one invocation per map texel. The scene block
-// ahead of this file defines `caster()`, `caster_slot()` and `caster_ramps()`, the constant record of container
+// ahead of this file defines `caster()`, `caster_slot()`, `caster_ramps()` and `caster_texture()`, the constant record of container
 // CASTER (a pipeline-overridable constant), so every shading branch folds away.
 
 @group(0) @binding(0) var<uniform> map: MapParams;
@@ -15,6 +15,7 @@ fn build(@builtin(global_invocation_id) id: vec3<u32>) {
     let p = caster();
     let slot = caster_slot();
     let k = caster_ramps();
+    let tx = caster_texture();
     let s = span(p, ray.o, ray.d, ray.t1);
     // a[0], a[1]: the depths (d) where this texel's extinction starts and ends; its series spans
     // just that stretch, so the harmonics resolve the medium rather than the empty space around it
@@ -34,7 +35,7 @@ fn build(@builtin(global_invocation_id) id: vec3<u32>) {
                 t += max(1.0, ceil((brick_exit(p, s, u) - t) / delta)) * delta;
                 continue;
             }
-            if alpha(p, k, u, here(p, slot, u)) > 0.0 {
+            if alpha(p, k, tx, u, here(p, slot, tx, u)) > 0.0 {
                 first = min(first, t);
                 last = t;
             }
@@ -54,7 +55,7 @@ fn build(@builtin(global_invocation_id) id: vec3<u32>) {
                     t += max(1.0, ceil((brick_exit(p, s, u) - t) / delta)) * delta;
                     continue;
                 }
-                let w = 2.0 * thickness * alpha(p, k, u, here(p, slot, u));
+                let w = 2.0 * thickness * alpha(p, k, tx, u, here(p, slot, tx, u));
                 // cos and sin of 2πkd by the angle-addition recurrence
                 let angle = TWO_PI * (t - lo) * local_scale;
                 let c1 = cos(angle);

@@ -56,7 +56,7 @@ fn cached_transmittance(p: ContainerParams, slot: Slot, origin_z: f32, u: vec3<f
 
 // One container's part of the step at ray parameter t (world point q): its extinction and source
 // (lit by `light`, the container's lighting at q), or where extinction can next begin.
-fn gather(p: ContainerParams, slot: Slot, k: Ramps, s: Span, t: f32, u: vec3<f32>, light: vec3<f32>, g: ptr<function, Gather>) {
+fn gather(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, s: Span, t: f32, u: vec3<f32>, light: vec3<f32>, g: ptr<function, Gather>) {
     if !(s.t0 <= t && t < s.t1) {
         if t < s.t0 {
             (*g).next = min((*g).next, s.t0);
@@ -68,7 +68,7 @@ fn gather(p: ContainerParams, slot: Slot, k: Ramps, s: Span, t: f32, u: vec3<f32
         return;
     }
     (*g).occupied = true;
-    let smp = sample_container(p, slot, k, u);
+    let smp = sample_container(p, slot, k, tx, u);
     let sigma_world = smp.sigma * s.k;
     (*g).sigma += sigma_world;
     (*g).source += sigma_world * (smp.color * light + smp.emission);

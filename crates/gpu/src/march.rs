@@ -17,6 +17,7 @@ use nimbus_scene::image::Image;
 use nimbus_scene::occupancy::Occupancy;
 use nimbus_scene::params::{ContainerParams, FrameParams, LightParams, flags};
 use nimbus_scene::scene::Scene;
+use nimbus_scene::texture::TextureParams;
 use std::fmt::Write as _;
 use wgpu::util::DeviceExt;
 
@@ -95,6 +96,8 @@ pub(crate) struct Layout {
     /// Whether no container reads temperature, fuel or pressure: the grid atlas then holds only
     /// density (r16float), a cheaper fetch.
     pub density_only: bool,
+    /// Per container, its built-in texture (gains 0 where a toggle is off).
+    pub textures: Vec<TextureParams>,
 }
 
 impl Layout {
@@ -138,11 +141,18 @@ impl Layout {
             .iter()
             .map(|c| {
                 let s = &c.shading;
-                let form = |input: nimbus_scene::shading::Input,
+                let t = &s.texture;
+                let textured = [
+                    t.color_texture && t.color_tex_gain != 0.0,
+                    t.incand_texture && t.incand_tex_gain != 0.0,
+                    t.opacity_texture && t.opacity_tex_gain != 0.0,
+                ];
+                let form = |which: usize,
+                            input: nimbus_scene::shading::Input,
                             at_one: Vec4,
                             segment: Option<Segment>| {
-                    // a constant input is 1 whatever its bias (1^x = 1)
-                    if input == nimbus_scene::shading::Input::Constant {
+                    // a constant input is 1 whatever its bias (1^x = 1), unless a texture scales it
+                    if input == nimbus_scene::shading::Input::Constant && !textured[which] {
                         Some((0.0, at_one, 0.0, at_one))
                     } else {
                         segment
@@ -154,13 +164,20 @@ impl Layout {
                 };
                 let grey = |v: f32| Vec4::new(v, 0.0, 0.0, 1.0);
                 [
-                    form(s.color_input, s.color.eval(1.0).extend(1.0), rgb(&s.color)),
                     form(
+                        0,
+                        s.color_input,
+                        s.color.eval(1.0).extend(1.0),
+                        rgb(&s.color),
+                    ),
+                    form(
+                        1,
                         s.incandescence_input,
                         s.incandescence.eval(1.0).extend(1.0),
                         rgb(&s.incandescence),
                     ),
                     form(
+                        2,
                         s.opacity_input,
                         grey(s.opacity.eval(1.0)),
                         s.opacity
@@ -179,7 +196,18 @@ impl Layout {
                     !(t || f || p)
                 })
         });
+        let textures = containers
+            .iter()
+            .map(|c| {
+                let mut t = c.shading.texture.params();
+                if !c.shading.texture.active() {
+                    t.gains = Vec3::ZERO;
+                }
+                t
+            })
+            .collect();
         Self {
+            textures,
             analytic_ramps,
             density_only,
             params,
@@ -527,6 +555,31 @@ pub(crate) fn container_literal(p: &ContainerParams) -> String {
     )
 }
 
+/// `t` as a WGSL `TextureParams(...)` constructor, field for field.
+pub fn texture_literal(t: &TextureParams) -> String {
+    let m = t.lookup.to_cols_array();
+    format!(
+        "TextureParams({}u, {}u, {}u, {}u, mat3x3<f32>({}), {}, {}, {}, {}, {}, {}, {}, {}u, {}u, {}u, {}, {})",
+        t.kind,
+        t.octaves,
+        t.inflection,
+        t.invert,
+        m.iter().map(|&v| float(v)).collect::<Vec<_>>().join(", "),
+        vec3f(t.origin),
+        float(t.implode),
+        vec3f(t.implode_center),
+        vec4f(t.shape),
+        float(t.frequency_ratio),
+        float(t.time),
+        vec4f(t.billow),
+        t.falloff,
+        t.waves,
+        t.grid_coordinates,
+        float(t.coordinate_speed),
+        vec3f(t.gains),
+    )
+}
+
 /// `l` as a WGSL `LightParams(...)` constructor.
 pub(crate) fn light_literal(l: &LightParams) -> String {
     format!(
@@ -561,6 +614,11 @@ pub(crate) fn constants_block(up: &Layout) -> String {
             ),
             None => "RampForm(0u, 0.0f, 0.0f, vec4<f32>(), vec4<f32>())".into(),
         };
+        let _ = writeln!(
+            s,
+            "const T{i}: TextureParams = {};",
+            texture_literal(&up.textures[i])
+        );
         let [color, incandescence, opacity] = up.analytic_ramps[i];
         let _ = writeln!(
             s,
@@ -638,7 +696,7 @@ pub(crate) fn glue_block(up: &Layout, layers: &shadow::Layers) -> String {
     for i in 0..n {
         let _ = writeln!(
             s,
-            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        gather(C{i}, S{i}, K{i}, s, t, u, lighting_{i}(q, u), g);\n    }}"
+            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        gather(C{i}, S{i}, K{i}, T{i}, s, t, u, lighting_{i}(q, u), g);\n    }}"
         );
     }
     s.push_str("}\n");
@@ -652,6 +710,7 @@ pub(crate) fn source(up: &Layout, layers: &shadow::Layers) -> String {
         shaders::prelude().as_str(),
         shaders::PARAMS,
         shaders::SHADING,
+        shaders::TEXTURE,
         shaders::VOLUME,
         &constants_block(up),
         &glue_block(up, layers),

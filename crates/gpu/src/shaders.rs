@@ -5,11 +5,14 @@
 use nimbus_scene::light::LightKind;
 use nimbus_scene::params::flags;
 use nimbus_scene::shading::{self, Dropoff, Input};
+use nimbus_scene::texture;
 
 /// The parameter records (`lib/params.inc.wgsl`).
 pub const PARAMS: &str = include_str!("../shaders/lib/params.inc.wgsl");
 /// The shading functions (`lib/shading.inc.wgsl`).
 pub const SHADING: &str = include_str!("../shaders/lib/shading.inc.wgsl");
+/// Maya's built-in textures (`lib/texture.inc.wgsl`).
+pub const TEXTURE: &str = include_str!("../shaders/lib/texture.inc.wgsl");
 /// The volume as every pass reads it (`lib/volume.inc.wgsl`).
 pub const VOLUME: &str = include_str!("../shaders/lib/volume.inc.wgsl");
 /// The volume pass (`march.wgsl`), after the scene block.
@@ -20,6 +23,8 @@ pub const SHADOW: &str = include_str!("../shaders/shadow.wgsl");
 pub const FOM_BUILD: &str = include_str!("../shaders/fom_build.wgsl");
 /// The light cache bake pass (`fom_bake.wgsl`).
 pub const FOM_BAKE: &str = include_str!("../shaders/fom_bake.wgsl");
+/// The texture agreement kernel (`test/eval_texture.wgsl`; needs a `TX` constant ahead of it).
+pub const EVAL_TEXTURE: &str = include_str!("../shaders/test/eval_texture.wgsl");
 /// The agreement kernel (`test/eval_shading.wgsl`).
 pub const EVAL_SHADING: &str = include_str!("../shaders/test/eval_shading.wgsl");
 
@@ -35,6 +40,27 @@ pub fn prelude() -> String {
     float("DECAY_MIN_DISTANCE", shading::DECAY_MIN_DISTANCE);
     float("PI", std::f32::consts::PI);
     float("SQRT_2", std::f32::consts::SQRT_2);
+    float("TAU", std::f32::consts::TAU);
+    float("WISPY_WARP", texture::WISPY_WARP);
+    let vec3 = |v: glam::Vec3| format!("vec3<f32>({:?}, {:?}, {:?})", v.x, v.y, v.z);
+    out.push_str(&format!(
+        "const TIME_DIRECTION: vec3<f32> = {};\n",
+        vec3(texture::TIME_DIRECTION)
+    ));
+    for (i, o) in texture::WISPY_OFFSETS.iter().enumerate() {
+        out.push_str(&format!(
+            "const WISPY_OFFSET_{i}: vec3<f32> = {};\n",
+            vec3(*o)
+        ));
+    }
+    let table: Vec<String> = texture::PERMUTATION
+        .iter()
+        .map(|v| format!("{v}u"))
+        .collect();
+    out.push_str(&format!(
+        "var<private> PERMUTATION: array<u32, 512> = array<u32, 512>({});\n",
+        table.join(", ")
+    ));
     let mut uint = |name: String, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
     for index in 0..=10 {
         if let Some(input) = Input::from_maya(index) {
@@ -94,6 +120,7 @@ pub fn all() -> Vec<(&'static str, String)> {
             "params+shading",
             [prelude().as_str(), PARAMS, SHADING].concat(),
         ),
+        ("texture", [prelude().as_str(), SHADING, TEXTURE].concat()),
         (
             "eval_shading",
             [prelude().as_str(), PARAMS, SHADING, EVAL_SHADING].concat(),

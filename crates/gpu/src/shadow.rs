@@ -265,6 +265,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         ("caster", "ContainerParams", "C"),
         ("caster_slot", "Slot", "S"),
         ("caster_ramps", "Ramps", "K"),
+        ("caster_texture", "TextureParams", "T"),
     ] {
         let _ = write!(glue, "fn {name}() -> {ty} {{\n    switch CASTER {{\n");
         for i in 0..up.params.len() {
@@ -280,6 +281,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         &constants(o),
         shaders::PARAMS,
         shaders::SHADING,
+        shaders::TEXTURE,
         shaders::VOLUME,
         &march::constants_block(up),
         &glue,

@@ -196,3 +196,207 @@ fn shading_functions_agree_at_ten_thousand_points() {
         names.iter().zip(&worst).collect::<Vec<_>>()
     );
 }
+
+/// Texture values are in [0, 1]; the noises are sums of products of f32 lattice math, so the GPU
+/// and Rust differ by rounding, except through cos/sin (Volume Wave, Wispy's warp feeding Perlin)
+/// whose f32 versions differ by ~1e-6 per call on lavapipe: 2e-4 absolute.
+const TEXTURE_TOLERANCE: f32 = 2e-4;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct TexturePoint {
+    local: [f32; 3],
+    _pad0: f32,
+    velocity: [f32; 3],
+    _pad1: f32,
+}
+
+/// Runs the texture kernel for `texture` at `points` on the adapter.
+fn gpu_texture(
+    gpu: &nimbus_gpu::Gpu,
+    texture: &nimbus_scene::texture::TextureParams,
+    points: &[TexturePoint],
+) -> Vec<f32> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let source = [
+        shaders::prelude().as_str(),
+        shaders::SHADING,
+        shaders::TEXTURE,
+        &format!(
+            "const TX: TextureParams = {};\n",
+            nimbus_gpu::march::texture_literal(texture)
+        ),
+        shaders::EVAL_TEXTURE,
+    ]
+    .concat();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("eval_texture"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("eval_texture"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("eval_texture points"),
+        contents: bytemuck::cast_slice(points),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let size = (points.len() * 4) as u64;
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("eval_texture results"),
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("eval_texture readback"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("eval_texture"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: output.as_entire_binding(),
+            },
+        ],
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("eval_texture"),
+    });
+    {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("eval_texture"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(points.len().div_ceil(64) as u32, 1, 1);
+    }
+    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
+    queue.submit([encoder.finish()]);
+    let data = gpu.read(&readback).expect("read the texture results");
+    bytemuck::cast_slice(&data).to_vec()
+}
+
+#[test]
+fn textures_agree_at_ten_thousand_points() {
+    use nimbus_scene::texture::{self, BillowFalloff, CoordinateMethod, Texture, TextureType};
+    let Some(gpu) = testing::device("textures_agree_at_ten_thousand_points") else {
+        return;
+    };
+    let points: Vec<TexturePoint> = (0..POINTS)
+        .map(|i| TexturePoint {
+            local: [0, 1, 2].map(|k| uniform(i, 10 + k) * 4.0 - 2.0),
+            _pad0: 0.0,
+            velocity: [0, 1, 2].map(|k| uniform(i, 20 + k) * 2.0 - 1.0),
+            _pad1: 0.0,
+        })
+        .collect();
+    let base = Texture {
+        opacity_texture: true,
+        depth_max: 4,
+        texture_time: nimbus_scene::frames::FrameExpr::Number(0.7),
+        texture_scale: [0.7, 1.2, 0.9],
+        texture_origin: [0.1, -0.2, 0.3],
+        texture_rotate: [20.0, -35.0, 10.0],
+        frequency: 1.3,
+        ..Default::default()
+    };
+    let cases = [
+        ("perlin", Texture { ..base.clone() }),
+        (
+            "perlin inflected, inverted, imploded",
+            Texture {
+                inflection: true,
+                invert_texture: true,
+                implode: 0.4,
+                implode_center: [0.2, 0.1, 0.0],
+                ..base.clone()
+            },
+        ),
+        (
+            "billow",
+            Texture {
+                texture_type: TextureType::Billow,
+                depth_max: 2,
+                size_rand: 0.5,
+                billow_density: 0.8,
+                ..base.clone()
+            },
+        ),
+        (
+            "billow bubble",
+            Texture {
+                texture_type: TextureType::Billow,
+                depth_max: 1,
+                falloff: BillowFalloff::Bubble,
+                ..base.clone()
+            },
+        ),
+        (
+            "volume wave",
+            Texture {
+                texture_type: TextureType::VolumeWave,
+                num_waves: 7,
+                ..base.clone()
+            },
+        ),
+        (
+            "wispy",
+            Texture {
+                texture_type: TextureType::Wispy,
+                ..base.clone()
+            },
+        ),
+        (
+            "space time, grid coordinates",
+            Texture {
+                texture_type: TextureType::SpaceTime,
+                coordinate_method: CoordinateMethod::Grid,
+                ..base.clone()
+            },
+        ),
+    ];
+    for (name, t) in cases {
+        let params = t.params();
+        let got = gpu_texture(&gpu, &params, &points);
+        let mut worst = 0.0f32;
+        let mut spread = (1.0f32, 0.0f32);
+        for (p, g) in points.iter().zip(&got) {
+            let want = texture::evaluate(
+                &params,
+                texture::lookup_point(
+                    &params,
+                    glam::Vec3::from(p.local),
+                    glam::Vec3::from(p.velocity),
+                ),
+            );
+            spread = (spread.0.min(want), spread.1.max(want));
+            let err = (g - want).abs();
+            worst = worst.max(err);
+            assert!(
+                err <= TEXTURE_TOLERANCE,
+                "{name} at {:?}: GPU {g}, Rust {want}",
+                p.local
+            );
+        }
+        assert!(
+            spread.1 - spread.0 > 0.2,
+            "{name}: the texture hardly varies over the points ({spread:?})"
+        );
+        eprintln!("{name}: worst absolute error {worst:.2e}, values {spread:?}");
+    }
+}

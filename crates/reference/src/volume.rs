@@ -10,6 +10,7 @@ use nimbus_scene::occupancy::{Occupancy, needs};
 use nimbus_scene::params::{ContainerParams, flags};
 use nimbus_scene::ramp::Ramp;
 use nimbus_scene::shading::{self, Dropoff, GridValues, Input};
+use nimbus_scene::texture::{self, TextureParams};
 
 /// What one container holds at one point.
 #[derive(Clone, Copy, Debug, Default)]
@@ -35,6 +36,9 @@ pub struct Volume<'a> {
     dropoff: Dropoff,
     inputs: [Input; 3],
     occupancy: Occupancy,
+    /// The built-in texture, where it touches anything.
+    texture: Option<TextureParams>,
+    dimensions: Vec3,
 }
 
 impl<'a> Volume<'a> {
@@ -57,6 +61,8 @@ impl<'a> Volume<'a> {
             dropoff: params.dropoff(),
             inputs: [s.color_input, s.incandescence_input, s.opacity_input],
             occupancy: Occupancy::new(container, interpolation),
+            texture: s.texture.active().then(|| s.texture.params()),
+            dimensions: container.dimensions.as_vec3(),
         }
     }
 
@@ -93,10 +99,30 @@ impl<'a> Volume<'a> {
         g
     }
 
-    fn biased_input(&self, which: usize, u: Vec3) -> f32 {
+    /// Input `which` (colour, incandescence, opacity) at `u`, times the texture's factor for it
+    /// (`tex`: the texture's value here), then biased (docs/shading.md §textures).
+    fn biased_input(&self, which: usize, u: Vec3, tex: f32) -> f32 {
         let input = self.inputs[which];
-        let x = shading::input_value(input, u, &self.values(input, u));
+        let mut x = shading::input_value(input, u, &self.values(input, u));
+        if let Some(t) = &self.texture {
+            x *= texture::gained(tex, t.gains[which]);
+        }
         shading::input_bias(x, self.params.biases[which])
+    }
+
+    /// The texture's value at `u` (1 without a texture).
+    fn texture_at(&self, u: Vec3) -> f32 {
+        let Some(t) = &self.texture else {
+            return 1.0;
+        };
+        let velocity = match (t.grid_coordinates, &self.grids.velocity) {
+            (1, Some(v)) => {
+                Vec3::from(v.sample(u, self.interpolation)) * self.params.velocity_scale
+            }
+            _ => Vec3::ZERO,
+        };
+        let local = (u - 0.5) * self.dimensions;
+        texture::evaluate(t, texture::lookup_point(t, local, velocity))
     }
 
     /// Extinction per local unit at `u` (all a shadow ray needs).
@@ -104,6 +130,14 @@ impl<'a> Volume<'a> {
         if !self.occupancy.may_hold(u) {
             return Vec3::ZERO;
         }
+        let tex = match &self.texture {
+            Some(t) if t.gains.z != 0.0 => self.texture_at(u),
+            _ => 1.0,
+        };
+        self.sigma_with(u, tex)
+    }
+
+    fn sigma_with(&self, u: Vec3, tex: f32) -> Vec3 {
         let falloff = match self.dropoff {
             Dropoff::UseFalloffGrid => self
                 .grids
@@ -116,20 +150,24 @@ impl<'a> Volume<'a> {
         if drop <= 0.0 {
             return Vec3::ZERO;
         }
-        let alpha = self.opacity.eval(self.biased_input(2, u)).max(0.0) * drop;
+        let alpha = self.opacity.eval(self.biased_input(2, u, tex)).max(0.0) * drop;
         alpha * self.params.sigma_per_alpha
     }
 
     /// Extinction, colour and emission at `u`.
     pub fn sample(&self, u: Vec3) -> Sample {
-        let sigma = self.sigma(u);
+        if !self.occupancy.may_hold(u) {
+            return Sample::default();
+        }
+        let tex = self.texture_at(u);
+        let sigma = self.sigma_with(u, tex);
         if sigma == Vec3::ZERO {
             return Sample::default();
         }
         Sample {
             sigma,
-            color: self.color.eval(self.biased_input(0, u)),
-            emission: self.incandescence.eval(self.biased_input(1, u)),
+            color: self.color.eval(self.biased_input(0, u, tex)),
+            emission: self.incandescence.eval(self.biased_input(1, u, tex)),
         }
     }
 }

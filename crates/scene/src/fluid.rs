@@ -71,6 +71,8 @@ pub struct FluidShading {
     pub casts_shadows: bool,
     /// `receiveShadows` (true): whether other fluids shadow this one.
     pub receive_shadows: bool,
+    /// The built-in texture (`textureType` and its attributes; off by default).
+    pub texture: crate::texture::Texture,
 }
 
 impl Default for FluidShading {
@@ -115,6 +117,7 @@ impl Default for FluidShading {
             ambient_color: [0.5, 0.7, 1.0],
             casts_shadows: true,
             receive_shadows: true,
+            texture: crate::texture::Texture::default(),
         }
     }
 }

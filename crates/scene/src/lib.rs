@@ -13,4 +13,5 @@ pub mod params;
 pub mod ramp;
 pub mod scene;
 pub mod shading;
+pub mod texture;
 pub mod transform;

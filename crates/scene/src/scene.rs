@@ -549,13 +549,15 @@ impl ContainerSpec {
                 transform.scale
             )));
         }
+        let mut shading = self.shading.clone();
+        shading.texture.resolve_time(frame).map_err(&fail)?;
         Ok(Container {
             name: name.clone(),
             resolution: source.grids.resolution().unwrap_or(glam::UVec3::ONE),
             grids: Arc::new(source.grids),
             dimensions,
             world_from_local: transform.matrix() * source.world_from_local,
-            shading: self.shading.clone(),
+            shading,
         })
     }
 }

@@ -117,3 +117,14 @@ fn spot_factor(cos_theta: f32, cone_angle: f32, penumbra_angle: f32, spot_dropof
     }
     return edge * pow(cos_theta, max(spot_dropoff, 0.0));
 }
+
+fn hash(x: u32) -> u32 {
+    // lowbias32, as nimbus_scene::generate::lowbias32
+    var h = x;
+    h ^= h >> 16u;
+    h *= 0x7feb352du;
+    h ^= h >> 15u;
+    h *= 0x846ca68bu;
+    h ^= h >> 16u;
+    return h;
+}

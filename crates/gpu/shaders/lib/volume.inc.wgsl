@@ -36,17 +36,6 @@ struct Span {
     k: f32,
 }
 
-fn hash(x: u32) -> u32 {
-    // lowbias32, as nimbus_scene::generate::lowbias32
-    var h = x;
-    h ^= h >> 16u;
-    h *= 0x7feb352du;
-    h ^= h >> 15u;
-    h *= 0x846ca68bu;
-    h ^= h >> 16u;
-    return h;
-}
-
 // The slab-clipped stretch of the ray origin + t·dir (t < t_far) through container p.
 fn span(p: ContainerParams, origin: vec3<f32>, dir: vec3<f32>, t_far: f32) -> Span {
     var s: Span;
@@ -141,21 +130,29 @@ fn uses_extras(p: ContainerParams) -> bool {
 struct Here {
     g: GridValues,
     falloff: f32,
+    // the built-in texture's value (1 where the container has none)
+    tex: f32,
 }
 
-fn here(p: ContainerParams, slot: Slot, u: vec3<f32>) -> Here {
+fn here(p: ContainerParams, slot: Slot, tx: TextureParams, u: vec3<f32>) -> Here {
     let v = reconstruct(grids, p, slot.origin_z, u);
     // e.xyz is velocity ⊙ velocity_scale, e.w the falloff grid
     var e = vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    if uses_extras(p) {
+    let textured = any(tx.gains != vec3<f32>(0.0));
+    if uses_extras(p) || (textured && tx.grid_coordinates != 0u) {
         e = reconstruct(extras, p, slot.origin_z, u);
     }
-    return Here(GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz)), e.w);
+    var tex = 1.0;
+    if textured {
+        tex = texture_value(tx, texture_point(tx, (u - 0.5) * p.local_per_texture, e.xyz));
+    }
+    return Here(GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz)), e.w, tex);
 }
 
-// Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input` with bias `bias`.
-fn ramp_at(p: ContainerParams, f: RampForm, which: u32, input: u32, bias: f32, u: vec3<f32>, g: GridValues) -> vec4<f32> {
-    let x = input_bias(input_value(input, u, g), bias);
+// Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input`, times the texture's
+// factor `gain` makes of `h.tex`, with bias `bias` (mirrors Volume::biased_input).
+fn ramp_at(p: ContainerParams, f: RampForm, which: u32, input: u32, bias: f32, gain: f32, u: vec3<f32>, h: Here) -> vec4<f32> {
+    let x = input_bias(input_value(input, u, h.g) * gained(h.tex, gain), bias);
     if f.analytic != 0u {
         return mix(f.v0, f.v1, select(0.0, clamp((x - f.p0) / (f.p1 - f.p0), 0.0, 1.0), f.p1 > f.p0));
     }
@@ -163,9 +160,9 @@ fn ramp_at(p: ContainerParams, f: RampForm, which: u32, input: u32, bias: f32, u
 }
 
 // The opacity α at u (mirrors the first half of Volume::sigma): σ = α · sigma_per_alpha.
-fn alpha(p: ContainerParams, k: Ramps, u: vec3<f32>, h: Here) -> f32 {
+fn alpha(p: ContainerParams, k: Ramps, tx: TextureParams, u: vec3<f32>, h: Here) -> f32 {
     let drop = dropoff(u, p.inputs.w, p.biases.w, h.falloff);
-    return max(0.0, max(0.0, ramp_at(p, k.opacity, 2u, p.inputs.z, p.biases.z, u, h.g).x) * drop);
+    return max(0.0, max(0.0, ramp_at(p, k.opacity, 2u, p.inputs.z, p.biases.z, tx.gains.z, u, h).x) * drop);
 }
 
 struct Sample {
@@ -175,12 +172,12 @@ struct Sample {
 }
 
 // mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
-fn sample_container(p: ContainerParams, slot: Slot, k: Ramps, u: vec3<f32>) -> Sample {
-    let h = here(p, slot, u);
+fn sample_container(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, u: vec3<f32>) -> Sample {
+    let h = here(p, slot, tx, u);
     var s: Sample;
-    s.sigma = alpha(p, k, u, h) * p.sigma_per_alpha;
-    s.color = ramp_at(p, k.color, 0u, p.inputs.x, p.biases.x, u, h.g).xyz;
-    s.emission = ramp_at(p, k.incandescence, 1u, p.inputs.y, p.biases.y, u, h.g).xyz;
+    s.sigma = alpha(p, k, tx, u, h) * p.sigma_per_alpha;
+    s.color = ramp_at(p, k.color, 0u, p.inputs.x, p.biases.x, tx.gains.x, u, h).xyz;
+    s.emission = ramp_at(p, k.incandescence, 1u, p.inputs.y, p.biases.y, tx.gains.y, u, h).xyz;
     return s;
 }
 
