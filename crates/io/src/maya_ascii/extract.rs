@@ -21,8 +21,7 @@ use std::path::{Path, PathBuf};
 const SIMULATION: &str = "simulation attribute (nimbus renders grids, it does not simulate)";
 const VIEWPORT: &str = "viewport display only";
 const CACHE_SETTING: &str = "cache setting (which grids Maya writes to its cache)";
-const TEXTURE: &str =
-    "texture attribute: recorded in MayaFluid::texture, not yet applied by nimbus";
+const TEXTURE: &str = "texture attribute";
 const CUSTOM: &str = "custom attribute (addAttr): not used";
 const UNKNOWN: &str = "not used by nimbus";
 
@@ -1310,9 +1309,6 @@ fn fluid_ignored(name: &str) -> Option<&'static str> {
         "smpm" | "sampleMethod" | "ctl" | "contrastTolerance" => {
             "Maya's sampling controls (nimbus samples by quality)"
         }
-        "cmet" | "coordinateMethod" | "csd" | "coordinateSpeed" => {
-            "texture coordinates: textures are not applied yet"
-        }
         "vis"
         | "primaryVisibility"
         | "vir"
@@ -1380,7 +1376,7 @@ impl FluidBuilder {
                 _ => &mut self.texture.implode_center,
             };
             attr::set_vec3(target, component, set)?;
-            return ignored(TEXTURE);
+            return Ok(Outcome::Read(TEXTURE.into()));
         }
         if let Some(channel) = grid_channel(name) {
             let values = attr::numbers(set)?;
@@ -1396,7 +1392,16 @@ impl FluidBuilder {
         }
         if let Some(result) = self.texture_attr(name, set) {
             result?;
-            return ignored(TEXTURE);
+            if matches!(name, "tty" | "textureType")
+                && nimbus_scene::texture::TextureType::from_maya(self.texture.texture_type)
+                    .is_none()
+            {
+                return ignored(&format!(
+                    "textureType {} (Mandelbrot or newer) is not one nimbus renders: the fluid renders untextured",
+                    self.texture.texture_type
+                ));
+            }
+            return Ok(Outcome::Read(TEXTURE.into()));
         }
         let s = &mut self.base;
         let scalar = |set: &SetAttr| attr::scalar(set).map(f32_of);
@@ -1564,6 +1569,8 @@ impl FluidBuilder {
             "rnd" | "randomness" => f(&mut t.randomness),
             "falo" | "falloff" => i(&mut t.falloff),
             "nw" | "numWaves" => i(&mut t.num_waves),
+            "cmet" | "coordinateMethod" => i(&mut t.coordinate_method),
+            "csd" | "coordinateSpeed" => f(&mut t.coordinate_speed),
             _ => return None,
         })
     }
@@ -1589,6 +1596,14 @@ impl FluidBuilder {
         }
         if self.opacity.is_set() {
             s.opacity = self.opacity.scalar();
+        }
+        if self.texture_on() {
+            s.texture = self.texture.texture().unwrap_or_default();
+            if self.texture.texture().is_none() {
+                s.texture.color_texture = false;
+                s.texture.incand_texture = false;
+                s.texture.opacity_texture = false;
+            }
         }
         s
     }

@@ -7,7 +7,7 @@
 //! - every `fluidShape` as a [`MayaFluid`]: resolution, dimensions, its [`FluidShading`] (every
 //!   attribute by short and long name, ramps in both of the file forms), its contents methods and
 //!   what feeds it ([`Contents`]: an nCache, grids written in the file or gradients, or nothing),
-//!   its texture settings (recorded, not yet applied) and its world transform;
+//!   its texture settings (applied through `shading.texture`) and its world transform;
 //! - every `transform`, with pivots, rotate order and parents ([`MayaTransform`]);
 //! - directional, point, spot and ambient lights as [`Light`]s in world space;
 //! - cameras as [`Camera`]s in world space, and which one renders ([`MayaScene::render_camera`]);
@@ -193,8 +193,8 @@ pub struct MayaFluid {
     pub methods: ContentMethods,
     /// What feeds the grids.
     pub contents: Contents,
-    /// The built-in texture, when colour, incandescence or opacity texturing is on. Recorded,
-    /// not yet applied by nimbus.
+    /// The built-in texture, when colour, incandescence or opacity texturing is on (also in
+    /// `shading.texture`, converted).
     pub texture: Option<MayaTexture>,
 }
 
@@ -419,6 +419,56 @@ pub struct MayaTexture {
     pub falloff: i64,
     /// `numWaves` (`nw`).
     pub num_waves: i64,
+    /// `coordinateMethod` (`cmet`): 0 fixed, 1 grid.
+    pub coordinate_method: i64,
+    /// `coordinateSpeed` (`csd`).
+    pub coordinate_speed: f64,
+}
+
+impl MayaTexture {
+    /// The model's texture (`None` when `textureType` is one nimbus does not have: Mandelbrot and
+    /// newer).
+    pub fn texture(&self) -> Option<nimbus_scene::texture::Texture> {
+        use nimbus_scene::texture::{BillowFalloff, CoordinateMethod, Texture, TextureType};
+        let f = |v: f64| v as f32;
+        let v3 = |v: [f64; 3]| v.map(f);
+        Some(Texture {
+            texture_type: TextureType::from_maya(self.texture_type)?,
+            color_texture: self.color_texture,
+            color_tex_gain: f(self.color_tex_gain),
+            incand_texture: self.incand_texture,
+            incand_tex_gain: f(self.incand_tex_gain),
+            opacity_texture: self.opacity_texture,
+            opacity_tex_gain: f(self.opacity_tex_gain),
+            invert_texture: self.invert_texture,
+            amplitude: f(self.amplitude),
+            ratio: f(self.ratio),
+            threshold: f(self.threshold),
+            frequency: f(self.frequency),
+            frequency_ratio: f(self.frequency_ratio),
+            depth_max: self.depth_max.clamp(0, 20) as u32,
+            inflection: self.inflection,
+            texture_time: nimbus_scene::frames::FrameExpr::Number(self.texture_time),
+            zoom_factor: f(self.zoom_factor),
+            texture_scale: v3(self.texture_scale),
+            texture_origin: v3(self.texture_origin),
+            texture_rotate: v3(self.texture_rotate),
+            implode: f(self.implode),
+            implode_center: v3(self.implode_center),
+            billow_density: f(self.billow_density),
+            spottyness: f(self.spottyness),
+            size_rand: f(self.size_rand),
+            randomness: f(self.randomness),
+            falloff: BillowFalloff::from_maya(self.falloff).unwrap_or_default(),
+            num_waves: self.num_waves.clamp(1, 64) as u32,
+            coordinate_method: if self.coordinate_method == 1 {
+                CoordinateMethod::Grid
+            } else {
+                CoordinateMethod::Fixed
+            },
+            coordinate_speed: f(self.coordinate_speed),
+        })
+    }
 }
 
 impl Default for MayaTexture {
@@ -452,6 +502,8 @@ impl Default for MayaTexture {
             randomness: 1.0,
             falloff: 2,
             num_waves: 5,
+            coordinate_method: 0,
+            coordinate_speed: 0.2,
         }
     }
 }
