@@ -9,7 +9,7 @@ use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRe
 use std::path::Path;
 
 /// Each scene and its PSNR threshold (dB) against the reference, in one table.
-const SCENES: [(&str, &str, f64); 12] = [
+const SCENES: [(&str, &str, f64); 17] = [
     (
         "s1a",
         include_str!("../../../examples/s1a-emission/scene.toml"),
@@ -30,7 +30,130 @@ const SCENES: [(&str, &str, f64); 12] = [
     ("point-spot-shadowed", LIGHTS_SHADOWED, 35.0),
     ("builtin-light", BUILTIN, 35.0),
     ("smooth", SMOOTH, 35.0),
+    ("texture-perlin", TEXTURE_PERLIN, 35.0),
+    ("texture-billow", TEXTURE_BILLOW, 35.0),
+    ("texture-volume-wave", TEXTURE_WAVE, 35.0),
+    ("texture-wispy", TEXTURE_WISPY, 35.0),
+    ("texture-space-time", TEXTURE_SPACE_TIME, 35.0),
 ];
+
+// Textured clouds: a constant-opacity box whose opacity (and so its self-shadowing) comes from
+// the texture, lit by one light.
+const TEXTURE_PERLIN: &str = r#"
+[camera]
+eye = [0.0, 0.4, 2.2]
+[[container]]
+generator = { kind = "s1_smoke", resolution = 32 }
+[container.shading]
+opacity_input = "constant"
+opacity = [{ position = 0.3, value = 0.0 }, { position = 0.8, value = 0.6, interp = "smooth" }, { position = 1.0, value = 0.7 }]
+self_shadowing = true
+dropoff_shape = "sphere"
+edge_dropoff = 0.3
+[container.shading.texture]
+texture_type = "perlin"
+opacity_texture = true
+depth_max = 4
+frequency = 3.0
+texture_time = 0.4
+[[light]]
+type = "directional"
+direction = [0.3, -1.0, -0.4]
+"#;
+
+const TEXTURE_BILLOW: &str = r#"
+[camera]
+eye = [0.0, 0.4, 2.2]
+[[container]]
+generator = { kind = "s1_smoke", resolution = 32 }
+[container.shading]
+opacity_input = "constant"
+opacity = [{ position = 0.0, value = 0.0 }, { position = 1.0, value = 1.0 }]
+color_input = "constant"
+color = [{ position = 0.0, value = [0.2, 0.3, 0.6] }, { position = 1.0, value = [1.0, 0.95, 0.9] }]
+self_shadowing = true
+dropoff_shape = "cube"
+[container.shading.texture]
+texture_type = "billow"
+opacity_texture = true
+color_texture = true
+color_tex_gain = 0.5
+depth_max = 2
+frequency = 2.5
+size_rand = 0.4
+billow_density = 0.9
+falloff = "smooth"
+[[light]]
+type = "point"
+position = [1.0, 1.2, 1.0]
+intensity = 3.0
+decay_rate = "linear"
+"#;
+
+const TEXTURE_WAVE: &str = r#"
+[camera]
+eye = [0.0, 0.4, 2.2]
+[[container]]
+generator = { kind = "fire_ball", resolution = 32 }
+[container.shading]
+density_scale = 2.0
+incandescence_input = "temperature"
+[container.shading.texture]
+texture_type = "volume_wave"
+incand_texture = true
+opacity_texture = true
+opacity_tex_gain = 0.5
+num_waves = 7
+frequency = 2.0
+depth_max = 3
+[[light]]
+type = "directional"
+direction = [0.0, -1.0, -0.2]
+"#;
+
+const TEXTURE_WISPY: &str = r#"
+[camera]
+eye = [0.0, 0.4, 2.2]
+[[container]]
+generator = { kind = "smoke_plume", resolution = 32 }
+[container.shading]
+density_scale = 3.0
+self_shadowing = true
+[container.shading.texture]
+texture_type = "wispy"
+opacity_texture = true
+inflection = true
+depth_max = 3
+frequency = 4.0
+texture_rotate = [20.0, 0.0, 10.0]
+[[light]]
+type = "spot"
+position = [-1.0, 1.5, 1.5]
+target = [0.0, 0.0, 0.0]
+cone_angle = 50.0
+intensity = 2.0
+"#;
+
+const TEXTURE_SPACE_TIME: &str = r#"
+[camera]
+eye = [0.0, 0.4, 2.2]
+[[container]]
+generator = { kind = "smoke_plume", resolution = 32, seed = 4 }
+[container.shading]
+density_scale = 3.0
+self_shadowing = true
+[container.shading.texture]
+texture_type = "space_time"
+opacity_texture = true
+invert_texture = true
+depth_max = 3
+frequency = 3.0
+texture_time = 1.7
+coordinate_method = "grid"
+[[light]]
+type = "directional"
+direction = [0.5, -1.0, -0.3]
+"#;
 
 const FIRE_SHADOWED: &str = r#"
 [camera]
