@@ -4,6 +4,8 @@
 //!   hash, computed in f64 and stored as f32), 128³ over [−½, ½]³ by default.
 //! - `smoke_plume`: a rising, widening column of noisy smoke.
 //! - `fire_ball`: a burning ball with density, temperature and fuel.
+//! - `cloud_layer`: a flat bank of cloud (4 × 1 × 4), dense in the middle of its height and thinning
+//!   towards its top, bottom and sides: the large shape that a built-in texture breaks into clouds.
 //!
 //! Each grid covers a container of [`Generated::dimensions`] centred on the origin.
 
@@ -20,6 +22,8 @@ pub enum GeneratorKind {
     SmokePlume,
     /// A fire ball (density, temperature, fuel).
     FireBall,
+    /// A flat cloud bank (density).
+    CloudLayer,
 }
 
 /// What a generator made.
@@ -176,6 +180,25 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
                     density: Some(scalar(res, dims, |p| field(p).0)?),
                     temperature: Some(scalar(res, dims, |p| field(p).1)?),
                     fuel: Some(scalar(res, dims, |p| field(p).2)?),
+                    ..Grids::default()
+                },
+                dimensions: dims,
+            })
+        }
+        GeneratorKind::CloudLayer => {
+            let res = UVec3::new(resolution, resolution.div_ceil(4).max(2), resolution);
+            let dims = DVec3::new(4.0, 1.0, 4.0);
+            let density = scalar(res, dims, |p| {
+                // heights h ∈ [0, 1]: a flat base at 0.2, a billowing top up to 0.9
+                let h = p.y + 0.5;
+                let top = 0.55 + 0.35 * fbm(DVec3::new(p.x, 0.0, p.z) * 0.35, 3, 1.0, seed);
+                let band = smoothstep(0.15, 0.3, h) * smoothstep(top, top - 0.25, h);
+                let edge = smoothstep(2.0, 1.4, p.x.abs().max(p.z.abs()));
+                band * edge
+            })?;
+            Ok(Generated {
+                grids: Grids {
+                    density: Some(density),
                     ..Grids::default()
                 },
                 dimensions: dims,

@@ -216,7 +216,7 @@ impl Default for CameraSpec {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeneratorSpec {
-    /// `s1_smoke`, `smoke_plume` or `fire_ball`.
+    /// `s1_smoke`, `smoke_plume`, `fire_ball` or `cloud_layer`.
     pub kind: GeneratorKind,
     /// Voxels along the longest axis (128 for s1_smoke, else 64).
     pub resolution: Option<u32>,

@@ -33,14 +33,29 @@ pub const SCENES: [(&str, &str, bool); 3] = [
     ),
 ];
 
+/// What `s1b-perlin4` adds to S1b: a 4-octave Perlin texture on opacity (the issue's measure of
+/// what noise costs; the paper's ratio was 96 ms / 36 ms).
+const PERLIN4: &str = "
+[container.shading.texture]
+texture_type = \"perlin\"
+opacity_texture = true
+depth_max = 4
+frequency = 4.0
+";
+
 /// Arguments of `nimbus bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Reference sample counts to time, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,16,64")]
     spp: Vec<u32>,
-    /// Which scenes (s1a, s1b, fire), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "s1a,s1b,fire")]
+    /// Which scenes (s1a, s1b, fire, s1b-perlin4: S1b with a 4-octave Perlin texture on
+    /// opacity), comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "s1a,s1b,fire,s1b-perlin4"
+    )]
     scenes: Vec<String>,
     /// Folder with s1b_mitsuba_256spp.exr (default: $NIMBUS_SHARED_DATA/../bench).
     #[arg(long)]
@@ -109,7 +124,12 @@ pub fn run(args: Args) -> Result<()> {
         args.ground_truth_spp
     );
     println!("|---|---|---|---|---|---|---|---|---|");
-    for (name, text, against_mitsuba) in SCENES {
+    let textured = format!("{}{PERLIN4}", SCENES[1].1);
+    let scenes = SCENES
+        .iter()
+        .map(|&(name, text, mitsuba)| (name, text, mitsuba))
+        .chain([("s1b-perlin4", textured.as_str(), false)]);
+    for (name, text, against_mitsuba) in scenes {
         if !args.scenes.iter().any(|s| s == name) {
             continue;
         }
