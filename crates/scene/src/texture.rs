@@ -255,11 +255,12 @@ impl Texture {
             shape: Vec4::new(self.amplitude, self.ratio, self.threshold, self.frequency),
             frequency_ratio: self.frequency_ratio,
             time: self.time(),
+            // randomness ≤ 1 keeps every puff centre in its own cell (billow_octave relies on it)
             billow: Vec4::new(
                 self.billow_density,
                 self.spottyness,
-                self.size_rand,
-                self.randomness,
+                self.size_rand.clamp(0.0, 1.0),
+                self.randomness.clamp(0.0, 1.0),
             ),
             falloff: self.falloff as u32,
             waves: self.num_waves.clamp(1, MAX_WAVES),
@@ -498,7 +499,7 @@ fn billow_octave(q: Vec3, t: &TextureParams, octave: u32) -> f32 {
                 let jitter = Vec3::new(unit(h1), unit(h2), unit(h3)) - 0.5;
                 let centre =
                     Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) + 0.5 + jitter * randomness;
-                let radius = 0.5 * (1.0 - size_rand * unit(h4)).max(0.05);
+                let radius = (1.0 - size_rand * unit(h4)).max(0.05);
                 let d = ((q - centre).length() / radius).min(1.0);
                 let profile = match t.falloff {
                     0 => 1.0 - d,

@@ -378,10 +378,27 @@ fn maya_info(args: &File) -> Result<String> {
             "fluid       {}{visible}: {rx}x{ry}x{rz} voxels, dimensions {dx} {dy} {dz}; {contents}",
             f.name
         );
-        if f.texture.is_some() {
+        if let Some(t) = &f.texture {
+            let on: Vec<&str> = [
+                (t.color_texture, "colour"),
+                (t.incand_texture, "incandescence"),
+                (t.opacity_texture, "opacity"),
+            ]
+            .into_iter()
+            .filter_map(|(set, name)| set.then_some(name))
+            .collect();
+            let kind = match t.texture() {
+                Some(texture) => format!("{:?}", texture.texture_type).to_lowercase(),
+                None => format!(
+                    "textureType {} (not supported: rendered untextured)",
+                    t.texture_type
+                ),
+            };
             say!(
                 out,
-                "            built-in texture set: not applied yet (nimbus renders it without)"
+                "            built-in texture: {kind}, {} octave(s), on {}",
+                t.depth_max,
+                on.join(", ")
             );
         }
     }

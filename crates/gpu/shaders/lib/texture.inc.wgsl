@@ -145,7 +145,7 @@ fn billow_octave(q: vec3<f32>, t: TextureParams, octave: u32) -> f32 {
         let present = select(0.0, 1.0, unit(h) < t.billow.x);
         let jitter = vec3<f32>(unit(h1), unit(h2), unit(h3)) - 0.5;
         let centre = vec3<f32>(c) + 0.5 + jitter * t.billow.w;
-        let radius = 0.5 * max(1.0 - t.billow.z * unit(h4), 0.05);
+        let radius = max(1.0 - t.billow.z * unit(h4), 0.05);
         let d = min(length(q - centre) / radius, 1.0);
         var profile = (1.0 - d) * (1.0 - d);
         switch t.falloff {
