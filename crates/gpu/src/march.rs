@@ -12,10 +12,9 @@ use crate::shaders;
 use crate::shadow;
 use glam::{Mat4, UVec3, Vec3, Vec4};
 use half::f16;
-use nimbus_scene::grid::Interpolation;
 use nimbus_scene::image::Image;
 use nimbus_scene::occupancy::Occupancy;
-use nimbus_scene::params::{ContainerParams, FrameParams, LightParams, flags};
+use nimbus_scene::params::{ContainerParams, FrameParams, LightParams};
 use nimbus_scene::scene::Scene;
 use nimbus_scene::texture::TextureParams;
 use std::fmt::Write as _;
@@ -112,12 +111,7 @@ impl Layout {
         let mut params = Vec::with_capacity(containers.len());
         for (i, c) in containers.iter().enumerate() {
             let p = ContainerParams::new(c, 3 * i as u32);
-            let interpolation = if p.has(flags::SMOOTH) {
-                Interpolation::Smooth
-            } else {
-                Interpolation::Linear
-            };
-            let occupancy = Occupancy::new(c, interpolation);
+            let occupancy = Occupancy::new(c, c.shading.render_interpolator);
             let brick_offset = match occupancy.occupied() {
                 Some(flags) => {
                     let start = brick_table.len() as u32;
@@ -198,13 +192,7 @@ impl Layout {
         });
         let textures = containers
             .iter()
-            .map(|c| {
-                let mut t = c.shading.texture.params();
-                if !c.shading.texture.active() {
-                    t.gains = Vec3::ZERO;
-                }
-                t
-            })
+            .map(|c| c.shading.texture.params())
             .collect();
         Self {
             textures,
@@ -1024,7 +1012,7 @@ impl<'g> Prepared<'g> {
         })
     }
 
-    /// Marches `spp` jittered samples (submitted together) and reads back their average.
+    /// Marches `spp` jittered samples, accumulating on the GPU, and reads back their average.
     pub fn render(&mut self, spp: u32) -> Result<Image, Error> {
         for sample in 0..spp.max(1) {
             self.march(sample)?;
@@ -1061,6 +1049,5 @@ mod tests {
             assert_eq!(back, v, "{s}");
         }
         assert_eq!(float(f32::INFINITY), format!("{:?}f", f32::MAX));
-        let _ = flags::SMOOTH;
     }
 }

@@ -84,7 +84,6 @@ fn shading_functions_agree_at_ten_thousand_points() {
     let Some(gpu) = testing::device("shading_functions_agree_at_ten_thousand_points") else {
         return;
     };
-    let (device, queue) = (&gpu.device, &gpu.queue);
     let source = [
         shaders::prelude().as_str(),
         shaders::PARAMS,
@@ -92,76 +91,14 @@ fn shading_functions_agree_at_ten_thousand_points() {
         shaders::EVAL_SHADING,
     ]
     .concat();
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("eval_shading"),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("eval_shading"),
-        layout: None,
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
     let points = points();
-    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("eval_shading points"),
-        contents: bytemuck::cast_slice(&points),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let size = (POINTS * OUT_STRIDE * 4) as u64;
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("eval_shading results"),
-        size,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("eval_shading readback"),
-        size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("eval_shading"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: input.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: output.as_entire_binding(),
-            },
-        ],
-    });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("eval_shading"),
-    });
-    {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("eval_shading"),
-            timestamp_writes: None,
-        });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(POINTS.div_ceil(64) as u32, 1, 1);
-    }
-    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
-    queue.submit([encoder.finish()]);
-    readback
-        .slice(..)
-        .map_async(wgpu::MapMode::Read, |r| r.expect("map the results"));
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .expect("wait for the GPU");
-    let mapped = readback
-        .slice(..)
-        .get_mapped_range()
-        .expect("mapped results");
-    let results: &[f32] = bytemuck::cast_slice(&mapped);
+    let results = run_kernel(
+        &gpu,
+        &source,
+        bytemuck::cast_slice(&points),
+        POINTS,
+        POINTS * OUT_STRIDE,
+    );
 
     let names = ["input_bias"]
         .into_iter()
@@ -217,7 +154,6 @@ fn gpu_texture(
     texture: &nimbus_scene::texture::TextureParams,
     points: &[TexturePoint],
 ) -> Vec<f32> {
-    let (device, queue) = (&gpu.device, &gpu.queue);
     let source = [
         shaders::prelude().as_str(),
         shaders::SHADING,
@@ -229,12 +165,31 @@ fn gpu_texture(
         shaders::EVAL_TEXTURE,
     ]
     .concat();
+    run_kernel(
+        gpu,
+        &source,
+        bytemuck::cast_slice(points),
+        points.len(),
+        points.len(),
+    )
+}
+
+/// Runs an agreement kernel (`main`, workgroups of 64; binding 0 the input, binding 1 the
+/// results) over `invocations` points and reads back its `outputs` floats.
+fn run_kernel(
+    gpu: &nimbus_gpu::Gpu,
+    source: &str,
+    input: &[u8],
+    invocations: usize,
+    outputs: usize,
+) -> Vec<f32> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("eval_texture"),
+        label: Some("agreement kernel"),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("eval_texture"),
+        label: Some("agreement kernel"),
         layout: None,
         module: &module,
         entry_point: Some("main"),
@@ -242,25 +197,25 @@ fn gpu_texture(
         cache: None,
     });
     let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("eval_texture points"),
-        contents: bytemuck::cast_slice(points),
+        label: Some("agreement points"),
+        contents: input,
         usage: wgpu::BufferUsages::STORAGE,
     });
-    let size = (points.len() * 4) as u64;
+    let size = (outputs * 4) as u64;
     let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("eval_texture results"),
+        label: Some("agreement results"),
         size,
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("eval_texture readback"),
+        label: Some("agreement readback"),
         size,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
     let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("eval_texture"),
+        label: Some("agreement kernel"),
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
             wgpu::BindGroupEntry {
@@ -274,20 +229,20 @@ fn gpu_texture(
         ],
     });
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("eval_texture"),
+        label: Some("agreement kernel"),
     });
     {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("eval_texture"),
+            label: Some("agreement kernel"),
             timestamp_writes: None,
         });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(points.len().div_ceil(64) as u32, 1, 1);
+        pass.dispatch_workgroups(invocations.div_ceil(64) as u32, 1, 1);
     }
     encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
     queue.submit([encoder.finish()]);
-    let data = gpu.read(&readback).expect("read the texture results");
+    let data = gpu.read(&readback).expect("read the kernel's results");
     bytemuck::cast_slice(&data).to_vec()
 }
 
