@@ -600,12 +600,16 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
         return;
     };
     let dir = scratch("shared_maya_scenes");
-    let mut files: Vec<_> = std::fs::read_dir(data.join("maya_ascii"))
-        .unwrap()
+    // every .ma in the folders that hold Maya scenes is a case, whatever it holds
+    let mut files: Vec<_> = ["maya_ascii", "hair"]
+        .iter()
+        .filter_map(|d| std::fs::read_dir(data.join(d)).ok())
+        .flatten()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ma"))
         .collect();
     files.sort();
-    assert_eq!(files.len(), 4);
+    assert!(!files.is_empty(), "no .ma files under {}", data.display());
     for file in files {
         let info = nimbus(&["info", file.to_str().unwrap()]);
         assert!(
@@ -614,7 +618,7 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
             file.display(),
             stderr(&info)
         );
-        assert!(String::from_utf8(info.stdout).unwrap().contains("fluid "));
+        let text = String::from_utf8(info.stdout).unwrap();
         let out = dir.join(file.with_extension("png").file_name().unwrap());
         let o = nimbus(&[
             "render",
@@ -625,9 +629,19 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
             "48x36",
         ]);
         assert!(o.status.success(), "{}: {}", file.display(), stderr(&o));
-        let empty = String::from_utf8(info_text(&file))
-            .unwrap()
-            .contains("renders empty");
+        if !text.contains("\nfluid ") {
+            // a scene without fluids renders its background, and says so, naming the file
+            assert!(
+                stderr(&o).contains("warning:")
+                    && stderr(&o).contains(file.file_name().unwrap().to_str().unwrap())
+                    && stderr(&o).contains("no visible fluid"),
+                "{}: {}",
+                file.display(),
+                stderr(&o)
+            );
+            continue;
+        }
+        let empty = text.contains("renders empty");
         assert_eq!(
             stderr(&o).contains("warning:") && stderr(&o).contains("renders empty"),
             empty,

@@ -1,6 +1,6 @@
-// Bakes one layer of the light cache (see shadow.wgsl): one invocation per voxel of a receiving
-// container, the transmittance towards one light through every map in
-// maps[first_map .. first_map + map_count].
+// Bakes one layer of the light cache (see shadow.wgsl, light_cache.wgsl) from Fourier opacity
+// maps: one invocation per vertex of a receiving container, the optical depth towards one light
+// through every map in maps[first_map .. first_map + map_count].
 
 @group(0) @binding(0) var<uniform> bake: BakeParams;
 @group(0) @binding(1) var<storage, read> maps: array<MapParams>;
@@ -58,10 +58,10 @@ fn map_depth(m: MapParams, xy: vec2<f32>, d: f32) -> f32 {
 
 @compute @workgroup_size(4, 4, 4)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if any(id >= bake.resolution) {
+    if any(id > bake.resolution) {
         return;
     }
-    let u = (vec3<f32>(id) + 0.5) / vec3<f32>(bake.resolution);
+    let u = vec3<f32>(id) / vec3<f32>(bake.resolution);
     let q = (bake.world_from_texture * vec4<f32>(u, 1.0)).xyz;
     var tau = vec3<f32>(0.0);
     for (var n = 0u; n < bake.map_count; n++) {
@@ -74,19 +74,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         if any(abs(pos.xy) > vec2<f32>(1.0)) {
             continue;
         }
-        var depth = 0.0;
-        if m.blur > 0.0 {
-            // shadow_diffusion: a 3×3 binomial blur of the map at a spacing of `blur` texels
-            let step = 2.0 * m.blur / f32(MAP_SIZE);
-            for (var j = 0; j < 9; j++) {
-                let o = vec2<f32>(f32(j % 3 - 1), f32(j / 3 - 1));
-                let w = (2.0 - abs(o.x)) * (2.0 - abs(o.y)) / 16.0;
-                depth += w * map_depth(m, clamp(pos.xy + o * step, vec2<f32>(-1.0), vec2<f32>(1.0)), pos.z);
-            }
-        } else {
-            depth = map_depth(m, pos.xy, pos.z);
-        }
+        let depth = map_depth(m, pos.xy, pos.z);
         tau += depth * m.sigma;
     }
-    textureStore(light_cache, vec3<u32>(id.xy, id.z + bake.origin_z), vec4<f32>(exp(-tau), 1.0));
+    textureStore(light_cache, vec3<u32>(id.xy, id.z + bake.origin_z), vec4<f32>(min(tau, vec3<f32>(TAU_CAP)), 0.0));
 }

@@ -37,9 +37,8 @@ struct MapParams {
     offset: u32,
     // the casting container
     caster: u32,
-    // shadow_diffusion: blur radius in texels at lookup
-    blur: f32,
-    _pad: f32,
+    _pad0: f32,
+    _pad1: f32,
 }
 
 struct BakeParams {

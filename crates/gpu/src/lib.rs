@@ -1,8 +1,10 @@
-//! The nimbus GPU renderer on wgpu: headless device setup, the volume pass (march) with its
-//! Fourier-opacity-map shadows (shadow), the WGSL mirror of the shading model and its parameter
+//! The nimbus GPU renderer on wgpu: headless device setup, the volume pass (march), the light
+//! cache it reads its shadows from (shadow: exact shadow rays in light_cache, or Fourier opacity
+//! maps), the WGSL mirror of the shading model and its parameter
 //! records, and the tests that hold them to the Rust definitions and to the CPU reference.
 
 pub mod device;
+pub mod light_cache;
 pub mod march;
 pub mod shaders;
 pub mod shadow;

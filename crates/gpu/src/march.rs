@@ -5,7 +5,7 @@
 //! fuel, pressure; velocity ⊙ velocity_scale and falloff); the shader clamps each lookup to its own
 //! container's voxel centres, so filtering never bleeds between containers. Ramps are baked to
 //! [`RAMP_TEXELS`] texels, three rows per container. Shadowed lights come from the light cache
-//! that [`crate::shadow`] fills from Fourier opacity maps.
+//! that [`crate::shadow`] fills.
 
 use crate::device::Gpu;
 use crate::shaders;
@@ -97,6 +97,11 @@ pub(crate) struct Layout {
     pub density_only: bool,
     /// Per container, its built-in texture (gains 0 where a toggle is off).
     pub textures: Vec<TextureParams>,
+    /// Per container, the shadow samples the march takes exactly before it reads the light cache
+    /// ([`crate::light_cache::near_steps`]).
+    pub near_steps: Vec<u32>,
+    /// Per container, its shadow_diffusion in [0, 1].
+    pub diffusion: Vec<f32>,
 }
 
 impl Layout {
@@ -194,7 +199,17 @@ impl Layout {
             .iter()
             .map(|c| c.shading.texture.params())
             .collect();
+        let near_steps = containers
+            .iter()
+            .zip(&params)
+            .map(|(c, p)| crate::light_cache::near_steps(c, p))
+            .collect();
         Self {
+            diffusion: containers
+                .iter()
+                .map(|c| c.shading.shadow_diffusion.clamp(0.0, 1.0))
+                .collect(),
+            near_steps,
             textures,
             analytic_ramps,
             density_only,
@@ -607,6 +622,15 @@ pub(crate) fn constants_block(up: &Layout) -> String {
             "const T{i}: TextureParams = {};",
             texture_literal(&up.textures[i])
         );
+        // what a shadow ray reads: only opacity, so a texture on colour alone costs it nothing
+        let mut opacity_only = up.textures[i];
+        opacity_only.gains.x = 0.0;
+        opacity_only.gains.y = 0.0;
+        let _ = writeln!(
+            s,
+            "const TS{i}: TextureParams = {};",
+            texture_literal(&opacity_only)
+        );
         let [color, incandescence, opacity] = up.analytic_ramps[i];
         let _ = writeln!(
             s,
@@ -666,10 +690,27 @@ pub(crate) fn glue_block(up: &Layout, layers: &shadow::Layers) -> String {
                 shadow::LightRef::Scene(j) => format!("radiance(L{j}, q)"),
             };
             match origin_z {
+                Some(z) if up.near_steps[i] > 0 => {
+                    let _ = writeln!(
+                        s,
+                        "    total += {incident} * near_transmittance(C{i}, S{i}, K{i}, TS{i}, {}, {}u, q, u, {});",
+                        float(z as f32),
+                        up.near_steps[i],
+                        crate::light_cache::toward(i, light)
+                    );
+                }
+                Some(z) if up.diffusion[i] > 0.0 => {
+                    let _ = writeln!(
+                        s,
+                        "    total += {incident} * diffused_transmittance(C{i}, {}, u, {});",
+                        float(z as f32),
+                        float(up.diffusion[i])
+                    );
+                }
                 Some(z) => {
                     let _ = writeln!(
                         s,
-                        "    total += {incident} * cached_transmittance(C{i}, S{i}, {}, u);",
+                        "    total += {incident} * cached_transmittance(C{i}, {}, u);",
                         float(z as f32)
                     );
                 }
@@ -716,6 +757,10 @@ pub fn sources(scene: &Scene) -> Vec<(String, String)> {
         (
             "fom build".into(),
             shadow::build_source(&layout, &shadow::MapOptions::default()),
+        ),
+        (
+            "light cache".into(),
+            crate::light_cache::source(&layout, &plan),
         ),
     ]
 }
@@ -767,7 +812,9 @@ pub struct Options {
     /// The volume pass runs at this fraction of the output resolution (in (0, 1]) and is
     /// upsampled bilinearly: 0.5 marches a quarter of the rays.
     pub fluid_scale: f32,
-    /// The Fourier opacity maps' size.
+    /// Where the light cache comes from.
+    pub shadows: shadow::Method,
+    /// The Fourier opacity maps' size (with [`shadow::Method::FourierOpacityMaps`]).
     pub maps: shadow::MapOptions,
 }
 
@@ -775,6 +822,7 @@ impl Default for Options {
     fn default() -> Self {
         Self {
             fluid_scale: 1.0,
+            shadows: shadow::Method::default(),
             maps: shadow::MapOptions::default(),
         }
     }
@@ -798,7 +846,7 @@ pub struct Prepared<'g> {
     readback: wgpu::Buffer,
     /// Begin/end timestamps of the march, where the device has timestamp queries.
     timestamps: Option<Timestamps>,
-    /// Seconds spent building the Fourier opacity maps and the light cache.
+    /// Seconds spent filling the light cache (shadow rays or opacity maps, with their compiles).
     pub shadow_seconds: f64,
 }
 
@@ -814,7 +862,7 @@ impl<'g> Prepared<'g> {
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let up = Uploaded::new(gpu, scene)?;
         let start = std::time::Instant::now();
-        let cache = shadow::build(gpu, scene, &up, &options.maps)?;
+        let cache = shadow::build(gpu, scene, &up, options.shadows, &options.maps)?;
         let shadow_seconds = start.elapsed().as_secs_f64();
         let output = (scene.render.width, scene.render.height);
         let scale = options.fluid_scale.clamp(0.05, 1.0);

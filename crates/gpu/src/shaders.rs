@@ -21,7 +21,9 @@ pub const MARCH: &str = include_str!("../shaders/march.wgsl");
 pub const SHADOW: &str = include_str!("../shaders/shadow.wgsl");
 /// The map build pass (`fom_build.wgsl`).
 pub const FOM_BUILD: &str = include_str!("../shaders/fom_build.wgsl");
-/// The light cache bake pass (`fom_bake.wgsl`).
+/// The exact light cache pass (`light_cache.wgsl`), after the scene block.
+pub const LIGHT_CACHE: &str = include_str!("../shaders/light_cache.wgsl");
+/// The light cache bake from opacity maps (`fom_bake.wgsl`).
 pub const FOM_BAKE: &str = include_str!("../shaders/fom_bake.wgsl");
 /// The texture agreement kernel (`test/eval_texture.wgsl`; needs a `TX` constant ahead of it).
 pub const EVAL_TEXTURE: &str = include_str!("../shaders/test/eval_texture.wgsl");
@@ -38,6 +40,7 @@ pub fn prelude() -> String {
     float("BIAS_LIMIT", shading::BIAS_LIMIT);
     float("SHADOW_SCALE_MAX", shading::SHADOW_SCALE_MAX);
     float("DECAY_MIN_DISTANCE", shading::DECAY_MIN_DISTANCE);
+    float("TAU_CAP", crate::light_cache::TAU_CAP);
     float("PI", std::f32::consts::PI);
     float("SQRT_2", std::f32::consts::SQRT_2);
     float("TAU", std::f32::consts::TAU);

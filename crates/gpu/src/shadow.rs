@@ -1,6 +1,8 @@
-//! Light and shadow for fluids: Fourier opacity maps (shaders/shadow.wgsl, fom_build.wgsl) per
-//! light and casting container, and the light cache (fom_bake.wgsl) that the volume pass reads:
-//! per receiving container and shadowed light, the transmittance towards the light at every voxel.
+//! Light and shadow for fluids: the light cache that the volume pass reads — per receiving
+//! container and shadowed light, the optical depth towards the light at every vertex of the
+//! container's grid — filled either exactly by shadow rays ([`crate::light_cache`], the default)
+//! or from Fourier opacity maps (shaders/shadow.wgsl, fom_build.wgsl, fom_bake.wgsl) per light and
+//! casting container ([`Method`]).
 //!
 //! A map covers one caster as tightly as the light allows: an orthographic footprint for
 //! directional lights, a perspective frustum around the caster's bounding sphere for point and
@@ -10,6 +12,7 @@
 //! them, and each caster keeps its own colour (sigma_per_alpha) and shadow_opacity exactly.
 
 use crate::device::Gpu;
+use crate::light_cache;
 use crate::march::{self, Error, Layout, Uploaded, storage_entry, uniform_entry};
 use crate::shaders;
 use glam::{Mat4, UVec3, Vec3};
@@ -43,11 +46,6 @@ impl MapOptions {
     fn floats(&self) -> u32 {
         2 * self.harmonics + 3
     }
-
-    /// shadow_diffusion 1 blurs the map with a 3×3 binomial kernel of this spacing, in texels.
-    fn diffusion_texels(&self) -> f32 {
-        self.size as f32 / 16.0
-    }
 }
 
 /// A light as a receiver sees it.
@@ -71,10 +69,20 @@ pub struct LightCache {
     pub layers: Layers,
 }
 
+/// One layer of the light cache: a receiver, one light, the containers that shadow the receiver
+/// from it, and where the layer starts.
+pub(crate) struct Bake {
+    pub receiver: usize,
+    pub light: LightRef,
+    pub casters: Vec<usize>,
+    /// First z texel of the layer in the cache (a layer is the receiver's voxels + 1 deep).
+    pub origin_z: u32,
+}
+
 /// Who shadows whom: the cache layers and, per layer, its receiver, light and casters.
 pub(crate) struct Plan {
     pub layers: Layers,
-    bakes: Vec<(usize, LightRef, Vec<usize>, u32)>,
+    pub bakes: Vec<Bake>,
 }
 
 impl Plan {
@@ -103,12 +111,25 @@ impl Plan {
                     layers[i].push((light, None));
                 } else {
                     layers[i].push((light, Some(origin_z)));
-                    bakes.push((i, light, casters, origin_z));
-                    origin_z = origin_z.saturating_add(p.resolution.z);
+                    bakes.push(Bake {
+                        receiver: i,
+                        light,
+                        casters,
+                        origin_z,
+                    });
+                    origin_z = origin_z.saturating_add(p.resolution.z + 1);
                 }
             }
         }
         Self { layers, bakes }
+    }
+
+    /// The cache texture's size: every layer's vertices (voxels + 1 per axis), stacked along z.
+    pub fn cache_size(&self, up: &Layout) -> UVec3 {
+        self.bakes.iter().fold(UVec3::ONE, |size, b| {
+            let v = up.params[b.receiver].resolution + 1;
+            size.max(v).with_z(b.origin_z + v.z)
+        })
     }
 }
 
@@ -127,8 +148,7 @@ struct MapParams {
     far: f32,
     offset: u32,
     caster: u32,
-    blur: f32,
-    _pad: f32,
+    _pad: [f32; 2],
 }
 
 #[repr(C)]
@@ -179,8 +199,7 @@ fn maps_for(source: Source, corners: &[Vec3; 8], size: u32) -> Vec<MapParams> {
             far: far.max(near + 1e-6),
             offset: 0,
             caster: 0,
-            blur: 0.0,
-            _pad: 0.0,
+            _pad: [0.0; 2],
         }
     };
     match source {
@@ -302,15 +321,84 @@ pub fn bake_source(o: &MapOptions) -> String {
     .concat()
 }
 
-/// Builds the Fourier opacity maps of `scene` and bakes the light cache.
+/// Where the light cache's optical depths come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Shadow rays marched from every cache vertex through the casters
+    /// ([`crate::light_cache`]): the reference's quadrature at the vertices.
+    #[default]
+    Exact,
+    /// Fourier opacity maps per light and caster, evaluated at the vertices: cheaper for big
+    /// receivers, approximate in dense media (docs/performance.md §shadows).
+    FourierOpacityMaps,
+}
+
+/// Fills the light cache of `scene`: the optical depth towards each shadowed light at every
+/// vertex of each receiving container, by `method`.
 pub(crate) fn build(
     gpu: &Gpu,
     scene: &Scene,
     up: &Uploaded,
+    method: Method,
     o: &MapOptions,
 ) -> Result<LightCache, Error> {
     let device = &gpu.device;
     let plan = Plan::new(&up.layout);
+    let cache_size = plan.cache_size(&up.layout);
+    if let Some(b) = plan.bakes.first() {
+        march::check_3d(
+            gpu,
+            "light cache",
+            &scene.containers[b.receiver],
+            cache_size,
+            8,
+        )?;
+    }
+    let cache = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("light cache"),
+        size: wgpu::Extent3d {
+            width: cache_size.x,
+            height: cache_size.y,
+            depth_or_array_layers: cache_size.z,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D3,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
+        view_formats: &[],
+    });
+    let view = cache.create_view(&wgpu::TextureViewDescriptor::default());
+    if !plan.bakes.is_empty() {
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("light cache"),
+        });
+        match method {
+            Method::Exact => light_cache::encode(gpu, scene, up, &plan, &view, &mut encoder)?,
+            Method::FourierOpacityMaps => {
+                encode_maps(gpu, scene, up, &plan, o, &view, &mut encoder)?;
+            }
+        }
+        gpu.queue.submit([encoder.finish()]);
+        gpu.wait()?;
+    }
+    Ok(LightCache {
+        view,
+        layers: plan.layers,
+    })
+}
+
+/// Records the Fourier opacity maps of `plan`'s casters and the bake of every layer from them.
+fn encode_maps(
+    gpu: &Gpu,
+    scene: &Scene,
+    up: &Uploaded,
+    plan: &Plan,
+    o: &MapOptions,
+    view: &wgpu::TextureView,
+    encoder: &mut wgpu::CommandEncoder,
+) -> Result<(), Error> {
+    let device = &gpu.device;
     let bake_list = &plan.bakes;
     let up_gpu = up;
     let up = &up_gpu.layout;
@@ -329,57 +417,27 @@ pub(crate) fn build(
     let texel_floats = u64::from(o.size * o.size * o.floats());
     let mut maps: Vec<MapParams> = Vec::new();
     let mut sets: HashMap<(LightRef, usize, usize), std::ops::Range<usize>> = HashMap::new();
-    for (receiver, light, casters, _) in bake_list {
-        for &c in casters {
+    for bake in bake_list {
+        let (receiver, light) = (bake.receiver, bake.light);
+        for &c in &bake.casters {
             // built-in lights are per container: key them by the receiver too
-            let owner = if *light == LightRef::Builtin {
-                *receiver
+            let owner = if light == LightRef::Builtin {
+                receiver
             } else {
                 0
             };
-            sets.entry((*light, c, owner)).or_insert_with(|| {
+            sets.entry((light, c, owner)).or_insert_with(|| {
                 let start = maps.len();
                 let container = &scene.containers[c];
-                for mut m in maps_for(source_of(*receiver, *light), &corners(container), o.size) {
+                for mut m in maps_for(source_of(receiver, light), &corners(container), o.size) {
                     m.offset = (maps.len() as u64 * texel_floats) as u32;
                     m.caster = c as u32;
                     m.sigma = up.params[c].sigma_per_alpha;
-                    m.blur =
-                        container.shading.shadow_diffusion.clamp(0.0, 1.0) * o.diffusion_texels();
                     maps.push(m);
                 }
                 start..maps.len()
             });
         }
-    }
-    let cache_depth: u32 = bake_list
-        .iter()
-        .map(|(i, _, _, _)| up.params[*i].resolution.z)
-        .sum();
-    let cache_size = up.atlas.with_z(cache_depth.max(1));
-    if let Some((i, _, _, _)) = bake_list.first() {
-        march::check_3d(gpu, "light cache", &scene.containers[*i], cache_size, 8)?;
-    }
-    let cache = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("light cache"),
-        size: wgpu::Extent3d {
-            width: cache_size.x,
-            height: cache_size.y,
-            depth_or_array_layers: cache_size.z,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D3,
-        format: wgpu::TextureFormat::Rgba16Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
-        view_formats: &[],
-    });
-    let view = cache.create_view(&wgpu::TextureViewDescriptor::default());
-    if bake_list.is_empty() {
-        return Ok(LightCache {
-            view,
-            layers: plan.layers,
-        });
     }
     let coefficient_bytes = maps.len() as u64 * texel_floats * 4;
     let limit = gpu.limits.max_storage_buffer_binding_size;
@@ -420,10 +478,6 @@ pub(crate) fn build(
         immediate_size: 0,
     });
     let mut pipelines: HashMap<u32, wgpu::ComputePipeline> = HashMap::new();
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("shadows"),
-    });
-    let mut keep = Vec::new();
     for m in &maps {
         let pipeline = pipelines.entry(m.caster).or_insert_with(|| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -465,27 +519,26 @@ pub(crate) fn build(
         pass.set_bind_group(0, &bind, &[]);
         pass.dispatch_workgroups(o.size.div_ceil(8), o.size.div_ceil(8), 1);
         drop(pass);
-        keep.push(uniform);
     }
 
     // bake each (receiver, light) layer from the maps of its casters
     let mut records: Vec<MapParams> = Vec::new();
     let mut bakes = Vec::new();
-    for (receiver, light, casters, origin_z) in bake_list {
+    for bake in bake_list {
         let first = records.len() as u32;
-        for &c in casters {
-            let owner = if *light == LightRef::Builtin {
-                *receiver
+        for &c in &bake.casters {
+            let owner = if bake.light == LightRef::Builtin {
+                bake.receiver
             } else {
                 0
             };
-            records.extend_from_slice(&maps[sets[&(*light, c, owner)].clone()]);
+            records.extend_from_slice(&maps[sets[&(bake.light, c, owner)].clone()]);
         }
-        let container = &scene.containers[*receiver];
+        let container = &scene.containers[bake.receiver];
         bakes.push(BakeParams {
             world_from_texture: container.world_from_texture().as_mat4(),
             resolution: container.resolution,
-            origin_z: *origin_z,
+            origin_z: bake.origin_z,
             first_map: first,
             map_count: records.len() as u32 - first,
             _pad: [0; 2],
@@ -556,7 +609,7 @@ pub(crate) fn build(
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&view),
+                    resource: wgpu::BindingResource::TextureView(view),
                 },
             ],
         });
@@ -566,17 +619,10 @@ pub(crate) fn build(
         });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind, &[]);
-        let r = b.resolution;
-        pass.dispatch_workgroups(r.x.div_ceil(4), r.y.div_ceil(4), r.z.div_ceil(4));
-        drop(pass);
-        keep.push(uniform);
+        let v = b.resolution + 1;
+        pass.dispatch_workgroups(v.x.div_ceil(4), v.y.div_ceil(4), v.z.div_ceil(4));
     }
-    gpu.queue.submit([encoder.finish()]);
-    gpu.wait()?;
-    Ok(LightCache {
-        view,
-        layers: plan.layers,
-    })
+    Ok(())
 }
 
 #[cfg(test)]

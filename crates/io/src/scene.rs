@@ -159,18 +159,28 @@ impl Input {
     pub fn warnings(&self) -> Vec<String> {
         match self {
             Input::Scene { .. } => Vec::new(),
-            Input::Maya { scene: maya, .. } => maya
-                .fluids
-                .iter()
-                .filter_map(|f| match &f.contents {
-                    Contents::Empty { reason } => Some(format!(
-                        "{}: fluid `{}` renders empty: {reason}",
-                        maya.path.display(),
-                        f.name
-                    )),
-                    _ => None,
-                })
-                .collect(),
+            Input::Maya { scene: maya, .. } => {
+                let mut warnings: Vec<String> = maya
+                    .fluids
+                    .iter()
+                    .filter_map(|f| match &f.contents {
+                        Contents::Empty { reason } => Some(format!(
+                            "{}: fluid `{}` renders empty: {reason}",
+                            maya.path.display(),
+                            f.name
+                        )),
+                        _ => None,
+                    })
+                    .collect();
+                if !maya.fluids.iter().any(|f| f.visible) {
+                    warnings.push(format!(
+                        "{}: the scene holds no visible fluid, the only thing nimbus renders \
+                         from it; the image is the background",
+                        maya.path.display()
+                    ));
+                }
+                warnings
+            }
         }
     }
 }

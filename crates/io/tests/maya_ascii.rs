@@ -111,26 +111,52 @@ fn readme_fluids(root: &Path) -> Vec<(String, String, Vec<String>)> {
     out
 }
 
+/// Every `.ma` file in the folder is a case: it loads, every fluid in it has a report without
+/// unparsed lines, and where the README lists a file's fluids with their attributes, those are the
+/// fluids read and every listed attribute is accounted for. New files become cases, not failures.
 #[test]
 fn every_real_file_loads_with_the_readme_fluids() {
     let Some(root) = shared("every_real_file_loads_with_the_readme_fluids") else {
         return;
     };
     let expected = readme_fluids(&root);
-    assert_eq!(expected.len(), 4, "{expected:?}");
     let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("maya_ascii"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "ma"))
         .collect();
     files.sort();
-    assert_eq!(files.len(), 4);
+    for (file, name, _) in &expected {
+        assert!(
+            files
+                .iter()
+                .any(|f| f.file_name().unwrap() == file.as_str()),
+            "the README lists {name} in {file}, which is not in the folder"
+        );
+    }
     for path in &files {
         let scene = maya_ascii::read(path).unwrap_or_else(|e| panic!("{e}"));
         let file = path.file_name().unwrap().to_str().unwrap();
-        let names: Vec<&str> = scene.fluids.iter().map(|f| f.name.as_str()).collect();
+        for fluid in &scene.fluids {
+            assert!(
+                !scene
+                    .report_for(&fluid.name)
+                    .any(|r| r.status == Status::NotParsed),
+                "{file}: {}",
+                scene.report_text()
+            );
+            assert!(
+                scene.report_for(&fluid.name).count() > 0,
+                "{file}: {} has no report",
+                fluid.name
+            );
+        }
         let wanted: Vec<&(String, String, Vec<String>)> =
             expected.iter().filter(|(f, _, _)| f == file).collect();
+        if wanted.is_empty() {
+            continue;
+        }
+        let names: Vec<&str> = scene.fluids.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names.len(), wanted.len(), "{file}: {names:?}");
         for (_, name, attrs) in wanted {
             let fluid = scene
@@ -156,13 +182,6 @@ fn every_real_file_loads_with_the_readme_fluids() {
             assert!(
                 read > 10 && ignored > 3,
                 "{file}: {read} read, {ignored} ignored"
-            );
-            assert!(
-                !scene
-                    .report_for(name)
-                    .any(|r| r.status == Status::NotParsed),
-                "{}",
-                scene.report_text()
             );
             assert!(fluid.visible);
         }

@@ -33,16 +33,20 @@ pub fn run(args: Args) -> Result<()> {
             b.height
         );
     };
-    println!("psnr      {:.2} dB", d.psnr);
-    println!("rmse      {:.6}", d.rmse);
-    println!("mean abs  {:.6}", d.mean_abs);
-    println!("max abs   {:.6}", d.max_abs);
-    println!("max alpha {:.6}", d.max_alpha);
+    let mut text = format!(
+        "psnr      {:.2} dB\nrmse      {:.6}\nmean abs  {:.6}\nmax abs   {:.6}\nmax alpha {:.6}\n",
+        d.psnr, d.rmse, d.mean_abs, d.max_abs, d.max_alpha
+    );
     if let Some(path) = &args.diff {
         let heat = a.heat_map(&b, args.diff_scale).context("sizes differ")?;
         nimbus_io::image::write(path, &heat, [0.0; 3], None)
             .context("writing the difference image")?;
-        println!("diff      {}", path.display());
+        text.push_str(&format!("diff      {}\n", path.display()));
     }
-    Ok(())
+    // a closed pipe (`nimbus compare a b | head -1`) is not an error
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
+    }
 }

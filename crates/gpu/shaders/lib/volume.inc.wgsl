@@ -202,3 +202,55 @@ fn may_hold(p: ContainerParams, slot: Slot, u: vec3<f32>) -> bool {
     return bricks[slot.brick_offset + v.x + b.x * (v.y + b.y * v.z)] != 0u;
 }
 
+
+// Where a shadow ray goes: the unit direction towards the light and the distance to it.
+struct ToLight {
+    dir: vec3<f32>,
+    distance: f32,
+}
+
+// mirrors Light::incident's to_light and distance
+fn toward(l: LightParams, q: vec3<f32>) -> ToLight {
+    if l.kind == LIGHT_DIRECTIONAL {
+        return ToLight(-l.direction, FAR);
+    }
+    let offset = l.position - q;
+    let d = length(offset);
+    return ToLight(select(-l.direction, offset / d, d > 0.0), d);
+}
+
+// The optical depth per channel from world point q towards the light through container p (xyz),
+// its extinction scaled by the caster's shadow_scale, and the ray parameter where the march
+// stopped (w: where the rest of its lattice begins): the midpoint rule at the container's step,
+// on the same lattice as Integrator::transmittance without jitter, skipping empty bricks. Stops
+// once every channel is past TAU_CAP (the cache clamps there) or after `max_steps` samples.
+fn shadow_march(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: vec3<f32>, l: ToLight, max_steps: u32) -> vec4<f32> {
+    let s = span(p, q, l.dir, l.distance);
+    var tau = vec3<f32>(0.0);
+    if !(s.t0 < s.t1) {
+        return vec4<f32>(tau, FAR);
+    }
+    let delta = p.step_local / max(s.k, 1e-20);
+    let scale = p.shadow_scale * s.k * delta * p.sigma_per_alpha;
+    var t = s.t0 + 0.5 * delta;
+    var samples = 0u;
+    for (var steps = 0u; t < s.t1 && samples < max_steps && steps < 1000000u; steps++) {
+        let u = s.o + t * s.d;
+        if !may_hold(p, slot, u) {
+            t += max(1.0, ceil((brick_exit(p, s, u) - t) / delta)) * delta;
+            continue;
+        }
+        tau += alpha(p, k, tx, u, here(p, slot, tx, u)) * scale;
+        samples++;
+        if min(min(tau.x, tau.y), tau.z) > TAU_CAP {
+            break;
+        }
+        t += delta;
+    }
+    return vec4<f32>(tau, t - 0.5 * delta);
+}
+
+// The optical depth from q towards the light through container p, all the way.
+fn caster_tau(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: vec3<f32>, l: ToLight) -> vec3<f32> {
+    return shadow_march(p, slot, k, tx, q, l, 1000000u).xyz;
+}

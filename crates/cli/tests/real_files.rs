@@ -1,0 +1,191 @@
+//! Every real file of the shared data set that nimbus renders is an image-agreement case: the GPU
+//! path against the reference, run as a user runs them (`nimbus render --renderer gpu` and
+//! `--renderer reference`, then `nimbus compare`). A file either renders on both or is refused by
+//! both with the same message. Each measured file has its own floor a few dB under its PSNR
+//! (docs/fidelity.md has the table and why each case is compared as it is); a file that is not
+//! listed yet is held to 40 dB, so a new file in the folder is a new case, not a failure.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn nimbus(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nimbus"))
+        .args(args)
+        .output()
+        .expect("run nimbus")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Straight to the terminal: the harness captures eprintln!, and a skip must show.
+fn say(message: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{message}");
+}
+
+/// How a file's two images are compared.
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    /// Pixel centres and fixed march offsets: the same quadrature sample for sample.
+    NoJitter,
+    /// Jittered, this many samples per pixel on both sides: for optically dense media, where the
+    /// unjittered quadrature itself is unstable (a 0.1 % change of the step changes the
+    /// reference's own image by ~39 dB), so the converged images are what agree.
+    Jittered(u32),
+}
+
+/// Files measured so far: (path under the data folder, floor in dB, mode).
+const CASES: &[(&str, f64, Mode)] = &[
+    ("vdb/blender_fluid_data_0001.vdb", 45.0, Mode::NoJitter),
+    ("vdb/tinyvdbio_sphere-div1.vdb", 60.0, Mode::NoJitter),
+    ("vdb/vpt_box.vdb", 52.0, Mode::NoJitter),
+    (
+        "vdb/vpt_wdas_cloud_sixteenth.vdb",
+        40.0,
+        Mode::Jittered(256),
+    ),
+    ("maya_ascii/Blast.ma", 48.0, Mode::NoJitter),
+    ("maya_ascii/BillowyClouds.ma", 30.0, Mode::NoJitter),
+    ("maya_ascii/Flame.ma", 60.0, Mode::NoJitter),
+    ("maya_ascii/Swirl.ma", 60.0, Mode::NoJitter),
+    ("maya_ascii/ocean_Destroyer.ma", 60.0, Mode::NoJitter),
+    (
+        "maya_ascii/mayausd_UsdExportDisplayColorTest.ma",
+        60.0,
+        Mode::NoJitter,
+    ),
+];
+
+/// The floor for a file not measured yet.
+const DEFAULT_FLOOR: f64 = 40.0;
+
+/// The files of the folders whose formats nimbus renders (OpenVDB, Maya ASCII), sorted.
+fn renderable(data: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = [("vdb", "vdb"), ("maya_ascii", "ma")]
+        .iter()
+        .filter_map(|(dir, ext)| {
+            let entries = std::fs::read_dir(data.join(dir)).ok()?;
+            Some(
+                entries
+                    .map(|e| e.unwrap().path())
+                    .filter(|p| p.extension().is_some_and(|e| e == *ext))
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .flatten()
+        .collect();
+    files.sort();
+    files
+}
+
+fn psnr(compare: &Output) -> f64 {
+    let text = String::from_utf8_lossy(&compare.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("psnr"))
+        .unwrap_or_else(|| panic!("no psnr in `{text}`"));
+    let value = line.split_whitespace().nth(1).unwrap();
+    if value == "inf" {
+        f64::INFINITY
+    } else {
+        value.parse().unwrap()
+    }
+}
+
+#[test]
+fn every_shared_file_renders_alike_on_gpu_and_reference() {
+    let Some(data) = std::env::var_os("NIMBUS_SHARED_DATA").map(PathBuf::from) else {
+        say(
+            "NIMBUS_SHARED_DATA unset: skipped every_shared_file_renders_alike_on_gpu_and_reference",
+        );
+        return;
+    };
+    let gpu = nimbus(&["info", "--gpu"]);
+    if !gpu.status.success() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but there is no GPU adapter: {}",
+            stderr(&gpu)
+        );
+        say("NO GPU ADAPTER: skipped every_shared_file_renders_alike_on_gpu_and_reference");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/real_files");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut table = vec![
+        "| file | mode | PSNR | floor |".to_owned(),
+        "|---|---|---|---|".into(),
+    ];
+    let mut failures = Vec::new();
+    for file in renderable(&data) {
+        let name = file
+            .strip_prefix(&data)
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_owned();
+        let (floor, mode) = CASES
+            .iter()
+            .find(|(f, _, _)| *f == name)
+            .map_or((DEFAULT_FLOOR, Mode::NoJitter), |&(_, floor, mode)| {
+                (floor, mode)
+            });
+        let stem = name.replace('/', "_");
+        let render = |renderer: &str| {
+            let out = dir.join(format!("{stem}.{renderer}.exr"));
+            let mut args = vec![
+                "render".to_owned(),
+                file.to_str().unwrap().to_owned(),
+                "--renderer".into(),
+                renderer.into(),
+                "--res".into(),
+                "160x120".into(),
+                "-o".into(),
+                out.to_str().unwrap().to_owned(),
+            ];
+            match mode {
+                Mode::NoJitter => args.extend(["--no-jitter".into(), "--spp".into(), "1".into()]),
+                Mode::Jittered(spp) => args.extend(["--spp".into(), spp.to_string()]),
+            }
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            (nimbus(&args), out)
+        };
+        let (reference, ref_out) = render("reference");
+        let (gpu, gpu_out) = render("gpu");
+        if !reference.status.success() {
+            // refused (a level set, ...): the GPU path refuses it for the same reason
+            let why = stderr(&reference);
+            assert!(
+                !gpu.status.success(),
+                "{name}: the GPU rendered what the reference refused: {why}"
+            );
+            let first = |s: &str| s.lines().last().unwrap_or("").to_owned();
+            assert_eq!(first(&why), first(&stderr(&gpu)), "{name}");
+            table.push(format!("| {name} | refused | — | — |"));
+            continue;
+        }
+        assert!(gpu.status.success(), "{name}: {}", stderr(&gpu));
+        let diff = dir.join(format!("{stem}.diff.png"));
+        let compare = nimbus(&[
+            "compare",
+            gpu_out.to_str().unwrap(),
+            ref_out.to_str().unwrap(),
+            "--diff",
+            diff.to_str().unwrap(),
+        ]);
+        assert!(compare.status.success(), "{name}: {}", stderr(&compare));
+        let p = psnr(&compare);
+        table.push(format!("| {name} | {mode:?} | {p:.1} dB | {floor} dB |"));
+        if p < floor {
+            failures.push(format!(
+                "{name}: {p:.2} dB < {floor} dB (images in {})",
+                dir.display()
+            ));
+        }
+    }
+    say(&table.join("\n"));
+    assert!(failures.is_empty(), "{failures:#?}");
+}
