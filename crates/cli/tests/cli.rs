@@ -651,10 +651,6 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
     }
 }
 
-fn info_text(file: &Path) -> Vec<u8> {
-    nimbus(&["info", file.to_str().unwrap()]).stdout
-}
-
 #[test]
 fn maya_sequences_follow_animation_curves() {
     let dir = scratch("maya_animation");

@@ -47,7 +47,7 @@ const CASES: &[(&str, f64, Mode)] = &[
         Mode::Jittered(256),
     ),
     ("maya_ascii/Blast.ma", 48.0, Mode::NoJitter),
-    ("maya_ascii/BillowyClouds.ma", 30.0, Mode::NoJitter),
+    ("maya_ascii/BillowyClouds.ma", 42.0, Mode::NoJitter),
     ("maya_ascii/Flame.ma", 60.0, Mode::NoJitter),
     ("maya_ascii/Swirl.ma", 60.0, Mode::NoJitter),
     ("maya_ascii/ocean_Destroyer.ma", 60.0, Mode::NoJitter),

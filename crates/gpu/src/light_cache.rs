@@ -66,9 +66,18 @@ pub(crate) fn toward(receiver: usize, light: LightRef) -> String {
 }
 
 /// How many of a receiver's own shadow samples the volume pass marches exactly before it reads
-/// the cache (march.wgsl `near_transmittance`): none for a thin medium, whose optical depth the
-/// vertex cache interpolates well; some where one step can hold a large optical depth.
-pub(crate) fn near_steps(c: &nimbus_scene::fluid::Container, p: &ContainerParams) -> u32 {
+/// the cache (march.wgsl `near_transmittance`): none for a thin, smooth medium, whose optical
+/// depth the vertex cache interpolates well; [`NEAR_STEPS`] where one step can hold a large
+/// optical depth (the cloud of the shared data: 25 → 34 dB unjittered, 28 → 44 dB converged), or
+/// where a texture on opacity puts detail between the vertices (BillowyClouds.ma: 33 → 45 dB).
+pub(crate) fn near_steps(
+    c: &nimbus_scene::fluid::Container,
+    p: &ContainerParams,
+    texture: &nimbus_scene::texture::TextureParams,
+) -> u32 {
+    if texture.gains.z != 0.0 {
+        return NEAR_STEPS;
+    }
     let alpha_max = c
         .shading
         .opacity
@@ -77,9 +86,6 @@ pub(crate) fn near_steps(c: &nimbus_scene::fluid::Container, p: &ContainerParams
         .map(|e| e.value)
         .fold(0.0f32, f32::max);
     let per_step = alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.step_local;
-    if let Ok(v) = std::env::var("NIMBUS_NEAR_STEPS") {
-        return v.parse().unwrap_or(0);
-    }
     if per_step > NEAR_THRESHOLD {
         NEAR_STEPS
     } else {

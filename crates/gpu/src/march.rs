@@ -195,14 +195,15 @@ impl Layout {
                     !(t || f || p)
                 })
         });
-        let textures = containers
+        let textures: Vec<TextureParams> = containers
             .iter()
             .map(|c| c.shading.texture.params())
             .collect();
         let near_steps = containers
             .iter()
             .zip(&params)
-            .map(|(c, p)| crate::light_cache::near_steps(c, p))
+            .zip(&textures)
+            .map(|((c, p), t)| crate::light_cache::near_steps(c, p, t))
             .collect();
         Self {
             diffusion: containers

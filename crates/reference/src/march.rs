@@ -135,13 +135,25 @@ impl Integrator<'_> {
         let mut t = spans.iter().map(|s| s.t0).fold(f32::INFINITY, f32::min) + offset * delta;
 
         while t < t_end {
-            // Skip empty space between containers, staying on the step lattice.
-            if !spans.iter().any(|s| s.t0 <= t && t < s.t1) {
-                let next = spans
-                    .iter()
-                    .filter(|s| s.t0 > t)
-                    .map(|s| s.t0)
-                    .fold(f32::INFINITY, f32::min);
+            // Skip empty space (between containers, and bricks that hold no extinction: the
+            // GPU's skipping, exact), staying on the step lattice, so the work a ray costs is
+            // bounded by what it crosses that can hold extinction.
+            let mut occupied = false;
+            let mut next = f32::INFINITY;
+            for s in spans {
+                if s.t0 <= t && t < s.t1 {
+                    let v = &self.volumes[s.volume];
+                    let u = s.origin_u + t * s.dir_u;
+                    if v.may_hold(u) {
+                        occupied = true;
+                        break;
+                    }
+                    next = next.min(v.brick_exit(s.origin_u, s.dir_u, u));
+                } else if t < s.t0 {
+                    next = next.min(s.t0);
+                }
+            }
+            if !occupied {
                 if !next.is_finite() {
                     break;
                 }
@@ -314,7 +326,12 @@ impl Integrator<'_> {
             let scale = v.params.shadow_scale * k * delta;
             let mut s = s0 + if jitter { sampler.uniform() } else { 0.5 } * delta;
             while s < s1 {
-                tau += v.sigma(o + s * d) * scale;
+                let u = o + s * d;
+                if !v.may_hold(u) {
+                    s += ((v.brick_exit(o, d, u) - s) / delta).ceil().max(1.0) * delta;
+                    continue;
+                }
+                tau += v.sigma(u) * scale;
                 if tau.min_element() > tau_max {
                     return Vec3::ZERO;
                 }

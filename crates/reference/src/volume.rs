@@ -125,6 +125,16 @@ impl<'a> Volume<'a> {
         texture::evaluate(t, texture::lookup_point(t, local, velocity))
     }
 
+    /// Whether the brick holding `u` may hold extinction (false: every sample in it is 0).
+    pub fn may_hold(&self, u: Vec3) -> bool {
+        self.occupancy.may_hold(u)
+    }
+
+    /// Where the texture-space ray `o + t·d` leaves the brick holding `u`.
+    pub fn brick_exit(&self, o: Vec3, d: Vec3, u: Vec3) -> f32 {
+        self.occupancy.brick_exit(o, d, u)
+    }
+
     /// Extinction per local unit at `u` (all a shadow ray needs).
     pub fn sigma(&self, u: Vec3) -> Vec3 {
         if !self.occupancy.may_hold(u) {

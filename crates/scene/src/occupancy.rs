@@ -156,6 +156,23 @@ pub fn needs(input: Input) -> (bool, bool, bool, bool, bool) {
 }
 
 impl Occupancy {
+    /// The parameter where the texture-space ray `o + t·d` leaves the brick holding `u` (mirrors
+    /// `brick_exit` in volume.inc.wgsl); a march jumps there, on its own lattice, from a brick
+    /// that [`Self::may_hold`] says is empty.
+    pub fn brick_exit(&self, o: Vec3, d: Vec3, u: Vec3) -> f32 {
+        let r = self.resolution;
+        let v = (u * r.as_vec3()).as_uvec3().min(r - 1) / self.brick;
+        let lo = (v * self.brick).as_vec3() / r.as_vec3();
+        let hi = ((v + 1) * self.brick).min(r).as_vec3() / r.as_vec3();
+        let bound = Vec3::select(d.cmpgt(Vec3::ZERO), hi, lo);
+        let t = Vec3::select(
+            d.cmpne(Vec3::ZERO),
+            (bound - o) / d,
+            Vec3::splat(f32::INFINITY),
+        );
+        t.min_element()
+    }
+
     /// Bricks per axis.
     pub fn bricks(&self) -> glam::UVec3 {
         self.bricks
