@@ -849,6 +849,34 @@ pub struct Prepared<'g> {
     timestamps: Option<Timestamps>,
     /// Seconds spent filling the light cache (shadow rays or opacity maps, with their compiles).
     pub shadow_seconds: f64,
+    /// Where the preparation went.
+    pub timings: Timings,
+}
+
+/// Seconds each stage of [`Prepared::new`] took, start to finish on the host.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Packing the grids, ramps and bricks and creating their textures.
+    pub upload: f64,
+    /// Compiling the light cache's pipelines.
+    pub cache_compile: f64,
+    /// Running them (the shadow rays or opacity maps), submit to done.
+    pub cache_run: f64,
+    /// Compiling the march pipeline.
+    pub march_compile: f64,
+}
+
+impl std::fmt::Display for Timings {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "upload {:.2} s, light cache {:.2} s (compile {:.2} s), march compile {:.2} s",
+            self.upload,
+            self.cache_compile + self.cache_run,
+            self.cache_compile,
+            self.march_compile
+        )
+    }
 }
 
 impl<'g> Prepared<'g> {
@@ -861,10 +889,17 @@ impl<'g> Prepared<'g> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let clock = std::time::Instant::now();
         let up = Uploaded::new(gpu, scene)?;
+        let mut timings = Timings {
+            upload: clock.elapsed().as_secs_f64(),
+            ..Timings::default()
+        };
         let start = std::time::Instant::now();
         let cache = shadow::build(gpu, scene, &up, options.shadows, &options.maps)?;
         let shadow_seconds = start.elapsed().as_secs_f64();
+        timings.cache_compile = cache.compile_seconds;
+        timings.cache_run = shadow_seconds - cache.compile_seconds;
         let output = (scene.render.width, scene.render.height);
         let scale = options.fluid_scale.clamp(0.05, 1.0);
         let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
@@ -903,6 +938,7 @@ impl<'g> Prepared<'g> {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        let compile = std::time::Instant::now();
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("march"),
             layout: Some(&pipeline_layout),
@@ -911,6 +947,7 @@ impl<'g> Prepared<'g> {
             compilation_options: Default::default(),
             cache: None,
         });
+        timings.march_compile = compile.elapsed().as_secs_f64();
         let frame = FrameParams::new(&scene.camera, w, h, Vec3::from(scene.render.background));
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("march frame"),
@@ -969,6 +1006,7 @@ impl<'g> Prepared<'g> {
             readback,
             timestamps: Timestamps::new(gpu),
             shadow_seconds,
+            timings,
         })
     }
 

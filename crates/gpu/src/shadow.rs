@@ -63,10 +63,13 @@ pub type Layers = Vec<Vec<(LightRef, Option<u32>)>>;
 
 /// The light cache on the GPU and its layers.
 pub struct LightCache {
-    /// The cache texture (rgba16float, the grid atlas's x and y, layers stacked along z).
+    /// The cache texture (rgba16float optical depths, each layer a receiver's vertices, layers
+    /// stacked along z).
     pub view: wgpu::TextureView,
     /// Which layer holds what.
     pub layers: Layers,
+    /// Seconds spent recording the passes, which is where their pipelines compile.
+    pub compile_seconds: f64,
 }
 
 /// One layer of the light cache: a receiver, one light, the containers that shadow the receiver
@@ -369,7 +372,9 @@ pub(crate) fn build(
         view_formats: &[],
     });
     let view = cache.create_view(&wgpu::TextureViewDescriptor::default());
+    let mut compile_seconds = 0.0;
     if !plan.bakes.is_empty() {
+        let compile = std::time::Instant::now();
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("light cache"),
         });
@@ -379,12 +384,14 @@ pub(crate) fn build(
                 encode_maps(gpu, scene, up, &plan, o, &view, &mut encoder)?;
             }
         }
+        compile_seconds = compile.elapsed().as_secs_f64();
         gpu.queue.submit([encoder.finish()]);
         gpu.wait()?;
     }
     Ok(LightCache {
         view,
         layers: plan.layers,
+        compile_seconds,
     })
 }
 

@@ -218,7 +218,26 @@ pub fn run(args: Args) -> Result<()> {
                 fluid_scale: args.fluid_scale,
                 ..Default::default()
             };
-            match nimbus_gpu::march::render(gpu, &scene, &gpu_options) {
+            let rendered = if scene.containers.is_empty() {
+                nimbus_gpu::march::render(gpu, &scene, &gpu_options)
+            } else {
+                nimbus_gpu::march::Prepared::new(gpu, &scene, &gpu_options).and_then(|mut p| {
+                    let prepared = start.elapsed().as_secs_f64();
+                    let i = p.render(scene.render.spp)?;
+                    if args.verbose {
+                        bar.suspend(|| {
+                            eprintln!(
+                                "gpu: prepare {prepared:.2} s ({}), {} frame(s) {:.2} s",
+                                p.timings,
+                                scene.render.spp,
+                                start.elapsed().as_secs_f64() - prepared
+                            )
+                        });
+                    }
+                    Ok(i)
+                })
+            };
+            match rendered {
                 Ok(i) => image = Some(i),
                 Err(e) if args.renderer == Renderer::Gpu => {
                     return Err(e).with_context(|| format!("frame {frame} on {}", gpu.info.name));
