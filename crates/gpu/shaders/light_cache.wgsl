@@ -10,9 +10,17 @@
 // interpolation is exact, where interpolating the transmittance itself would darken every sample
 // near the lit face of a dense cloud.
 //
+// `sweep`, for a directional light (every shadow ray parallel): the vertices slice by slice from
+// the light's side, each taking the optical depth of the slice `jump` upstream (K slices towards
+// the light, bilinear between its vertices) plus the segment between, sampled at the receiver's
+// step: O(vertices) samples instead of a whole ray per vertex. A vertex whose upstream point lies
+// outside the container (the first K slices, and where the light enters through a side face)
+// marches its whole ray.
+//
 // The scene block ahead of this file defines the constant records C<i>, S<i>, K<i> and the glue
-// `layer_tau(q)`: a switch on the pipeline-overridable LAYER that sums `caster_tau` over the
-// layer's casters with constant records, so every shading branch folds away per pipeline.
+// `layer_tau(q)` and `layer_sigma(q, dir)`: switches on the pipeline-overridable LAYER that sum
+// `caster_tau` (a whole shadow ray) or `caster_sigma` (extinction at a point) over the layer's
+// casters with constant records, so every shading branch folds away per pipeline.
 
 struct CacheLayer {
     world_from_texture: mat4x4<f32>,
@@ -20,18 +28,111 @@ struct CacheLayer {
     resolution: vec3<u32>,
     // first z texel of this layer in the cache
     origin_z: u32,
+    // sweep: the vertex offset of the upstream point, in voxels (±K along `axis`)
+    jump: vec3<f32>,
+    // sweep: the axis the slices are perpendicular to (0, 1, 2)
+    axis: u32,
+    // sweep: the world direction towards the light
+    to_light: vec3<f32>,
+    // sweep: slices the ring holds (2K: K being filled, K read)
+    ring: u32,
+    // sweep: the world length of one jump, and the samples it takes
+    segment: f32,
+    samples: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// The slices a sweep dispatch fills: `count` of them from `first`, `step` (±1) apart. They are
+// independent: each reads only slices K or more upstream, filled by earlier dispatches.
+struct SweepSlice {
+    first: u32,
+    count: u32,
+    step: i32,
+    _pad0: u32,
 }
 
 @group(0) @binding(0) var<uniform> layer: CacheLayer;
 @group(0) @binding(6) var light_cache: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(7) var<storage, read_write> ring: array<vec4<f32>>;
+@group(0) @binding(8) var<uniform> slice: SweepSlice;
+
+fn world(u: vec3<f32>) -> vec3<f32> {
+    return (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;
+}
+
+// Extinction per world unit along `dir` at world point q in container p (0 outside it), scaled
+// as a shadow ray scales it.
+fn caster_sigma(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+    let u = (p.texture_from_world * vec4<f32>(q, 1.0)).xyz;
+    if any(u < vec3<f32>(0.0)) || any(u > vec3<f32>(1.0)) || !may_hold(p, slot, u) {
+        return vec3<f32>(0.0);
+    }
+    let per_world = length(p.local_per_texture * (p.texture_from_world * vec4<f32>(dir, 0.0)).xyz);
+    return alpha(p, k, tx, u, here(p, slot, tx, u)) * p.sigma_per_alpha * (p.shadow_scale * per_world);
+}
+
+// Ring slot of vertex (x, y) of slice s (vertices per slice: vb × vc).
+fn ring_index(s: u32, x: u32, y: u32, vb: u32, vc: u32) -> u32 {
+    return ((s % layer.ring) * vc + y) * vb + x;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
+    let a = layer.axis;
+    let b = (a + 1u) % 3u;
+    let c = (a + 2u) % 3u;
+    let n = layer.resolution;
+    let vb = n[b] + 1u;
+    let vc = n[c] + 1u;
+    if id.x >= vb || id.y >= vc || id.z >= slice.count {
+        return;
+    }
+    let index = u32(i32(slice.first) + slice.step * i32(id.z));
+    var v = vec3<u32>(0u);
+    v[a] = index;
+    v[b] = id.x;
+    v[c] = id.y;
+    let nf = vec3<f32>(n);
+    let q = world(vec3<f32>(v) / nf);
+    let up = vec3<f32>(v) + layer.jump;
+    let lateral = vec2<f32>(up[b], up[c]);
+    var tau: vec3<f32>;
+    if up[a] < 0.0 || up[a] > nf[a] || any(lateral < vec2<f32>(0.0)) || lateral.x > nf[b] || lateral.y > nf[c] {
+        tau = layer_tau(q);
+    } else {
+        let s = u32(round(up[a]));
+        let f = floor(lateral);
+        let w = lateral - f;
+        let x0 = u32(f.x);
+        let y0 = u32(f.y);
+        let x1 = min(x0 + 1u, vb - 1u);
+        let y1 = min(y0 + 1u, vc - 1u);
+        let t00 = ring[ring_index(s, x0, y0, vb, vc)].xyz;
+        let t10 = ring[ring_index(s, x1, y0, vb, vc)].xyz;
+        let t01 = ring[ring_index(s, x0, y1, vb, vc)].xyz;
+        let t11 = ring[ring_index(s, x1, y1, vb, vc)].xyz;
+        tau = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
+        if min(min(tau.x, tau.y), tau.z) < TAU_CAP {
+            let q_up = world(up / nf);
+            var sum = vec3<f32>(0.0);
+            for (var j = 0u; j < layer.samples; j++) {
+                sum += layer_sigma(mix(q, q_up, (f32(j) + 0.5) / f32(layer.samples)), layer.to_light);
+            }
+            tau += sum * (layer.segment / f32(layer.samples));
+        }
+    }
+    tau = min(tau, vec3<f32>(TAU_CAP));
+    ring[ring_index(index, id.x, id.y, vb, vc)] = vec4<f32>(tau, 0.0);
+    textureStore(light_cache, vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, 0.0));
+}
 
 @compute @workgroup_size(4, 4, 4)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if any(id > layer.resolution) {
         return;
     }
-    let u = vec3<f32>(id) / vec3<f32>(layer.resolution);
-    let q = (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;
+    let q = world(vec3<f32>(id) / vec3<f32>(layer.resolution));
     let tau = min(layer_tau(q), vec3<f32>(TAU_CAP));
     textureStore(light_cache, vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, 0.0));
 }

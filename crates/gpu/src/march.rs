@@ -283,7 +283,14 @@ impl Uploaded {
         let atlas = layout.atlas;
         let texel_count = (atlas.x * atlas.y * atlas.z) as usize;
         let mut grid_texels = vec![[0.0f32; 4]; texel_count];
-        let mut extra_texels = vec![[0.0, 0.0, 0.0, 1.0f32]; texel_count];
+        // without a velocity or falloff grid anywhere every extras texel is (0, 0, 0, 1): one
+        // texel says the same (lookups clamp), and the atlas costs nothing
+        let any_extras = containers
+            .iter()
+            .any(|c| c.grids.velocity.is_some() || c.grids.falloff.is_some());
+        let extras_size = if any_extras { atlas } else { UVec3::ONE };
+        let mut extra_texels =
+            vec![[0.0, 0.0, 0.0, 1.0f32]; (extras_size.x * extras_size.y * extras_size.z) as usize];
         for (c, slot) in containers.iter().zip(slots) {
             let g = &c.grids;
             let r = c.resolution;
@@ -314,7 +321,7 @@ impl Uploaded {
                 }
             }
         }
-        let atlas_texture = |label: &str, data: &[[f32; 4]], density_only: bool| {
+        let atlas_texture = |label: &str, data: &[[f32; 4]], size: UVec3, density_only: bool| {
             let (format, bytes) = if density_only {
                 let r: Vec<u8> = data
                     .iter()
@@ -329,9 +336,9 @@ impl Uploaded {
                 &wgpu::TextureDescriptor {
                     label: Some(label),
                     size: wgpu::Extent3d {
-                        width: atlas.x,
-                        height: atlas.y,
-                        depth_or_array_layers: atlas.z,
+                        width: size.x,
+                        height: size.y,
+                        depth_or_array_layers: size.z,
                     },
                     mip_level_count: 1,
                     sample_count: 1,
@@ -348,9 +355,15 @@ impl Uploaded {
         let grids = view(atlas_texture(
             "grid atlas",
             &grid_texels,
+            atlas,
             layout.density_only,
         ));
-        let extras = view(atlas_texture("extras atlas", &extra_texels, false));
+        let extras = view(atlas_texture(
+            "extras atlas",
+            &extra_texels,
+            extras_size,
+            false,
+        ));
 
         // ramps: colour, incandescence, opacity rows per container
         let rows = (3 * containers.len()).max(1) as u32;

@@ -158,6 +158,26 @@ intensity = 0.2
         .resolve(path, &NoFiles)
         .unwrap();
     for (name, source) in nimbus_gpu::march::sources(&scene) {
-        module(&name, &source);
+        let m = module(&name, &source);
+        if name == "light cache" {
+            use nimbus_gpu::light_cache::CacheLayer;
+            assert_layout::<CacheLayer>(
+                &m,
+                "CacheLayer",
+                &fields!(CacheLayer {
+                    world_from_texture,
+                    resolution,
+                    origin_z,
+                    jump,
+                    axis,
+                    to_light,
+                    ring,
+                    segment,
+                    samples,
+                    _pad0,
+                    _pad1
+                }),
+            );
+        }
     }
 }
