@@ -24,7 +24,8 @@
 
 struct CacheLayer {
     world_from_texture: mat4x4<f32>,
-    // the receiver's voxels per axis (vertices: one more)
+    // the layer's cells per axis (vertices: one more; the receiver's voxels, or fewer for a big
+    // receiver: nimbus_gpu::light_cache::cells)
     resolution: vec3<u32>,
     // first z texel of this layer in the cache
     origin_z: u32,

@@ -49,23 +49,23 @@ fn radiance(light: LightParams, q: vec3<f32>) -> vec3<f32> {
 }
 
 // The transmittance towards a shadowed light at texture position u: the optical depth of the
-// light cache's vertex-centred layer (z origin `origin_z`; vertex i of n at u = i / n)
-// interpolated trilinearly, then exp(−τ) (light_cache.wgsl says why τ and not the transmittance).
-fn cached_transmittance(p: ContainerParams, origin_z: f32, u: vec3<f32>) -> vec3<f32> {
+// light cache's vertex-centred layer (z origin `origin_z`, `cells` cells per axis; vertex i of n
+// at u = i / n) interpolated trilinearly, then exp(−τ) (light_cache.wgsl says why τ and not the
+// transmittance).
+fn cached_transmittance(cells: vec3<f32>, origin_z: f32, u: vec3<f32>) -> vec3<f32> {
     let size = vec3<f32>(textureDimensions(light_cache));
-    let r = vec3<f32>(p.resolution);
-    let x = clamp(u * r, vec3<f32>(0.0), r) + vec3<f32>(0.5, 0.5, 0.5 + origin_z);
+    let x = clamp(u * cells, vec3<f32>(0.0), cells) + vec3<f32>(0.5, 0.5, 0.5 + origin_z);
     return exp(-textureSampleLevel(light_cache, linear_clamp, x / size, 0.0).xyz);
 }
 
 // shadow_diffusion d > 0 ([choice], Maya renders none): the cached transmittance averaged with
 // six lookups d/16 of the container away along its axes (weights ¼ and ⅛ each).
-fn diffused_transmittance(p: ContainerParams, origin_z: f32, u: vec3<f32>, d: f32) -> vec3<f32> {
-    var sum = 2.0 * cached_transmittance(p, origin_z, u);
+fn diffused_transmittance(cells: vec3<f32>, origin_z: f32, u: vec3<f32>, d: f32) -> vec3<f32> {
+    var sum = 2.0 * cached_transmittance(cells, origin_z, u);
     for (var a = 0u; a < 3u; a++) {
         var o = vec3<f32>(0.0);
         o[a] = d / 16.0;
-        sum += cached_transmittance(p, origin_z, u + o) + cached_transmittance(p, origin_z, u - o);
+        sum += cached_transmittance(cells, origin_z, u + o) + cached_transmittance(cells, origin_z, u - o);
     }
     return sum / 8.0;
 }
@@ -73,13 +73,13 @@ fn diffused_transmittance(p: ContainerParams, origin_z: f32, u: vec3<f32>, d: f3
 // The same for a dense container (one whose extinction per step is large, so the optical depth
 // jumps within a voxel and interpolating it misses the lit face): its own first `near` shadow
 // samples from q exactly, the rest from the cache where that march stopped.
-fn near_transmittance(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, origin_z: f32, near: u32, q: vec3<f32>, u: vec3<f32>, l: ToLight) -> vec3<f32> {
+fn near_transmittance(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, cells: vec3<f32>, origin_z: f32, near: u32, q: vec3<f32>, u: vec3<f32>, l: ToLight) -> vec3<f32> {
     let m = shadow_march(p, slot, k, tx, q, l, near);
     var rest = u;
     if m.w < FAR {
         rest = (p.texture_from_world * vec4<f32>(q + m.w * l.dir, 1.0)).xyz;
     }
-    return exp(-m.xyz) * cached_transmittance(p, origin_z, rest);
+    return exp(-m.xyz) * cached_transmittance(cells, origin_z, rest);
 }
 
 // One container's part of the step at ray parameter t (world point q): its extinction and source

@@ -27,6 +27,25 @@ use wgpu::util::DeviceExt;
 /// (a shadow ray stops at transmittance 1e-5), so a clamped vertex changes no image.
 pub const TAU_CAP: f32 = 16.0;
 
+/// Vertices one cache layer may hold: a bigger receiver gets a coarser cache ([`cells`]).
+const MAX_CACHE_VERTICES: u64 = 1 << 22;
+
+/// The cache cells per axis of a receiver of `resolution` voxels: one per voxel, or one per
+/// s voxels (s the smallest integer that keeps the vertices within [`MAX_CACHE_VERTICES`], 161³):
+/// a 256³ grid's shadows are cached at 128³ cells. The march itself stays at full resolution;
+/// only the optical depth towards the light, an integral and smoother than the grid, is coarser.
+pub(crate) fn cells(resolution: UVec3) -> UVec3 {
+    let vertices = |c: UVec3| (c + 1).as_u64vec3().element_product();
+    let mut stride = 1;
+    loop {
+        let c = (resolution + stride - 1) / stride;
+        if vertices(c) <= MAX_CACHE_VERTICES || c.max_element() <= 1 {
+            return c.max(UVec3::ONE);
+        }
+        stride += 1;
+    }
+}
+
 /// Slices a sweep jumps upstream per step (light_cache.wgsl `sweep`): each jump interpolates the
 /// upstream slice once, so fewer, longer jumps blur the shadow less and cost more samples.
 const SWEEP_JUMP: u32 = 4;
@@ -37,7 +56,7 @@ const SWEEP_JUMP: u32 = 4;
 pub struct CacheLayer {
     /// The receiver's texture space to world.
     pub world_from_texture: Mat4,
-    /// The receiver's voxels per axis (the layer has one vertex more per axis).
+    /// The layer's cells per axis ([`cells`]; one vertex more per axis).
     pub resolution: UVec3,
     /// First z texel of the layer in the cache.
     pub origin_z: u32,
@@ -81,7 +100,7 @@ enum Fill {
 fn layer_record(scene: &Scene, up: &Layout, bake: &crate::shadow::Bake) -> (CacheLayer, Fill) {
     let receiver = &scene.containers[bake.receiver];
     let p = &up.params[bake.receiver];
-    let n = receiver.resolution;
+    let n = up.cache_cells[bake.receiver];
     let mut record = CacheLayer {
         world_from_texture: receiver.world_from_texture().as_mat4(),
         resolution: n,

@@ -102,6 +102,8 @@ pub(crate) struct Layout {
     pub near_steps: Vec<u32>,
     /// Per container, its shadow_diffusion in [0, 1].
     pub diffusion: Vec<f32>,
+    /// Per container, the cells of its light cache layers ([`crate::light_cache::cells`]).
+    pub cache_cells: Vec<UVec3>,
 }
 
 impl Layout {
@@ -206,6 +208,10 @@ impl Layout {
             .map(|((c, p), t)| crate::light_cache::near_steps(c, p, t))
             .collect();
         Self {
+            cache_cells: containers
+                .iter()
+                .map(|c| crate::light_cache::cells(c.resolution))
+                .collect(),
             diffusion: containers
                 .iter()
                 .map(|c| c.shading.shadow_diffusion.clamp(0.0, 1.0))
@@ -655,6 +661,11 @@ pub(crate) fn constants_block(up: &Layout) -> String {
         );
         let _ = writeln!(
             s,
+            "const CELLS{i}: vec3<f32> = {};",
+            vec3f(up.cache_cells[i].as_vec3())
+        );
+        let _ = writeln!(
+            s,
             "const S{i}: Slot = Slot({}, {}u, {});",
             float(slot.origin_z as f32),
             slot.brick_offset,
@@ -707,7 +718,7 @@ pub(crate) fn glue_block(up: &Layout, layers: &shadow::Layers) -> String {
                 Some(z) if up.near_steps[i] > 0 => {
                     let _ = writeln!(
                         s,
-                        "    total += {incident} * near_transmittance(C{i}, S{i}, K{i}, TS{i}, {}, {}u, q, u, {});",
+                        "    total += {incident} * near_transmittance(C{i}, S{i}, K{i}, TS{i}, CELLS{i}, {}, {}u, q, u, {});",
                         float(z as f32),
                         up.near_steps[i],
                         crate::light_cache::toward(i, light)
@@ -716,7 +727,7 @@ pub(crate) fn glue_block(up: &Layout, layers: &shadow::Layers) -> String {
                 Some(z) if up.diffusion[i] > 0.0 => {
                     let _ = writeln!(
                         s,
-                        "    total += {incident} * diffused_transmittance(C{i}, {}, u, {});",
+                        "    total += {incident} * diffused_transmittance(CELLS{i}, {}, u, {});",
                         float(z as f32),
                         float(up.diffusion[i])
                     );
@@ -724,7 +735,7 @@ pub(crate) fn glue_block(up: &Layout, layers: &shadow::Layers) -> String {
                 Some(z) => {
                     let _ = writeln!(
                         s,
-                        "    total += {incident} * cached_transmittance(C{i}, {}, u);",
+                        "    total += {incident} * cached_transmittance(CELLS{i}, {}, u);",
                         float(z as f32)
                     );
                 }

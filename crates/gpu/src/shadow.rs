@@ -120,7 +120,7 @@ impl Plan {
                         casters,
                         origin_z,
                     });
-                    origin_z = origin_z.saturating_add(p.resolution.z + 1);
+                    origin_z = origin_z.saturating_add(up.cache_cells[i].z + 1);
                 }
             }
         }
@@ -130,7 +130,7 @@ impl Plan {
     /// The cache texture's size: every layer's vertices (voxels + 1 per axis), stacked along z.
     pub fn cache_size(&self, up: &Layout) -> UVec3 {
         self.bakes.iter().fold(UVec3::ONE, |size, b| {
-            let v = up.params[b.receiver].resolution + 1;
+            let v = up.cache_cells[b.receiver] + 1;
             size.max(v).with_z(b.origin_z + v.z)
         })
     }
@@ -544,7 +544,7 @@ fn encode_maps(
         let container = &scene.containers[bake.receiver];
         bakes.push(BakeParams {
             world_from_texture: container.world_from_texture().as_mat4(),
-            resolution: container.resolution,
+            resolution: up.cache_cells[bake.receiver],
             origin_z: bake.origin_z,
             first_map: first,
             map_count: records.len() as u32 - first,
