@@ -78,22 +78,18 @@ fn ring_index(s: u32, x: u32, y: u32, vb: u32, vc: u32) -> u32 {
     return ((s % layer.ring) * vc + y) * vb + x;
 }
 
-@compute @workgroup_size(8, 8, 1)
-fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
+// One vertex of one slice of the sweep.
+fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
     let a = layer.axis;
     let b = (a + 1u) % 3u;
     let c = (a + 2u) % 3u;
     let n = layer.resolution;
     let vb = n[b] + 1u;
     let vc = n[c] + 1u;
-    if id.x >= vb || id.y >= vc || id.z >= slice.count {
-        return;
-    }
-    let index = u32(i32(slice.first) + slice.step * i32(id.z));
     var v = vec3<u32>(0u);
     v[a] = index;
-    v[b] = id.x;
-    v[c] = id.y;
+    v[b] = lateral_id.x;
+    v[c] = lateral_id.y;
     let nf = vec3<f32>(n);
     let q = world(vec3<f32>(v) / nf);
     let up = vec3<f32>(v) + layer.jump;
@@ -124,8 +120,22 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     }
     tau = min(tau, vec3<f32>(TAU_CAP));
-    ring[ring_index(index, id.x, id.y, vb, vc)] = vec4<f32>(tau, 0.0);
+    ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = vec4<f32>(tau, 0.0);
     textureStore(light_cache, vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, 0.0));
+}
+
+// One invocation per lateral vertex fills it in each of the dispatch's slices (they are
+// independent), which spreads the invocation's own costs over several vertices.
+@compute @workgroup_size(8, 8, 1)
+fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
+    let a = layer.axis;
+    let n = layer.resolution;
+    if id.x > n[(a + 1u) % 3u] || id.y > n[(a + 2u) % 3u] {
+        return;
+    }
+    for (var j = 0u; j < slice.count; j++) {
+        sweep_vertex(u32(i32(slice.first) + slice.step * i32(j)), id.xy);
+    }
 }
 
 @compute @workgroup_size(4, 4, 4)

@@ -200,14 +200,29 @@ pub(crate) fn toward(receiver: usize, light: LightRef) -> String {
 /// the cache (march.wgsl `near_transmittance`): none for a thin, smooth medium, whose optical
 /// depth the vertex cache interpolates well; [`NEAR_STEPS`] where one step can hold a large
 /// optical depth (the cloud of the shared data: 25 → 34 dB unjittered, 28 → 44 dB converged), or
-/// where a texture on opacity puts detail between the vertices (BillowyClouds.ma: 33 → 45 dB).
+/// where a texture on opacity has detail finer than two cache cells (BillowyClouds.ma: 33 → 45
+/// dB; a texture the cells resolve, such as 4 octaves of Perlin at frequency 4 on S1b, needs none).
 pub(crate) fn near_steps(
     c: &nimbus_scene::fluid::Container,
     p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
 ) -> u32 {
     if texture.gains.z != 0.0 {
-        return NEAR_STEPS;
+        // the finest frequency (cycles per local unit) against the largest cell side
+        let scale = (0..3)
+            .map(|k| texture.lookup.col(k).length())
+            .fold(0.0f32, f32::max);
+        let finest = scale
+            * texture.shape.w.abs()
+            * texture
+                .frequency_ratio
+                .abs()
+                .max(1.0)
+                .powi(texture.octaves.saturating_sub(1).min(30) as i32);
+        let cell = (c.dimensions.as_vec3() / cells(c.resolution).as_vec3()).max_element();
+        if finest * cell >= 0.5 || !finest.is_finite() {
+            return NEAR_STEPS;
+        }
     }
     let alpha_max = c
         .shading
@@ -235,6 +250,7 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
         shaders::prelude().as_str(),
         shaders::PARAMS,
         shaders::SHADING,
+        &shaders::permutation(true),
         shaders::TEXTURE,
         shaders::VOLUME,
         &march::constants_block(up),
@@ -412,9 +428,9 @@ pub(crate) fn encode(
                     timestamp_writes: None,
                 });
                 pass.set_pipeline(&pipeline);
-                for (k, d) in dispatches.iter().enumerate() {
+                for k in 0..dispatches.len() {
                     pass.set_bind_group(0, &bind, &[(k as u64 * stride) as u32]);
-                    pass.dispatch_workgroups(v[b].div_ceil(8), v[c].div_ceil(8), d.count);
+                    pass.dispatch_workgroups(v[b].div_ceil(8), v[c].div_ceil(8), 1);
                 }
             }
         }

@@ -237,6 +237,7 @@ pub(crate) struct Uploaded {
     pub extras: wgpu::TextureView,
     pub ramps: wgpu::TextureView,
     pub sampler: wgpu::Sampler,
+    pub permutation: wgpu::Buffer,
 }
 
 fn texels(data: &[[f32; 4]]) -> Vec<u8> {
@@ -428,7 +429,13 @@ impl Uploaded {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
+        let permutation = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("texture permutation"),
+            contents: bytemuck::cast_slice(nimbus_scene::texture::PERMUTATION.as_slice()),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
         Ok(Self {
+            permutation,
             layout,
             bricks,
             grids,
@@ -439,8 +446,12 @@ impl Uploaded {
     }
 
     /// The bind group entries of the volume data (bindings 1–5 of march.wgsl and shadow.wgsl).
-    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 5] {
+    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 6] {
         [
+            wgpu::BindGroupEntry {
+                binding: 9,
+                resource: self.permutation.as_entire_binding(),
+            },
             wgpu::BindGroupEntry {
                 binding: 1,
                 resource: self.bricks.as_entire_binding(),
@@ -466,7 +477,7 @@ impl Uploaded {
 }
 
 /// The bind group layout entries of the volume data (bindings 1–5).
-pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
+pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
     let texture = |binding, dimension| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -478,6 +489,7 @@ pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
         count: None,
     };
     [
+        storage_entry(9, true),
         storage_entry(1, true),
         texture(2, wgpu::TextureViewDimension::D3),
         texture(3, wgpu::TextureViewDimension::D3),
@@ -764,6 +776,7 @@ pub(crate) fn source(up: &Layout, layers: &shadow::Layers) -> String {
         shaders::prelude().as_str(),
         shaders::PARAMS,
         shaders::SHADING,
+        &shaders::permutation(false),
         shaders::TEXTURE,
         shaders::VOLUME,
         &constants_block(up),

@@ -56,14 +56,6 @@ pub fn prelude() -> String {
             vec3(*o)
         ));
     }
-    let table: Vec<String> = texture::PERMUTATION
-        .iter()
-        .map(|v| format!("{v}u"))
-        .collect();
-    out.push_str(&format!(
-        "var<private> PERMUTATION: array<u32, 512> = array<u32, 512>({});\n",
-        table.join(", ")
-    ));
     let mut uint = |name: String, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
     for index in 0..=10 {
         if let Some(input) = Input::from_maya(index) {
@@ -104,6 +96,26 @@ pub fn prelude() -> String {
     out
 }
 
+/// The declaration of the noise table `PERMUTATION` (texture::PERMUTATION) that
+/// lib/texture.inc.wgsl reads, for a shader that includes it. `var<private>` (an array of
+/// constants per invocation) is fastest for the march, whose invocations take hundreds of samples
+/// each; a storage buffer at binding 9 (`storage`) for the light cache, whose invocations take a
+/// few (S1b with 4 octaves of Perlin on opacity: cache 5.7 s → 0.8 s on lavapipe; the march is
+/// 30 % slower with the buffer). A `const` array takes lavapipe minutes to compile.
+pub fn permutation(storage: bool) -> String {
+    if storage {
+        return "@group(0) @binding(9) var<storage, read> PERMUTATION: array<u32, 512>;\n".into();
+    }
+    let table: Vec<String> = texture::PERMUTATION
+        .iter()
+        .map(|v| format!("{v}u"))
+        .collect();
+    format!(
+        "var<private> PERMUTATION: array<u32, 512> = array<u32, 512>({});\n",
+        table.join(", ")
+    )
+}
+
 /// `CamelCase` → `CAMEL_CASE`.
 fn upper_snake(name: &str) -> String {
     let mut out = String::new();
@@ -123,7 +135,10 @@ pub fn all() -> Vec<(&'static str, String)> {
             "params+shading",
             [prelude().as_str(), PARAMS, SHADING].concat(),
         ),
-        ("texture", [prelude().as_str(), SHADING, TEXTURE].concat()),
+        (
+            "texture",
+            [prelude().as_str(), &permutation(false), SHADING, TEXTURE].concat(),
+        ),
         (
             "eval_shading",
             [prelude().as_str(), PARAMS, SHADING, EVAL_SHADING].concat(),

@@ -303,6 +303,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         &constants(o),
         shaders::PARAMS,
         shaders::SHADING,
+        &shaders::permutation(false),
         shaders::TEXTURE,
         shaders::VOLUME,
         &march::constants_block(up),

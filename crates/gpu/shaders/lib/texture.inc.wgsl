@@ -1,6 +1,7 @@
 // Maya's built-in fluid textures, mirroring nimbus_scene::texture operation for operation (the CPU
-// version is the definition; crates/gpu/tests/agreement.rs holds them together). PERMUTATION,
-// TIME_DIRECTION, WISPY_* come from the prelude Rust emits. No entry points.
+// version is the definition; crates/gpu/tests/agreement.rs holds them together). TIME_DIRECTION
+// and WISPY_* come from the prelude Rust emits, PERMUTATION from shaders::permutation (a private
+// array or a storage buffer, as the pass chooses). No entry points.
 
 // mirrors nimbus_scene::texture::TextureParams (emitted per container as a constant)
 struct TextureParams {
