@@ -1145,9 +1145,18 @@ impl<'g> Prepared<'g> {
     }
 }
 
+/// Whether `scene` renders as its background alone: no container, or none that can hold
+/// extinction anywhere (an all-zero grid): nothing to upload, compile or march.
+pub fn renders_empty(scene: &Scene) -> bool {
+    scene
+        .containers
+        .iter()
+        .all(|c| Occupancy::new(c, c.shading.render_interpolator).holds_nothing())
+}
+
 /// Renders `scene`, averaging `scene.render.spp` jittered frames.
 pub fn render(gpu: &Gpu, scene: &Scene, options: &Options) -> Result<Image, Error> {
-    if scene.containers.is_empty() {
+    if renders_empty(scene) {
         let b = scene.render.background;
         return Ok(Image {
             width: scene.render.width,

@@ -173,6 +173,13 @@ impl Occupancy {
         t.min_element()
     }
 
+    /// Whether no brick can hold extinction: the container renders as nothing.
+    pub fn holds_nothing(&self) -> bool {
+        self.occupied
+            .as_ref()
+            .is_some_and(|f| f.iter().all(|&b| !b))
+    }
+
     /// Bricks per axis.
     pub fn bricks(&self) -> glam::UVec3 {
         self.bricks

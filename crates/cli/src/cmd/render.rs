@@ -218,7 +218,7 @@ pub fn run(args: Args) -> Result<()> {
                 fluid_scale: args.fluid_scale,
                 ..Default::default()
             };
-            let rendered = if scene.containers.is_empty() {
+            let rendered = if nimbus_gpu::march::renders_empty(&scene) {
                 nimbus_gpu::march::render(gpu, &scene, &gpu_options)
             } else {
                 nimbus_gpu::march::Prepared::new(gpu, &scene, &gpu_options).and_then(|mut p| {
