@@ -240,7 +240,7 @@ pub(crate) fn near_steps(
 }
 
 /// Optical depth per step above which a receiver gets exact near shadow samples.
-const NEAR_THRESHOLD: f32 = 0.5;
+const NEAR_THRESHOLD: f32 = 0.25;
 /// The near samples such a receiver marches.
 const NEAR_STEPS: u32 = 4;
 

@@ -1,6 +1,6 @@
 //! Image agreement: the GPU march against the CPU reference on whole scenes, sample for sample
 //! (no jitter: pixel centres, the same march offsets; the reference traces every shadow ray, the
-//! GPU reads its Fourier opacity maps). On failure the images go to target/test-output/.
+//! GPU reads its light cache). On failure the images go to target/test-output/.
 
 use nimbus_gpu::{march, testing};
 use nimbus_reference::Options;
@@ -422,6 +422,61 @@ fn gpu_images_agree_with_the_reference() {
             let dir = write_evidence(name, &image, &reference);
             failures.push(format!(
                 "{name}: {:.2} dB < {threshold} dB (images in {})",
+                d.psnr,
+                dir.display()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A homogeneous box whose optical depth across is `depth`, lit from off the voxel lattice:
+/// the lit faces, the shadowed interior and the terminator.
+fn slab(depth: f64) -> String {
+    let tau = 1.0 / (1.0 + depth);
+    format!(
+        r#"
+[camera]
+eye = [1.6, 0.9, 2.4]
+[[container]]
+generator = {{ kind = "s1_smoke", resolution = 32 }}
+[container.shading]
+opacity_input = "constant"
+opacity = [{{ position = 0.0, value = 1.0 }}]
+transparency = [{tau}, {tau}, {tau}]
+dropoff_shape = "off"
+self_shadowing = true
+shadow_opacity = 0.5
+[[light]]
+type = "directional"
+direction = [-0.7, -1.0, -0.3]
+"#
+    )
+}
+
+/// Shadows held to the reference from thin to opaque: optical depth 1, 10, 100 and 1000 across
+/// the container (one step holds 0.03 to 31 of it), each with its own floor a few dB under its
+/// measured PSNR (the darkening the light cache used to show in dense media, docs/fidelity.md).
+#[test]
+fn shadows_agree_across_optical_depth() {
+    let Some(gpu) = testing::device("shadows_agree_across_optical_depth") else {
+        return;
+    };
+    let mut failures = Vec::new();
+    for (depth, floor) in [(1.0, 57.0), (10.0, 50.0), (100.0, 140.0), (1000.0, 140.0)] {
+        let name = format!("slab-depth-{depth}");
+        let scene = scene(&name, &slab(depth));
+        let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+        let image = march::render(&gpu, &scene, &march::Options::default()).unwrap();
+        let d = image.difference(&reference).unwrap();
+        eprintln!(
+            "{name}: PSNR {:.2} dB (floor {floor}), max abs {:.4}",
+            d.psnr, d.max_abs
+        );
+        if d.psnr < floor {
+            let dir = write_evidence(&name, &image, &reference);
+            failures.push(format!(
+                "{name}: {:.2} dB < {floor} dB (images in {})",
                 d.psnr,
                 dir.display()
             ));

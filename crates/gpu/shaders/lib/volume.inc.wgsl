@@ -221,7 +221,7 @@ fn toward(l: LightParams, q: vec3<f32>) -> ToLight {
 
 // The optical depth per channel from world point q towards the light through container p (xyz),
 // its extinction scaled by the caster's shadow_scale, and the ray parameter where the march
-// stopped (w: where the rest of its lattice begins): the midpoint rule at the container's step,
+// stopped (w: where the rest of its lattice begins, or where the ray leaves the container): the midpoint rule at the container's step,
 // on the same lattice as Integrator::transmittance without jitter, skipping empty bricks. Stops
 // once every channel is past TAU_CAP (the cache clamps there) or after `max_steps` samples.
 fn shadow_march(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: vec3<f32>, l: ToLight, max_steps: u32) -> vec4<f32> {
@@ -246,6 +246,10 @@ fn shadow_march(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: 
             break;
         }
         t += delta;
+    }
+    // past the container: its own part is done, and the rest begins where the ray leaves it
+    if t >= s.t1 {
+        return vec4<f32>(tau, s.t1);
     }
     return vec4<f32>(tau, t - 0.5 * delta);
 }
