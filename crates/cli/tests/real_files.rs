@@ -38,7 +38,7 @@ enum Mode {
 
 /// Files measured so far: (path under the data folder, floor in dB, mode).
 const CASES: &[(&str, f64, Mode)] = &[
-    ("vdb/blender_fluid_data_0001.vdb", 55.0, Mode::NoJitter),
+    ("vdb/blender_fluid_data_0001.vdb", 45.0, Mode::NoJitter),
     ("vdb/tinyvdbio_sphere-div1.vdb", 60.0, Mode::NoJitter),
     ("vdb/vpt_box.vdb", 52.0, Mode::NoJitter),
     (

@@ -224,19 +224,41 @@ pub(crate) fn near_steps(
             return NEAR_STEPS;
         }
     }
-    let alpha_max = c
-        .shading
-        .opacity
-        .entries()
-        .iter()
-        .map(|e| e.value)
-        .fold(0.0f32, f32::max);
+    let alpha_max = opacity_max(c);
     let per_step = alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.step_local;
     if per_step > NEAR_THRESHOLD {
         NEAR_STEPS
     } else {
         0
     }
+}
+
+/// The largest opacity the container's grids can produce: its opacity ramp up to the largest input
+/// the grids hold (the whole ramp where the input is not a grid, or a bias or texture reshapes it).
+fn opacity_max(c: &nimbus_scene::fluid::Container) -> f32 {
+    use nimbus_scene::shading::Input;
+    let s = &c.shading;
+    let g = &c.grids;
+    let max = |grid: &Option<nimbus_scene::grid::ScalarGrid>, scale: f32| {
+        grid.as_ref()
+            .map_or(0.0, |g| g.data().iter().fold(0.0f32, |m, &v| m.max(v)))
+            * scale
+    };
+    let input_max = match s.opacity_input {
+        _ if s.opacity_input_bias != 0.0 || s.texture.params().gains.z != 0.0 => f32::INFINITY,
+        Input::Density => max(&g.density, s.density_scale),
+        Input::Temperature => max(&g.temperature, s.temperature_scale),
+        Input::Fuel => max(&g.fuel, s.fuel_scale),
+        Input::Pressure => max(&g.pressure, s.pressure_scale),
+        Input::DensityAndFuel => max(&g.density, s.density_scale) + max(&g.fuel, s.fuel_scale),
+        _ => f32::INFINITY,
+    };
+    let ramp = &s.opacity;
+    ramp.entries()
+        .iter()
+        .filter(|e| e.position <= input_max)
+        .map(|e| e.value)
+        .fold(ramp.eval(input_max.min(1.0e6)), f32::max)
 }
 
 /// Optical depth per step above which a receiver gets exact near shadow samples.
