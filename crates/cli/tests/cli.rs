@@ -1,18 +1,10 @@
 //! The `nimbus` binary as a user runs it: exit status, messages on stderr, files left behind.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn nimbus(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_nimbus"))
-        .args(args)
-        .output()
-        .expect("run nimbus")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{nimbus, stderr};
 
 /// A fresh folder under target/test-output for one test.
 fn scratch(test: &str) -> PathBuf {

@@ -6,18 +6,10 @@
 //! listed yet is held to 40 dB, so a new file in the folder is a new case, not a failure.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn nimbus(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_nimbus"))
-        .args(args)
-        .output()
-        .expect("run nimbus")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{nimbus, stderr};
 
 /// Straight to the terminal: the harness captures eprintln!, and a skip must show.
 fn say(message: &str) {

@@ -11,9 +11,11 @@
 //! shadow flag: [`nimbus_scene::params::shadows`]) is decided per receiver when the cache sums
 //! them, and each caster keeps its own colour (sigma_per_alpha) and shadow_opacity exactly.
 
+use crate::atlas::{self, Layout, Uploaded, storage_entry, uniform_entry};
 use crate::device::Gpu;
 use crate::light_cache;
-use crate::march::{self, Error, Layout, Uploaded, storage_entry, uniform_entry};
+use crate::march::Error;
+use crate::scene_block;
 use crate::shaders;
 use glam::{Mat4, UVec3, Vec3};
 use nimbus_scene::params::{self, LightParams, flags};
@@ -306,7 +308,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         &shaders::permutation(false),
         shaders::TEXTURE,
         shaders::VOLUME,
-        &march::constants_block(up),
+        &scene_block::constants(up),
         &glue,
         shaders::SHADOW,
         shaders::FOM_BUILD,
@@ -350,7 +352,7 @@ pub(crate) fn build(
     let plan = Plan::new(&up.layout);
     let cache_size = plan.cache_size(&up.layout);
     if let Some(b) = plan.bakes.first() {
-        march::check_3d(
+        atlas::check_3d(
             gpu,
             "light cache",
             &scene.containers[b.receiver],
@@ -469,9 +471,7 @@ fn encode_maps(
     });
 
     // build every map with its caster's pipeline
-    let mut entries = vec![uniform_entry(0)];
-    entries.extend(march::volume_layout_entries());
-    entries.push(storage_entry(6, false));
+    let entries = atlas::pass_layout_entries([storage_entry(6, false)]);
     let build_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("fom build"),
         entries: &entries,
@@ -505,15 +505,13 @@ fn encode_maps(
             contents: bytemuck::bytes_of(m),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let mut all = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: uniform.as_entire_binding(),
-        }];
-        all.extend(up_gpu.entries());
-        all.push(wgpu::BindGroupEntry {
-            binding: 6,
-            resource: coefficients.as_entire_binding(),
-        });
+        let all = up_gpu.bind_entries(
+            &uniform,
+            [wgpu::BindGroupEntry {
+                binding: 6,
+                resource: coefficients.as_entire_binding(),
+            }],
+        );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fom build"),
             layout: &build_layout,
@@ -563,16 +561,7 @@ fn encode_maps(
             uniform_entry(0),
             storage_entry(1, true),
             storage_entry(2, true),
-            wgpu::BindGroupLayoutEntry {
-                binding: 3,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: wgpu::TextureFormat::Rgba16Float,
-                    view_dimension: wgpu::TextureViewDimension::D3,
-                },
-                count: None,
-            },
+            atlas::cache_storage_entry(3),
         ],
     });
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {

@@ -161,7 +161,7 @@ fn gpu_texture(
         shaders::TEXTURE,
         &format!(
             "const TX: TextureParams = {};\n",
-            nimbus_gpu::march::texture_literal(texture)
+            nimbus_gpu::scene_block::texture_literal(texture)
         ),
         shaders::EVAL_TEXTURE,
     ]

@@ -393,6 +393,31 @@ fn write_evidence(name: &str, gpu: &Image, reference: &Image) -> std::path::Path
     dir
 }
 
+/// Renders `scene` on the GPU and holds it to `reference` at `floor` dB: the failure, with the
+/// images written as evidence, or None.
+fn compare(
+    gpu: &nimbus_gpu::Gpu,
+    name: &str,
+    scene: &Scene,
+    reference: &Image,
+    floor: f64,
+) -> Option<String> {
+    let image = march::render(gpu, scene, &march::Options::default()).unwrap();
+    let d = image.difference(reference).unwrap();
+    eprintln!(
+        "{name}: PSNR {:.2} dB (floor {floor}), max abs {:.4}",
+        d.psnr, d.max_abs
+    );
+    (d.psnr < floor).then(|| {
+        let dir = write_evidence(name, &image, reference);
+        format!(
+            "{name}: {:.2} dB < {floor} dB (images in {})",
+            d.psnr,
+            dir.display()
+        )
+    })
+}
+
 #[test]
 fn gpu_images_agree_with_the_reference() {
     let Some(gpu) = testing::device("gpu_images_agree_with_the_reference") else {
@@ -412,20 +437,7 @@ fn gpu_images_agree_with_the_reference() {
             coverage > 0.02,
             "{name}: the scene shows almost nothing (mean alpha {coverage})"
         );
-        let image = march::render(&gpu, &scene, &march::Options::default()).unwrap();
-        let d = image.difference(&reference).unwrap();
-        eprintln!(
-            "{name}: PSNR {:.2} dB (threshold {threshold}), max abs {:.4}",
-            d.psnr, d.max_abs
-        );
-        if d.psnr < threshold {
-            let dir = write_evidence(name, &image, &reference);
-            failures.push(format!(
-                "{name}: {:.2} dB < {threshold} dB (images in {})",
-                d.psnr,
-                dir.display()
-            ));
-        }
+        failures.extend(compare(&gpu, name, &scene, &reference, threshold));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -467,20 +479,7 @@ fn shadows_agree_across_optical_depth() {
         let name = format!("slab-depth-{depth}");
         let scene = scene(&name, &slab(depth));
         let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
-        let image = march::render(&gpu, &scene, &march::Options::default()).unwrap();
-        let d = image.difference(&reference).unwrap();
-        eprintln!(
-            "{name}: PSNR {:.2} dB (floor {floor}), max abs {:.4}",
-            d.psnr, d.max_abs
-        );
-        if d.psnr < floor {
-            let dir = write_evidence(&name, &image, &reference);
-            failures.push(format!(
-                "{name}: {:.2} dB < {floor} dB (images in {})",
-                d.psnr,
-                dir.display()
-            ));
-        }
+        failures.extend(compare(&gpu, &name, &scene, &reference, floor));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -542,7 +541,7 @@ fn fourier_opacity_map_sweep() {
                 "| {size} | {harmonics} | {:.2} dB | {:.4} | {:.0} ms |",
                 d.psnr,
                 d.max_abs,
-                prepared.shadow_seconds * 1e3
+                prepared.timings.light_cache() * 1e3
             );
         }
     }

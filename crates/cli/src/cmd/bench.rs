@@ -202,7 +202,7 @@ pub fn run(args: Args) -> Result<()> {
                 wall * 1e3,
                 gpu_time.map_or("–".into(), |t| format!("{:.1} ms", t * 1e3)),
                 prepare,
-                prepared.shadow_seconds,
+                prepared.timings.light_cache(),
                 psnr(&image),
                 mitsuba_rmse(&image)
             );

@@ -1,0 +1,527 @@
+//! A scene's data on the GPU, shared by every pass that reads the volume: where each container
+//! goes in the grid and extras atlases (rgba16float 3D textures, containers stacked along z; the
+//! shader clamps each lookup to its own container's voxel centres, so filtering never bleeds
+//! between containers), the ramp atlas ([`RAMP_TEXELS`] texels, three rows per container), the
+//! brick table, and the bind group entries those passes share.
+
+use crate::device::Gpu;
+use crate::march::Error;
+use glam::{UVec3, Vec3, Vec4};
+use half::f16;
+use nimbus_scene::occupancy::Occupancy;
+use nimbus_scene::params::{ContainerParams, LightParams};
+use nimbus_scene::scene::Scene;
+use nimbus_scene::texture::TextureParams;
+use wgpu::util::DeviceExt;
+
+/// Texels per baked ramp row.
+pub const RAMP_TEXELS: u32 = 1024;
+/// `Slot::brick_offset` of a container without a brick table.
+const EVERYWHERE: u32 = u32::MAX;
+
+/// Where one container sits in the atlases (mirrors `Slot` in march.wgsl).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Slot {
+    /// First z texel of its grids in the atlases.
+    pub origin_z: u32,
+    /// First entry of its bricks in the brick table, or [`EVERYWHERE`].
+    pub brick_offset: u32,
+    /// Bricks per axis.
+    pub bricks: UVec3,
+}
+
+/// A ramp as one linear segment (p0, v0, p1, v1), values widened to vec4.
+pub(crate) type Segment = (f32, Vec4, f32, Vec4);
+
+/// Where a scene's containers go in the atlases, and their records: what the shaders are
+/// specialised from (no GPU needed).
+pub(crate) struct Layout {
+    pub params: Vec<ContainerParams>,
+    pub lights: Vec<LightParams>,
+    pub slots: Vec<Slot>,
+    /// Width, height and depth of the grid atlases.
+    pub atlas: UVec3,
+    /// Every container's brick flags, one u32 each.
+    pub brick_table: Vec<u32>,
+    /// Per container, its colour, incandescence and opacity ramps where the shader evaluates them
+    /// without a fetch: (p0, v0, p1, v1) of a one-segment ramp, or its value at a constant input.
+    pub analytic_ramps: Vec<[Option<Segment>; 3]>,
+    /// Whether no container reads temperature, fuel or pressure: the grid atlas then holds only
+    /// density (r16float), a cheaper fetch.
+    pub density_only: bool,
+    /// Per container, its built-in texture (gains 0 where a toggle is off).
+    pub textures: Vec<TextureParams>,
+    /// Per container, the shadow samples the march takes exactly before it reads the light cache
+    /// ([`crate::light_cache::near_steps`]).
+    pub near_steps: Vec<u32>,
+    /// Per container, its shadow_diffusion in [0, 1].
+    pub diffusion: Vec<f32>,
+    /// Per container, the cells of its light cache layers ([`crate::light_cache::cells`]).
+    pub cache_cells: Vec<UVec3>,
+}
+
+impl Layout {
+    pub fn new(scene: &Scene) -> Self {
+        let containers = &scene.containers;
+        let atlas_xy = containers
+            .iter()
+            .fold(UVec3::ONE, |m, c| m.max(c.resolution.with_z(1)));
+        let mut depth = 0u32;
+        let mut slots = Vec::with_capacity(containers.len());
+        let mut brick_table = Vec::new();
+        let mut params = Vec::with_capacity(containers.len());
+        for (i, c) in containers.iter().enumerate() {
+            let p = ContainerParams::new(c, 3 * i as u32);
+            let occupancy = Occupancy::new(c, c.shading.render_interpolator);
+            let brick_offset = match occupancy.occupied() {
+                Some(flags) => {
+                    let start = brick_table.len() as u32;
+                    brick_table.extend(flags.iter().map(|&f| u32::from(f)));
+                    start
+                }
+                None => EVERYWHERE,
+            };
+            slots.push(Slot {
+                origin_z: depth,
+                brick_offset,
+                bricks: occupancy.bricks(),
+            });
+            params.push(p);
+            depth = depth.saturating_add(c.resolution.z);
+        }
+        if brick_table.is_empty() {
+            brick_table.push(0);
+        }
+        let analytic_ramps = containers
+            .iter()
+            .map(|c| {
+                let s = &c.shading;
+                let t = &s.texture;
+                let textured = [
+                    t.color_texture && t.color_tex_gain != 0.0,
+                    t.incand_texture && t.incand_tex_gain != 0.0,
+                    t.opacity_texture && t.opacity_tex_gain != 0.0,
+                ];
+                let form = |which: usize,
+                            input: nimbus_scene::shading::Input,
+                            at_one: Vec4,
+                            segment: Option<Segment>| {
+                    // a constant input is 1 whatever its bias (1^x = 1), unless a texture scales it
+                    if input == nimbus_scene::shading::Input::Constant && !textured[which] {
+                        Some((0.0, at_one, 0.0, at_one))
+                    } else {
+                        segment
+                    }
+                };
+                let rgb = |r: &nimbus_scene::ramp::Ramp<Vec3>| {
+                    r.segment()
+                        .map(|(p0, v0, p1, v1)| (p0, v0.extend(1.0), p1, v1.extend(1.0)))
+                };
+                let grey = |v: f32| Vec4::new(v, 0.0, 0.0, 1.0);
+                [
+                    form(
+                        0,
+                        s.color_input,
+                        s.color.eval(1.0).extend(1.0),
+                        rgb(&s.color),
+                    ),
+                    form(
+                        1,
+                        s.incandescence_input,
+                        s.incandescence.eval(1.0).extend(1.0),
+                        rgb(&s.incandescence),
+                    ),
+                    form(
+                        2,
+                        s.opacity_input,
+                        grey(s.opacity.eval(1.0)),
+                        s.opacity
+                            .segment()
+                            .map(|(p0, v0, p1, v1)| (p0, grey(v0), p1, grey(v1))),
+                    ),
+                ]
+            })
+            .collect();
+        let density_only = containers.iter().all(|c| {
+            let s = &c.shading;
+            [s.color_input, s.incandescence_input, s.opacity_input]
+                .into_iter()
+                .all(|input| {
+                    let (_, t, f, p, _) = nimbus_scene::occupancy::needs(input);
+                    !(t || f || p)
+                })
+        });
+        let textures: Vec<TextureParams> = containers
+            .iter()
+            .map(|c| c.shading.texture.params())
+            .collect();
+        let near_steps = containers
+            .iter()
+            .zip(&params)
+            .zip(&textures)
+            .map(|((c, p), t)| crate::light_cache::near_steps(c, p, t))
+            .collect();
+        Self {
+            cache_cells: containers
+                .iter()
+                .map(|c| crate::light_cache::cells(c.resolution))
+                .collect(),
+            diffusion: containers
+                .iter()
+                .map(|c| c.shading.shadow_diffusion.clamp(0.0, 1.0))
+                .collect(),
+            near_steps,
+            textures,
+            analytic_ramps,
+            density_only,
+            params,
+            lights: scene.lights.iter().map(LightParams::new).collect(),
+            slots,
+            atlas: atlas_xy.with_z(depth.max(1)),
+            brick_table,
+        }
+    }
+}
+
+/// A scene's data on the GPU, shared by the shadow and march passes.
+pub(crate) struct Uploaded {
+    pub layout: Layout,
+    pub bricks: wgpu::Buffer,
+    pub grids: wgpu::TextureView,
+    pub extras: wgpu::TextureView,
+    pub ramps: wgpu::TextureView,
+    pub sampler: wgpu::Sampler,
+    pub permutation: wgpu::Buffer,
+}
+
+fn texels(data: &[[f32; 4]]) -> Vec<u8> {
+    data.iter()
+        .flat_map(|t| t.map(|v| f16::from_f32(v).to_bits().to_le_bytes()))
+        .flatten()
+        .collect()
+}
+
+/// Checks a 3D texture of `size` against the adapter's limits.
+pub(crate) fn check_3d(
+    gpu: &Gpu,
+    what: &'static str,
+    container: &nimbus_scene::fluid::Container,
+    size: UVec3,
+    bytes_per_texel: u64,
+) -> Result<(), Error> {
+    let limit = gpu.limits.max_texture_dimension_3d;
+    if size.max_element() > limit {
+        return Err(Error::TooLarge {
+            container: container.name.clone(),
+            resolution: container.resolution.to_array(),
+            what,
+            size: size.to_array(),
+            limit,
+        });
+    }
+    let bytes = u64::from(size.x) * u64::from(size.y) * u64::from(size.z) * bytes_per_texel;
+    let limit = gpu.limits.max_buffer_size;
+    if bytes > limit {
+        return Err(Error::OutOfMemory {
+            what: format!("the {what} (container `{}`)", container.name),
+            bytes,
+            limit,
+        });
+    }
+    Ok(())
+}
+
+impl Uploaded {
+    pub(crate) fn new(gpu: &Gpu, scene: &Scene) -> Result<Self, Error> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let containers = &scene.containers;
+        let layout = Layout::new(scene);
+        for (c, slot) in containers.iter().zip(&layout.slots) {
+            let size = layout.atlas.with_z(slot.origin_z + c.resolution.z);
+            check_3d(gpu, "grid atlas", c, size, 8)?;
+        }
+        let slots = &layout.slots;
+        let atlas = layout.atlas;
+        let texel_count = (atlas.x * atlas.y * atlas.z) as usize;
+        let mut grid_texels = vec![[0.0f32; 4]; texel_count];
+        // without a velocity or falloff grid anywhere every extras texel is (0, 0, 0, 1): one
+        // texel says the same (lookups clamp), and the atlas costs nothing
+        let any_extras = containers
+            .iter()
+            .any(|c| c.grids.velocity.is_some() || c.grids.falloff.is_some());
+        let extras_size = if any_extras { atlas } else { UVec3::ONE };
+        let mut extra_texels =
+            vec![[0.0, 0.0, 0.0, 1.0f32]; (extras_size.x * extras_size.y * extras_size.z) as usize];
+        for (c, slot) in containers.iter().zip(slots) {
+            let g = &c.grids;
+            let r = c.resolution;
+            let scale = Vec3::from(c.shading.velocity_scale);
+            let needs_extras = g.velocity.is_some() || g.falloff.is_some();
+            for z in 0..r.z {
+                for y in 0..r.y {
+                    for x in 0..r.x {
+                        let (xi, yi, zi) = (x as i32, y as i32, z as i32);
+                        let at = x as usize
+                            + atlas.x as usize
+                                * (y as usize + atlas.y as usize * (slot.origin_z + z) as usize);
+                        let v = |grid: &Option<nimbus_scene::grid::ScalarGrid>| {
+                            grid.as_ref().map_or(0.0, |g| g.voxel(xi, yi, zi))
+                        };
+                        grid_texels[at] =
+                            [v(&g.density), v(&g.temperature), v(&g.fuel), v(&g.pressure)];
+                        if needs_extras {
+                            let vel = g
+                                .velocity
+                                .as_ref()
+                                .map_or(Vec3::ZERO, |v| Vec3::from(v.voxel(xi, yi, zi)))
+                                * scale;
+                            let falloff = g.falloff.as_ref().map_or(1.0, |f| f.voxel(xi, yi, zi));
+                            extra_texels[at] = [vel.x, vel.y, vel.z, falloff];
+                        }
+                    }
+                }
+            }
+        }
+        let atlas_texture = |label: &str, data: &[[f32; 4]], size: UVec3, density_only: bool| {
+            let (format, bytes) = if density_only {
+                let r: Vec<u8> = data
+                    .iter()
+                    .flat_map(|t| f16::from_f32(t[0]).to_bits().to_le_bytes())
+                    .collect();
+                (wgpu::TextureFormat::R16Float, r)
+            } else {
+                (wgpu::TextureFormat::Rgba16Float, texels(data))
+            };
+            device.create_texture_with_data(
+                queue,
+                &wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: size.x,
+                        height: size.y,
+                        depth_or_array_layers: size.z,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D3,
+                    format,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &bytes,
+            )
+        };
+        let view = |t: wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        let grids = view(atlas_texture(
+            "grid atlas",
+            &grid_texels,
+            atlas,
+            layout.density_only,
+        ));
+        let extras = view(atlas_texture(
+            "extras atlas",
+            &extra_texels,
+            extras_size,
+            false,
+        ));
+
+        // ramps: colour, incandescence, opacity rows per container
+        let rows = (3 * containers.len()).max(1) as u32;
+        let mut ramp_texels = vec![[0.0f32; 4]; (RAMP_TEXELS * rows) as usize];
+        for (i, c) in containers.iter().enumerate() {
+            let s = &c.shading;
+            let row = 3 * i as u32;
+            let rgb = |ramp: &nimbus_scene::ramp::Ramp<Vec3>| -> Vec<[f32; 4]> {
+                let baked = ramp.bake(RAMP_TEXELS as usize);
+                baked
+                    .into_iter()
+                    .map(|v| v.extend(1.0).to_array())
+                    .collect()
+            };
+            let rows = [
+                rgb(&s.color),
+                rgb(&s.incandescence),
+                s.opacity
+                    .bake(RAMP_TEXELS as usize)
+                    .into_iter()
+                    .map(|v| [v, 0.0, 0.0, 1.0])
+                    .collect(),
+            ];
+            for (k, values) in rows.iter().enumerate() {
+                let start = ((row + k as u32) * RAMP_TEXELS) as usize;
+                ramp_texels[start..start + values.len()].copy_from_slice(values);
+            }
+        }
+        let ramps = view(device.create_texture_with_data(
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("ramp atlas"),
+                size: wgpu::Extent3d {
+                    width: RAMP_TEXELS,
+                    height: rows,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba16Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &texels(&ramp_texels),
+        ));
+        let bricks = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("brick occupancy"),
+            contents: bytemuck::cast_slice(&layout.brick_table),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("linear clamp"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let permutation = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("texture permutation"),
+            contents: bytemuck::cast_slice(nimbus_scene::texture::PERMUTATION.as_slice()),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        Ok(Self {
+            permutation,
+            layout,
+            bricks,
+            grids,
+            extras,
+            ramps,
+            sampler,
+        })
+    }
+
+    /// A pass's bind group entries: its uniform at binding 0, the volume data, then `extra`.
+    pub fn bind_entries<'a>(
+        &'a self,
+        uniform: &'a wgpu::Buffer,
+        extra: impl IntoIterator<Item = wgpu::BindGroupEntry<'a>>,
+    ) -> Vec<wgpu::BindGroupEntry<'a>> {
+        let mut all = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }];
+        all.extend(self.entries());
+        all.extend(extra);
+        all
+    }
+
+    /// The bind group entries of the volume data (bindings 1–5 of march.wgsl and shadow.wgsl).
+    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 6] {
+        [
+            wgpu::BindGroupEntry {
+                binding: 9,
+                resource: self.permutation.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: self.bricks.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(&self.grids),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(&self.extras),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: wgpu::BindingResource::TextureView(&self.ramps),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: wgpu::BindingResource::Sampler(&self.sampler),
+            },
+        ]
+    }
+}
+
+/// A pass's bind group layout: its uniform at binding 0, the volume data, then `extra`
+/// (mirrors [`Uploaded::bind_entries`]).
+pub(crate) fn pass_layout_entries(
+    extra: impl IntoIterator<Item = wgpu::BindGroupLayoutEntry>,
+) -> Vec<wgpu::BindGroupLayoutEntry> {
+    let mut entries = vec![uniform_entry(0)];
+    entries.extend(volume_layout_entries());
+    entries.extend(extra);
+    entries
+}
+
+/// A write-only rgba16float 3D storage texture layout entry (the light cache as its passes
+/// fill it).
+pub(crate) fn cache_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: wgpu::TextureFormat::Rgba16Float,
+            view_dimension: wgpu::TextureViewDimension::D3,
+        },
+        count: None,
+    }
+}
+
+/// The bind group layout entries of the volume data (bindings 1–5).
+pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
+    let texture = |binding, dimension| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: dimension,
+            multisampled: false,
+        },
+        count: None,
+    };
+    [
+        storage_entry(9, true),
+        storage_entry(1, true),
+        texture(2, wgpu::TextureViewDimension::D3),
+        texture(3, wgpu::TextureViewDimension::D3),
+        texture(4, wgpu::TextureViewDimension::D2),
+        wgpu::BindGroupLayoutEntry {
+            binding: 5,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
+    ]
+}
+
+/// A storage-buffer layout entry.
+pub(crate) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A uniform-buffer layout entry.
+pub(crate) fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
