@@ -82,20 +82,27 @@ fn near_transmittance(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParam
     return exp(-m.xyz) * cached_transmittance(cells, origin_z, rest);
 }
 
-// One container's part of the step at ray parameter t (world point q): its extinction and source
-// (lit by `light`, the container's lighting at q), or where extinction can next begin.
-fn gather(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, s: Span, t: f32, u: vec3<f32>, light: vec3<f32>, g: ptr<function, Gather>) {
+// Whether container p may hold extinction at ray parameter t (texture position u); where it
+// cannot, notes where it next may. Checked before `gather`, so a container's lighting (and its
+// near shadow samples) is evaluated only where it can matter.
+fn reaches(p: ContainerParams, slot: Slot, s: Span, t: f32, u: vec3<f32>, g: ptr<function, Gather>) -> bool {
     if !(s.t0 <= t && t < s.t1) {
         if t < s.t0 {
             (*g).next = min((*g).next, s.t0);
         }
-        return;
+        return false;
     }
     if !may_hold(p, slot, u) {
         (*g).next = min((*g).next, brick_exit(p, s, u));
-        return;
+        return false;
     }
     (*g).occupied = true;
+    return true;
+}
+
+// One container's part of the step at texture position u: its extinction and source (lit by
+// `light`, the container's lighting there).
+fn gather(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, s: Span, u: vec3<f32>, light: vec3<f32>, g: ptr<function, Gather>) {
     let smp = sample_container(p, slot, k, tx, u);
     let sigma_world = smp.sigma * s.k;
     (*g).sigma += sigma_world;

@@ -240,7 +240,7 @@ pub(crate) fn glue(up: &Layout, layers: &shadow::Layers) -> String {
     for i in 0..n {
         let _ = writeln!(
             s,
-            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        gather(C{i}, S{i}, K{i}, T{i}, s, t, u, lighting_{i}(q, u), g);\n    }}"
+            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        if reaches(C{i}, S{i}, s, t, u, g) {{\n            gather(C{i}, S{i}, K{i}, T{i}, s, u, lighting_{i}(q, u), g);\n        }}\n    }}"
         );
     }
     s.push_str("}\n");
