@@ -72,7 +72,9 @@ fn diffused_transmittance(cells: vec3<f32>, origin_z: f32, u: vec3<f32>, d: f32)
 
 // The same for a dense container (one whose extinction per step is large, so the optical depth
 // jumps within a voxel and interpolating it misses the lit face): its own first `near` shadow
-// samples from q exactly, the rest from the cache where that march stopped.
+// samples from q exactly, the rest from the cache where that march stopped. (The samples sit at
+// the midpoint of their steps: jittering them per camera sample, as the reference jitters each of
+// its shadow rays, raised the cloud's 1-spp noise by a quarter.)
 fn near_transmittance(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, cells: vec3<f32>, origin_z: f32, near: u32, q: vec3<f32>, u: vec3<f32>, l: ToLight) -> vec3<f32> {
     let m = shadow_march(p, slot, k, tx, q, l, near);
     var rest = u;
@@ -109,6 +111,18 @@ fn gather(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, s: Span, 
     (*g).source += sigma_world * (smp.color * light + smp.emission);
 }
 
+// Sample `sample` of a pixel's (x, y, march offset), in [0, 1)³: the additive recurrence
+// fract(r + s·α) with Roberts's α = (φ⁻¹, φ⁻², φ⁻³), φ the root of x⁴ = x + 1 (1.2207…), and r
+// a random rotation per pixel and key. A pixel's n samples spread over the cube far more evenly
+// than n independent ones (and one sample is uniform), which lowers the noise at equal spp
+// (docs/performance.md §noise). 32-bit fixed point, so the sum wraps exactly.
+fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
+    let h = hash(pixel.x ^ hash(pixel.y ^ hash(key)));
+    let r = vec3<u32>(h, hash(h ^ 0x68e31da4u), hash(h ^ 0xb5297a4du));
+    let x = r + sample * vec3<u32>(3518319155u, 2882110345u, 2360945575u);
+    return vec3<f32>(x >> vec3<u32>(8u)) / 16777216.0;
+}
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = frame.resolution_frame_sample.xy;
@@ -118,8 +132,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // the pixel's ray: unproject its centre (or a jittered point) at depth 0 and 1
     var offset = vec3<f32>(0.5);
     if frame.resolution_frame_sample.w != 0u {
-        let h = hash(id.x ^ hash(id.y ^ hash(frame.resolution_frame_sample.z)));
-        offset = vec3<f32>(f32(h & 1023u), f32((h >> 10u) & 1023u), f32((h >> 20u) & 1023u)) / 1024.0;
+        offset = jitter(id.xy, frame.resolution_frame_sample.z, frame.sample);
     }
     let ndc = vec2<f32>(2.0 * (f32(id.x) + offset.x) / f32(size.x) - 1.0, 1.0 - 2.0 * (f32(id.y) + offset.y) / f32(size.y));
     let near = frame.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
@@ -161,7 +174,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let rgb = c_acc + t_acc * frame.background;
     let value = vec4<f32>(rgb, 1.0 - (t_acc.x + t_acc.y + t_acc.z) / 3.0);
     let index = id.y * size.x + id.x;
-    if frame.accumulate != 0u {
+    if frame.sample != 0u {
         accumulation[index] += value;
     } else {
         accumulation[index] = value;

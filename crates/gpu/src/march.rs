@@ -338,9 +338,9 @@ impl<'g> Prepared<'g> {
 
     /// Records one march of sample `sample` (added to the accumulation unless it is the first).
     pub fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, sample: u32) {
-        self.frame.resolution_frame_sample.z = self.seed ^ sample;
+        self.frame.resolution_frame_sample.z = self.seed;
         self.frame.resolution_frame_sample.w = u32::from(self.jitter);
-        self.frame.accumulate = u32::from(sample > 0);
+        self.frame.sample = sample;
         self.gpu
             .queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&self.frame));

@@ -103,7 +103,7 @@ fn mirrored_records_match_their_rust_layout() {
             world_from_clip,
             resolution_frame_sample,
             background,
-            accumulate
+            sample
         }),
     );
 }

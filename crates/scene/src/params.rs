@@ -260,8 +260,8 @@ impl LightParams {
 ///
 /// ```text
 ///  0 world_from_clip  mat4
-/// 64 resolution (w, h) uvec2, frame, sample
-/// 80 background  vec3            92 accumulate
+/// 64 resolution (w, h) uvec2, jitter key, jitter on
+/// 80 background  vec3            92 sample
 /// 96
 /// ```
 #[repr(C)]
@@ -269,12 +269,12 @@ impl LightParams {
 pub struct FrameParams {
     /// World from clip space: unprojecting (x, y, 0) and (x, y, 1) gives each pixel's ray.
     pub world_from_clip: Mat4,
-    /// Image width and height, the frame number and the sample index.
+    /// Image width and height, the jitter key (frame and seed) and 1 to jitter, 0 not to.
     pub resolution_frame_sample: UVec4,
     /// Background colour (linear).
     pub background: Vec3,
-    /// 0: the pass writes its sample to the accumulation buffer; 1: it adds to it.
-    pub accumulate: u32,
+    /// The sample's index: sample 0 writes the accumulation buffer, later ones add to it.
+    pub sample: u32,
 }
 
 impl FrameParams {
@@ -284,7 +284,7 @@ impl FrameParams {
             world_from_clip: RayGenerator::new(camera, width, height).world_from_clip(),
             resolution_frame_sample: UVec4::new(width, height, 0, 0),
             background,
-            accumulate: 0,
+            sample: 0,
         }
     }
 }

@@ -40,5 +40,5 @@ struct FrameParams {
     world_from_clip: mat4x4<f32>,
     resolution_frame_sample: vec4<u32>,
     background: vec3<f32>,
-    accumulate: u32,
+    sample: u32,
 }
