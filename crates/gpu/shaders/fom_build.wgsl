@@ -22,7 +22,7 @@ fn build(@builtin(global_invocation_id) id: vec3<u32>) {
     var a = array<f32, COEFFICIENTS>();
     let t_start = max(s.t0, ray.t0);
     if t_start < s.t1 {
-        let delta = p.step_local / max(s.k, 1e-20);
+        let delta = p.shadow_step_local / max(s.k, 1e-20);
         // optical thickness per unit opacity of one step, in the caster's local units
         let thickness = p.shadow_scale * s.k * delta;
         let depth_scale = 1.0 / (ray.t1 - ray.t0);

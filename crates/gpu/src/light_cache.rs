@@ -154,7 +154,7 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &crate::shadow::Bake) -> (Cach
         .transform_vector3(texture_jump)
         .length();
     let local = (p.local_per_texture * texture_jump).length();
-    record.samples = ((local / p.step_local).ceil() as u32).clamp(1, 1 << 16);
+    record.samples = ((local / p.shadow_step_local).ceil() as u32).clamp(1, 1 << 16);
     // from the light's side: the slices whose upstream point is already filled come later
     let slices: Vec<u32> = if jump[axis] > 0.0 {
         (0..=n[axis]).rev().collect()
@@ -238,7 +238,8 @@ pub(crate) fn near_steps(
         }
     }
     let alpha_max = opacity_max(c);
-    let per_step = alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.step_local;
+    let per_step =
+        alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.shadow_step_local;
     if per_step > NEAR_THRESHOLD {
         NEAR_STEPS
     } else {

@@ -46,7 +46,7 @@ fn mat4f(m: Mat4) -> String {
 /// `p` as a WGSL `ContainerParams(...)` constructor, field for field.
 pub(crate) fn container_literal(p: &ContainerParams) -> String {
     format!(
-        "ContainerParams({}, {}, {}, {}, {}, {}, {}u, vec4<u32>({}u, {}u, {}u, {}u), {}, {}, {}, {}u, {}, 0.0f, {}, 0.0f, {}, 0.0f)",
+        "ContainerParams({}, {}, {}, {}, {}, {}, {}u, vec4<u32>({}u, {}u, {}u, {}u), {}, {}, {}, {}u, {}, {}, {}, 0.0f, {}, 0.0f)",
         mat4f(p.texture_from_world),
         vec3f(p.local_per_texture),
         float(p.step_local),
@@ -63,6 +63,7 @@ pub(crate) fn container_literal(p: &ContainerParams) -> String {
         vec3f(p.velocity_scale),
         p.ramp_row,
         vec3f(p.builtin_light_dir),
+        float(p.shadow_step_local),
         vec3f(p.builtin_light),
         vec3f(p.ambient),
     )

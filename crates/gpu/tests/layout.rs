@@ -73,7 +73,7 @@ fn mirrored_records_match_their_rust_layout() {
             velocity_scale,
             ramp_row,
             builtin_light_dir,
-            _pad0,
+            shadow_step_local,
             builtin_light,
             _pad1,
             ambient,

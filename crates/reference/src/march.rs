@@ -322,7 +322,7 @@ impl Integrator<'_> {
                 continue;
             };
             let k = (v.params.local_per_texture * d).length();
-            let delta = v.params.step_local / k.max(1e-20) / self.step_scale;
+            let delta = v.params.shadow_step_local / k.max(1e-20) / self.step_scale;
             let scale = v.params.shadow_scale * k * delta;
             let mut s = s0 + if jitter { sampler.uniform() } else { 0.5 } * delta;
             while s < s1 {

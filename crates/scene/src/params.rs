@@ -37,7 +37,7 @@ pub mod flags {
 /// 128  biases   (color, incandescence, opacity, edge dropoff)   vec4
 /// 144  scales   (density, temperature, fuel, pressure)          vec4
 /// 160  velocity_scale       vec3                 172 ramp_row
-/// 176  builtin_light_dir    vec3 (to the light)  188 _pad0
+/// 176  builtin_light_dir    vec3 (to the light)  188 shadow_step_local
 /// 192  builtin_light        vec3 (colour·brightness) 204 _pad1
 /// 208  ambient              vec3 (colour·brightness) 220 _pad2
 /// 224
@@ -71,8 +71,8 @@ pub struct ContainerParams {
     pub ramp_row: u32,
     /// Unit world direction towards the built-in light.
     pub builtin_light_dir: Vec3,
-    /// Padding.
-    pub _pad0: f32,
+    /// Shadow rays' Δ in local units (`Container::shadow_step_local`).
+    pub shadow_step_local: f32,
     /// Colour · brightness of the built-in light.
     pub builtin_light: Vec3,
     /// Padding.
@@ -137,7 +137,7 @@ impl ContainerParams {
             } else {
                 Vec3::Y
             },
-            _pad0: 0.0,
+            shadow_step_local: container.shadow_step_local() as f32,
             builtin_light: Vec3::from(s.light_color) * s.light_brightness,
             _pad1: 0.0,
             ambient: Vec3::from(s.ambient_color) * s.ambient_brightness,

@@ -16,7 +16,7 @@ struct ContainerParams {
     velocity_scale: vec3<f32>,
     ramp_row: u32,
     builtin_light_dir: vec3<f32>,
-    _pad0: f32,
+    shadow_step_local: f32,
     builtin_light: vec3<f32>,
     _pad1: f32,
     ambient: vec3<f32>,

@@ -230,7 +230,7 @@ fn shadow_march(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: 
     if !(s.t0 < s.t1) {
         return vec4<f32>(tau, FAR);
     }
-    let delta = p.step_local / max(s.k, 1e-20);
+    let delta = p.shadow_step_local / max(s.k, 1e-20);
     let scale = p.shadow_scale * s.k * delta * p.sigma_per_alpha;
     var t = s.t0 + 0.5 * delta;
     var samples = 0u;
