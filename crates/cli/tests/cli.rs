@@ -419,8 +419,9 @@ fn ncache_sequences_render_and_report() {
             && text.contains("10x10x10"),
         "{text}"
     );
+    // the output folder does not exist: the render makes it
     let out = dir.join("out");
-    std::fs::create_dir_all(&out).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
     let pattern = out.join("f.####.png");
     let o = nimbus(&[
         "render",

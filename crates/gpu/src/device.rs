@@ -1,6 +1,9 @@
 //! Headless device setup: any adapter wgpu finds (a discrete or integrated GPU first; a CPU
 //! adapter such as Mesa's lavapipe is accepted), no window.
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
 /// Why no device could be made.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -33,7 +36,59 @@ pub struct Gpu {
     /// The features the device was created with (timestamp queries where the adapter has them).
     pub features: wgpu::Features,
     /// Why the device was lost, once it has been.
-    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    lost: Arc<Mutex<Option<String>>>,
+    /// The programs compiled so far ([`Gpu::program`]).
+    programs: Mutex<HashMap<ProgramKey, Arc<Program>>>,
+}
+
+/// Programs a [`Gpu`] keeps: a sequence's frames usually compose the same few shaders.
+const KEPT_PROGRAMS: usize = 16;
+
+type ProgramKey = (&'static str, String, Vec<wgpu::BindGroupLayoutEntry>);
+
+/// A compiled compute program: one WGSL module, the layout of its one bind group, and its
+/// pipelines, one per entry point and override values. The [`Gpu`] keeps it, so the frames of a
+/// sequence whose shaders come out the same (the grid changed, not the shading) compile nothing.
+#[derive(Debug)]
+pub struct Program {
+    /// The layout of its bind group.
+    pub layout: wgpu::BindGroupLayout,
+    label: &'static str,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: Mutex<HashMap<(&'static str, Vec<(&'static str, u64)>), wgpu::ComputePipeline>>,
+}
+
+impl Program {
+    /// The pipeline of `entry` with these override constants (compiled once).
+    pub fn pipeline(
+        &self,
+        device: &wgpu::Device,
+        entry: &'static str,
+        constants: &[(&'static str, f64)],
+    ) -> wgpu::ComputePipeline {
+        let key = (
+            entry,
+            constants.iter().map(|&(n, v)| (n, v.to_bits())).collect(),
+        );
+        let mut pipelines = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+        pipelines
+            .entry(key)
+            .or_insert_with(|| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(self.label),
+                    layout: Some(&self.pipeline_layout),
+                    module: &self.module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+            })
+            .clone()
+    }
 }
 
 /// How long one submission may run before nimbus calls the device hung.
@@ -82,7 +137,7 @@ impl Gpu {
                 adapter: info.name.clone(),
                 message: e.to_string(),
             })?;
-        let lost = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let lost = Arc::new(Mutex::new(None));
         let record = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
             if let Ok(mut slot) = record.lock() {
@@ -96,6 +151,7 @@ impl Gpu {
             limits,
             features,
             lost,
+            programs: Mutex::default(),
         })
     }
 
@@ -133,6 +189,47 @@ impl Gpu {
             .to_vec();
         buffer.unmap();
         Ok(data)
+    }
+
+    /// The program of WGSL `source` whose bind group has `entries`: compiled on first use, then
+    /// kept (up to [`KEPT_PROGRAMS`]; past that the store starts over).
+    pub fn program(
+        &self,
+        label: &'static str,
+        source: String,
+        entries: &[wgpu::BindGroupLayoutEntry],
+    ) -> Arc<Program> {
+        let key = (label, source, entries.to_vec());
+        let mut programs = self.programs.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = programs.get(&key) {
+            return p.clone();
+        }
+        let device = &self.device;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(key.1.as_str().into()),
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let program = Arc::new(Program {
+            layout,
+            label,
+            module,
+            pipeline_layout,
+            pipelines: Mutex::default(),
+        });
+        if programs.len() >= KEPT_PROGRAMS {
+            programs.clear();
+        }
+        programs.insert(key, program.clone());
+        program
     }
 
     /// One line naming the adapter: name, backend, device type, driver.

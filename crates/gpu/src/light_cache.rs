@@ -323,36 +323,15 @@ pub(crate) fn encode(
             count: None,
         },
     ]);
-    let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("light cache"),
-        entries: &entries,
-    });
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("light cache"),
-        source: wgpu::ShaderSource::Wgsl(source(&up.layout, plan).into()),
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("light cache"),
-        bind_group_layouts: &[Some(&bind_layout)],
-        immediate_size: 0,
-    });
+    let program = gpu.program("light cache", source(&up.layout, plan), &entries);
     let stride = std::mem::size_of::<SweepSlice>() as u64;
     for (n, bake) in plan.bakes.iter().enumerate() {
         let (record, fill) = layer_record(scene, &up.layout, bake);
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("light cache"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some(match fill {
-                Fill::Rays => "main",
-                Fill::Sweep { .. } => "sweep",
-            }),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[("LAYER", n as f64)],
-                ..Default::default()
-            },
-            cache: None,
-        });
+        let entry = match fill {
+            Fill::Rays => "main",
+            Fill::Sweep { .. } => "sweep",
+        };
+        let pipeline = program.pipeline(device, entry, &[("LAYER", n as f64)]);
         let v = record.resolution + 1;
         let (ring_bytes, dispatches) = match &fill {
             Fill::Rays => (16, vec![SweepSlice::new(0, 0, 0)]),
@@ -420,7 +399,7 @@ pub(crate) fn encode(
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("light cache"),
-            layout: &bind_layout,
+            layout: &program.layout,
             entries: &all,
         });
         match fill {

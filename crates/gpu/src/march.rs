@@ -239,10 +239,6 @@ impl<'g> Prepared<'g> {
                 limit: gpu.limits.max_storage_buffer_binding_size,
             });
         }
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("march"),
-            source: wgpu::ShaderSource::Wgsl(source(&up.layout, &cache.layers).into()),
-        });
         let entries = pass_layout_entries([
             wgpu::BindGroupLayoutEntry {
                 binding: 6,
@@ -256,24 +252,9 @@ impl<'g> Prepared<'g> {
             },
             storage_entry(7, false),
         ]);
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("march"),
-            entries: &entries,
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("march"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
         let compile = std::time::Instant::now();
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("march"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);
+        let pipeline = program.pipeline(device, "main", &[]);
         timings.march_compile = compile.elapsed().as_secs_f64();
         let frame = FrameParams::new(&scene.camera, w, h, Vec3::from(scene.render.background));
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -308,7 +289,7 @@ impl<'g> Prepared<'g> {
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("march"),
-            layout: &layout,
+            layout: &program.layout,
             entries: &all,
         });
         if let Some(e) = pollster::block_on(validation.pop()) {

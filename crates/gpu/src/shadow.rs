@@ -472,34 +472,9 @@ fn encode_maps(
 
     // build every map with its caster's pipeline
     let entries = atlas::pass_layout_entries([storage_entry(6, false)]);
-    let build_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("fom build"),
-        entries: &entries,
-    });
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("fom build"),
-        source: wgpu::ShaderSource::Wgsl(build_source(up, o).into()),
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("fom build"),
-        bind_group_layouts: &[Some(&build_layout)],
-        immediate_size: 0,
-    });
-    let mut pipelines: HashMap<u32, wgpu::ComputePipeline> = HashMap::new();
+    let build = gpu.program("fom build", build_source(up, o), &entries);
     for m in &maps {
-        let pipeline = pipelines.entry(m.caster).or_insert_with(|| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("fom build"),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some("build"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &[("CASTER", f64::from(m.caster))],
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        });
+        let pipeline = build.pipeline(device, "build", &[("CASTER", f64::from(m.caster))]);
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fom map"),
             contents: bytemuck::bytes_of(m),
@@ -514,14 +489,14 @@ fn encode_maps(
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fom build"),
-            layout: &build_layout,
+            layout: &build.layout,
             entries: &all,
         });
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("fom build"),
             timestamp_writes: None,
         });
-        pass.set_pipeline(pipeline);
+        pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind, &[]);
         pass.dispatch_workgroups(o.size.div_ceil(8), o.size.div_ceil(8), 1);
         drop(pass);
@@ -555,33 +530,17 @@ fn encode_maps(
         contents: bytemuck::cast_slice(&records),
         usage: wgpu::BufferUsages::STORAGE,
     });
-    let bake_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("fom bake"),
-        entries: &[
+    let bake = gpu.program(
+        "fom bake",
+        bake_source(o),
+        &[
             uniform_entry(0),
             storage_entry(1, true),
             storage_entry(2, true),
             atlas::cache_storage_entry(3),
         ],
-    });
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("fom bake"),
-        source: wgpu::ShaderSource::Wgsl(bake_source(o).into()),
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("fom bake"),
-        layout: Some(
-            &device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("fom bake"),
-                bind_group_layouts: &[Some(&bake_layout)],
-                immediate_size: 0,
-            }),
-        ),
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
+    );
+    let pipeline = bake.pipeline(device, "main", &[]);
     for b in &bakes {
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fom bake"),
@@ -590,7 +549,7 @@ fn encode_maps(
         });
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fom bake"),
-            layout: &bake_layout,
+            layout: &bake.layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,

@@ -78,8 +78,8 @@ pub fn srgb_decode(encoded: f32) -> f32 {
     }
 }
 
-/// Writes `image` to `path` (PNG or EXR by extension) through a temporary file and a rename.
-/// `background` un-composites the PNG's straight alpha; `settings` (TOML) goes into the EXR header.
+/// Writes `image` to `path` (PNG or EXR by extension) through a temporary file and a rename,
+/// creating the folders above it (`-o out/frame.####.exr` makes `out/`). `background` un-composites the PNG's straight alpha; `settings` (TOML) goes into the EXR header.
 pub fn write(
     path: &Path,
     image: &Image,
@@ -94,6 +94,9 @@ pub fn write(
     tmp_name.push(name);
     tmp_name.push(format!(".{}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+    }
     let result = match kind {
         Kind::Png => write_png(&tmp, image, background),
         Kind::Exr => write_exr(&tmp, image, settings),
