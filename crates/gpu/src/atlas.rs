@@ -231,6 +231,42 @@ pub(crate) fn check_3d(
     Ok(())
 }
 
+/// The memory an upload of `texels` atlas texels takes: the host packs each texel as 16 bytes (32
+/// with velocity or falloff) and converts it to half floats (8 more, 16 with extras); on a CPU
+/// adapter (lavapipe) the textures live in host memory too.
+fn upload_bytes(texels: u64, extras: bool, cpu_adapter: bool) -> u64 {
+    let mut per_texel = 16 + 8;
+    if extras {
+        per_texel += 16 + 8;
+    }
+    if cpu_adapter {
+        per_texel += if extras { 16 } else { 8 };
+    }
+    texels.saturating_mul(per_texel)
+}
+
+/// Refuses an upload that would not fit in the memory the machine has available: a 1024³ grid
+/// needs 24–64 GiB ([`upload_bytes`]), and a clear error (in auto mode, the reference) is better
+/// than the kernel's out-of-memory kill.
+fn check_host_memory(gpu: &Gpu, texels: u64, extras: bool) -> Result<(), Error> {
+    let Some(available) = crate::device::available_memory() else {
+        return Ok(());
+    };
+    let bytes = upload_bytes(
+        texels,
+        extras,
+        gpu.info.device_type == wgpu::DeviceType::Cpu,
+    );
+    if bytes > available {
+        return Err(Error::HostMemory {
+            what: format!("uploading the grids ({texels} atlas texels)"),
+            bytes,
+            available,
+        });
+    }
+    Ok(())
+}
+
 impl Uploaded {
     pub(crate) fn new(gpu: &Gpu, scene: &Scene) -> Result<Self, Error> {
         let (device, queue) = (&gpu.device, &gpu.queue);
@@ -242,13 +278,15 @@ impl Uploaded {
         }
         let slots = &layout.slots;
         let atlas = layout.atlas;
-        let texel_count = (atlas.x * atlas.y * atlas.z) as usize;
-        let mut grid_texels = vec![[0.0f32; 4]; texel_count];
         // without a velocity or falloff grid anywhere every extras texel is (0, 0, 0, 1): one
         // texel says the same (lookups clamp), and the atlas costs nothing
         let any_extras = containers
             .iter()
             .any(|c| c.grids.velocity.is_some() || c.grids.falloff.is_some());
+        let atlas_texels = atlas.as_u64vec3().element_product();
+        check_host_memory(gpu, atlas_texels, any_extras)?;
+        let texel_count = atlas_texels as usize;
+        let mut grid_texels = vec![[0.0f32; 4]; texel_count];
         let extras_size = if any_extras { atlas } else { UVec3::ONE };
         let mut extra_texels =
             vec![[0.0, 0.0, 0.0, 1.0f32]; (extras_size.x * extras_size.y * extras_size.z) as usize];
@@ -523,5 +561,23 @@ pub(crate) fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
             min_binding_size: None,
         },
         count: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_1024_cubed_upload_is_counted_before_anything_is_allocated() {
+        let gib = 1u64 << 30;
+        assert_eq!(upload_bytes(1 << 30, false, false), 24 * gib);
+        assert_eq!(upload_bytes(1 << 30, false, true), 32 * gib);
+        assert_eq!(upload_bytes(1 << 30, true, true), 64 * gib);
+        assert_eq!(upload_bytes(u64::MAX, true, true), u64::MAX);
+        // Linux says what it has
+        if cfg!(target_os = "linux") {
+            assert!(crate::device::available_memory().is_some_and(|b| b > 0));
+        }
     }
 }

@@ -91,6 +91,15 @@ impl Program {
     }
 }
 
+/// The memory the machine has available now (Linux: `MemAvailable` of /proc/meminfo), in
+/// bytes; `None` where it cannot tell.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
 /// How long one submission may run before nimbus calls the device hung.
 pub const SUBMISSION_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
 

@@ -50,6 +50,16 @@ pub enum Error {
         /// The limit.
         limit: u64,
     },
+    /// Uploading would take more memory than the machine has available.
+    #[error("{what} needs {bytes} bytes of memory, more than the {available} bytes available")]
+    HostMemory {
+        /// What it is.
+        what: String,
+        /// What it needs.
+        bytes: u64,
+        /// What the machine has available.
+        available: u64,
+    },
     /// The device was lost, ran out of memory or a readback failed.
     #[error("the GPU failed: {0}")]
     Device(String),
