@@ -54,6 +54,8 @@ pub(crate) struct Layout {
     /// Per container, the shadow samples the march takes exactly before it reads the light cache
     /// ([`crate::light_cache::near_steps`]).
     pub near_steps: Vec<u32>,
+    /// Whether each container is dense ([`crate::light_cache::dense`]).
+    pub dense: Vec<bool>,
     /// Per container, its shadow_diffusion in [0, 1].
     pub diffusion: Vec<f32>,
     /// Per container, the cells of its light cache layers ([`crate::light_cache::cells`]).
@@ -161,7 +163,13 @@ impl Layout {
             .zip(&textures)
             .map(|((c, p), t)| crate::light_cache::near_steps(c, p, t))
             .collect();
+        let dense = containers
+            .iter()
+            .zip(&params)
+            .map(|(c, p)| crate::light_cache::dense(c, p))
+            .collect();
         Self {
+            dense,
             cache_cells: containers
                 .iter()
                 .map(|c| crate::light_cache::cells(c.resolution))

@@ -131,10 +131,10 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &crate::shadow::Bake) -> (Cach
         LightRef::Builtin => Some(p.builtin_light_dir),
         LightRef::Scene(j) => (up.lights[j].kind == 0).then(|| -up.lights[j].direction),
     };
-    // a receiver that takes near samples (dense, or textured opacity) keeps one ray per vertex:
-    // the interpolation between slices would blur the detail the near samples are there for, and
-    // in a dense medium the rays stop early anyway
-    let Some(to_light) = to_light.filter(|_| up.near_steps[bake.receiver] == 0) else {
+    // a dense receiver keeps one ray per vertex: its rays stop early, and the sweep's
+    // interpolation between slices cost the cloud of the shared data 2.7 dB (a receiver whose near
+    // samples are for texture detail sweeps: the three-container preset's cache 10.6 → 3.9 s)
+    let Some(to_light) = to_light.filter(|_| !up.dense[bake.receiver]) else {
         return (record, Fill::Rays);
     };
     let voxels = p.texture_from_world.transform_vector3(to_light) * n.as_vec3();
@@ -237,14 +237,14 @@ pub(crate) fn near_steps(
             return NEAR_STEPS;
         }
     }
+    if dense(c, p) { NEAR_STEPS } else { 0 }
+}
+
+/// Whether one shadow step of the container can hold an optical depth over [`NEAR_THRESHOLD`].
+pub(crate) fn dense(c: &nimbus_scene::fluid::Container, p: &ContainerParams) -> bool {
     let alpha_max = opacity_max(c);
-    let per_step =
-        alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.shadow_step_local;
-    if per_step > NEAR_THRESHOLD {
-        NEAR_STEPS
-    } else {
-        0
-    }
+    alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.shadow_step_local
+        > NEAR_THRESHOLD
 }
 
 /// The largest opacity the container's grids can produce: its opacity ramp up to the largest input
