@@ -46,6 +46,9 @@ const KEPT_PROGRAMS: usize = 16;
 
 type ProgramKey = (&'static str, String, Vec<wgpu::BindGroupLayoutEntry>);
 
+/// A pipeline of a program: its entry point and override constants (as bits).
+type PipelineKey = (&'static str, Vec<(&'static str, u64)>);
+
 /// A compiled compute program: one WGSL module, the layout of its one bind group, and its
 /// pipelines, one per entry point and override values. The [`Gpu`] keeps it, so the frames of a
 /// sequence whose shaders come out the same (the grid changed, not the shading) compile nothing.
@@ -56,7 +59,7 @@ pub struct Program {
     label: &'static str,
     module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(&'static str, Vec<(&'static str, u64)>), wgpu::ComputePipeline>>,
+    pipelines: Mutex<HashMap<PipelineKey, wgpu::ComputePipeline>>,
 }
 
 impl Program {
