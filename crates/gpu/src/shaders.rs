@@ -104,15 +104,20 @@ pub fn prelude() -> String {
 /// 30 % slower with the buffer). A `const` array takes lavapipe minutes to compile.
 pub fn permutation(storage: bool) -> String {
     if storage {
-        return "@group(0) @binding(9) var<storage, read> PERMUTATION: array<u32, 512>;\n".into();
+        return "@group(0) @binding(9) var<storage, read> PERMUTATION: array<u32, 512>;\n\
+                fn perm(i: i32) -> i32 {\n    return i32(PERMUTATION[u32(i & 511)]);\n}\n"
+            .into();
     }
-    let table: Vec<String> = texture::PERMUTATION
-        .iter()
-        .map(|v| format!("{v}u"))
+    // the 256 entries (0..=255) four to a word: 64 words to initialise per invocation, not 512
+    let words: Vec<String> = texture::PERMUTATION[..256]
+        .chunks(4)
+        .map(|c| format!("{}u", c[0] | c[1] << 8 | c[2] << 16 | c[3] << 24))
         .collect();
     format!(
-        "var<private> PERMUTATION: array<u32, 512> = array<u32, 512>({});\n",
-        table.join(", ")
+        "var<private> PERMUTATION: array<u32, 64> = array<u32, 64>({});\n\
+         fn perm(i: i32) -> i32 {{\n    let j = u32(i & 255);\n    \
+         return i32((PERMUTATION[j >> 2u] >> ((j & 3u) * 8u)) & 255u);\n}}\n",
+        words.join(", ")
     )
 }
 

@@ -110,11 +110,20 @@ impl<'a> Volume<'a> {
         shading::input_bias(x, self.params.biases[which])
     }
 
-    /// The texture's value at `u` (1 without a texture).
+    /// The texture's value at `u` (1 without a texture, or where it cannot change anything: it
+    /// scales the inputs it is on, so where each of them is 0 its value does not matter; the
+    /// GPU's `touches_texture`).
     fn texture_at(&self, u: Vec3) -> f32 {
         let Some(t) = &self.texture else {
             return 1.0;
         };
+        let touches = (0..3).any(|w| {
+            let input = self.inputs[w];
+            t.gains[w] != 0.0 && shading::input_value(input, u, &self.values(input, u)) != 0.0
+        });
+        if !touches {
+            return 1.0;
+        }
         let velocity = match (t.grid_coordinates, &self.grids.velocity) {
             (1, Some(v)) => {
                 Vec3::from(v.sample(u, self.interpolation)) * self.params.velocity_scale

@@ -30,10 +30,6 @@ const TEXTURE_VOLUME_WAVE: u32 = 2u;
 const TEXTURE_WISPY: u32 = 3u;
 const TEXTURE_SPACE_TIME: u32 = 4u;
 
-fn perm(i: i32) -> i32 {
-    return i32(PERMUTATION[u32(i & 511)]);
-}
-
 fn fade(t: f32) -> f32 {
     return t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
 }

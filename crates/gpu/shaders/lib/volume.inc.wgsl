@@ -142,11 +142,21 @@ fn here(p: ContainerParams, slot: Slot, tx: TextureParams, u: vec3<f32>) -> Here
     if uses_extras(p) || (textured && tx.grid_coordinates != 0u) {
         e = reconstruct(extras, p, slot.origin_z, u);
     }
+    let g = GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz));
     var tex = 1.0;
-    if textured {
+    if textured && touches_texture(p, tx, u, g) {
         tex = texture_value(tx, texture_point(tx, (u - 0.5) * p.local_per_texture, e.xyz));
     }
-    return Here(GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz)), e.w, tex);
+    return Here(g, e.w, tex);
+}
+
+// Whether the texture can change anything at u: it scales the inputs it is on, so where each of
+// them is 0 its value does not matter (mirrors Volume::texture_at). Skipped where a whole SIMD
+// group of invocations agrees: S1b + 4 octaves of Perlin on opacity 633 → 543 ms a frame.
+fn touches_texture(p: ContainerParams, tx: TextureParams, u: vec3<f32>, g: GridValues) -> bool {
+    return (tx.gains.x != 0.0 && input_value(p.inputs.x, u, g) != 0.0)
+        || (tx.gains.y != 0.0 && input_value(p.inputs.y, u, g) != 0.0)
+        || (tx.gains.z != 0.0 && input_value(p.inputs.z, u, g) != 0.0);
 }
 
 // Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input`, times the texture's
