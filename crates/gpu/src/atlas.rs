@@ -199,7 +199,6 @@ pub(crate) struct Uploaded {
     pub extras: wgpu::TextureView,
     pub ramps: wgpu::TextureView,
     pub sampler: wgpu::Sampler,
-    pub permutation: wgpu::Buffer,
 }
 
 fn texels(data: &[[f32; 4]]) -> Vec<u8> {
@@ -429,13 +428,7 @@ impl Uploaded {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let permutation = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("texture permutation"),
-            contents: bytemuck::cast_slice(nimbus_scene::texture::PERMUTATION.as_slice()),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
         Ok(Self {
-            permutation,
             layout,
             bricks,
             grids,
@@ -461,12 +454,8 @@ impl Uploaded {
     }
 
     /// The bind group entries of the volume data (bindings 1–5 of march.wgsl and shadow.wgsl).
-    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 6] {
+    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 5] {
         [
-            wgpu::BindGroupEntry {
-                binding: 9,
-                resource: self.permutation.as_entire_binding(),
-            },
             wgpu::BindGroupEntry {
                 binding: 1,
                 resource: self.bricks.as_entire_binding(),
@@ -518,7 +507,7 @@ pub(crate) fn cache_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 /// The bind group layout entries of the volume data (bindings 1–5).
-pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
+pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
     let texture = |binding, dimension| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -530,7 +519,6 @@ pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
         count: None,
     };
     [
-        storage_entry(9, true),
         storage_entry(1, true),
         texture(2, wgpu::TextureViewDimension::D3),
         texture(3, wgpu::TextureViewDimension::D3),

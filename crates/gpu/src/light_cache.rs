@@ -286,7 +286,7 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
         shaders::prelude().as_str(),
         shaders::PARAMS,
         shaders::SHADING,
-        &shaders::permutation(true),
+        &shaders::permutation(),
         shaders::TEXTURE,
         shaders::VOLUME,
         &scene_block::constants(up),

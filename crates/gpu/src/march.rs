@@ -72,7 +72,7 @@ pub(crate) fn source(up: &Layout, layers: &shadow::Layers) -> String {
         shaders::prelude().as_str(),
         shaders::PARAMS,
         shaders::SHADING,
-        &shaders::permutation(false),
+        &shaders::permutation(),
         shaders::TEXTURE,
         shaders::VOLUME,
         &scene_block::constants(up),

@@ -96,27 +96,25 @@ pub fn prelude() -> String {
     out
 }
 
-/// The declaration of the noise table `PERMUTATION` (texture::PERMUTATION) that
-/// lib/texture.inc.wgsl reads, for a shader that includes it. `var<private>` (an array of
-/// constants per invocation) is fastest for the march, whose invocations take hundreds of samples
-/// each; a storage buffer at binding 9 (`storage`) for the light cache, whose invocations take a
-/// few (S1b with 4 octaves of Perlin on opacity: cache 5.7 s → 0.8 s on lavapipe; the march is
-/// 30 % slower with the buffer). A `const` array takes lavapipe minutes to compile.
-pub fn permutation(storage: bool) -> String {
-    if storage {
-        return "@group(0) @binding(9) var<storage, read> PERMUTATION: array<u32, 512>;\n\
-                fn perm(i: i32) -> i32 {\n    return i32(PERMUTATION[u32(i & 511)]);\n}\n"
-            .into();
-    }
-    // the 256 entries (0..=255) four to a word: 64 words to initialise per invocation, not 512
-    let words: Vec<String> = texture::PERMUTATION[..256]
-        .chunks(4)
-        .map(|c| format!("{}u", c[0] | c[1] << 8 | c[2] << 16 | c[3] << 24))
+/// The noise table (texture::PERMUTATION) as lib/texture.inc.wgsl reads it: `perm2(i)` =
+/// (p[i], p[i + 1]) and `perm(i)` = p[i], from a `var<private>` array of 128 words, entry i
+/// holding p[i] and p[i + 1] in 16 bits, two entries a word. On lavapipe this beat every other
+/// place measured (S1b with 4 octaves of Perlin on opacity, one frame; the light cache alike):
+/// the 512-word private table 633 ms (and 5 s of compile), a storage buffer 30 % slower, a
+/// workgroup copy 674 ms, four entries a word 549 ms, pairs 462 ms. A `const` array takes
+/// lavapipe minutes to compile.
+pub fn permutation() -> String {
+    let p = &texture::PERMUTATION;
+    let pair = |i: usize| p[i] | p[i + 1] << 8;
+    let words: Vec<String> = (0..128)
+        .map(|j| format!("{}u", pair(2 * j) | pair(2 * j + 1) << 16))
         .collect();
     format!(
-        "var<private> PERMUTATION: array<u32, 64> = array<u32, 64>({});\n\
-         fn perm(i: i32) -> i32 {{\n    let j = u32(i & 255);\n    \
-         return i32((PERMUTATION[j >> 2u] >> ((j & 3u) * 8u)) & 255u);\n}}\n",
+        "var<private> PERMUTATION: array<u32, 128> = array<u32, 128>({});\n\
+         fn perm2(i: i32) -> vec2<i32> {{\n    let j = u32(i & 255);\n    \
+         let w = PERMUTATION[j >> 1u] >> ((j & 1u) * 16u);\n    \
+         return vec2<i32>(i32(w & 255u), i32((w >> 8u) & 255u));\n}}\n\
+         fn perm(i: i32) -> i32 {{\n    return perm2(i).x;\n}}\n",
         words.join(", ")
     )
 }
@@ -142,7 +140,7 @@ pub fn all() -> Vec<(&'static str, String)> {
         ),
         (
             "texture",
-            [prelude().as_str(), &permutation(false), SHADING, TEXTURE].concat(),
+            [prelude().as_str(), &permutation(), SHADING, TEXTURE].concat(),
         ),
         (
             "eval_shading",

@@ -305,7 +305,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         &constants(o),
         shaders::PARAMS,
         shaders::SHADING,
-        &shaders::permutation(false),
+        &shaders::permutation(),
         shaders::TEXTURE,
         shaders::VOLUME,
         &scene_block::constants(up),

@@ -156,7 +156,7 @@ fn gpu_texture(
 ) -> Vec<f32> {
     let source = [
         shaders::prelude().as_str(),
-        &shaders::permutation(false),
+        &shaders::permutation(),
         shaders::SHADING,
         shaders::TEXTURE,
         &format!(

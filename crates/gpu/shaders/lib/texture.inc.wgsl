@@ -1,7 +1,7 @@
 // Maya's built-in fluid textures, mirroring nimbus_scene::texture operation for operation (the CPU
 // version is the definition; crates/gpu/tests/agreement.rs holds them together). TIME_DIRECTION
-// and WISPY_* come from the prelude Rust emits, PERMUTATION from shaders::permutation (a private
-// array or a storage buffer, as the pass chooses). No entry points.
+// and WISPY_* come from the prelude Rust emits, perm and perm2 (the noise table) from
+// shaders::permutation. No entry points.
 
 // mirrors nimbus_scene::texture::TextureParams (emitted per container as a constant)
 struct TextureParams {
@@ -65,21 +65,23 @@ fn perlin3(p: vec3<f32>) -> f32 {
     let u = fade(x);
     let v = fade(y);
     let w = fade(z);
-    let a = perm(xi) + yi;
-    let aa = perm(a) + zi;
-    let ab = perm(a + 1) + zi;
-    let b = perm(xi + 1) + yi;
-    let ba = perm(b) + zi;
-    let bb = perm(b + 1) + zi;
+    // the permutation in pairs (p[i], p[i + 1]): 7 lookups instead of 14, the same values
+    let px = perm2(xi);
+    let pa = perm2(px.x + yi);
+    let pb = perm2(px.y + yi);
+    let haa = perm2(pa.x + zi);
+    let hab = perm2(pa.y + zi);
+    let hba = perm2(pb.x + zi);
+    let hbb = perm2(pb.y + zi);
     return lerp1(
         lerp1(
-            lerp1(grad3(perm(aa), x, y, z), grad3(perm(ba), x - 1.0, y, z), u),
-            lerp1(grad3(perm(ab), x, y - 1.0, z), grad3(perm(bb), x - 1.0, y - 1.0, z), u),
+            lerp1(grad3(haa.x, x, y, z), grad3(hba.x, x - 1.0, y, z), u),
+            lerp1(grad3(hab.x, x, y - 1.0, z), grad3(hbb.x, x - 1.0, y - 1.0, z), u),
             v,
         ),
         lerp1(
-            lerp1(grad3(perm(aa + 1), x, y, z - 1.0), grad3(perm(ba + 1), x - 1.0, y, z - 1.0), u),
-            lerp1(grad3(perm(ab + 1), x, y - 1.0, z - 1.0), grad3(perm(bb + 1), x - 1.0, y - 1.0, z - 1.0), u),
+            lerp1(grad3(haa.y, x, y, z - 1.0), grad3(hba.y, x - 1.0, y, z - 1.0), u),
+            lerp1(grad3(hab.y, x, y - 1.0, z - 1.0), grad3(hbb.y, x - 1.0, y - 1.0, z - 1.0), u),
             v,
         ),
         w,
