@@ -181,3 +181,59 @@ fn every_shared_file_renders_alike_on_gpu_and_reference() {
     say(&table.join("\n"));
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// A damaged tree whose root child has moved far away (what a few overwritten bytes early in a
+/// file can do, while the header and `nimbus info` look the same) declares a huge, almost empty
+/// box. Within the dense limit it renders: the GPU refuses a texture that wide, auto falls back to
+/// the reference, and the reference skips the empty bricks on every ray. Past the limit it is
+/// refused with the file's name. Never a hang, a panic or an out-of-memory kill.
+#[test]
+fn a_root_child_moved_far_away_renders_or_is_refused() {
+    let Some(data) = std::env::var_os("NIMBUS_SHARED_DATA").map(PathBuf::from) else {
+        say("NIMBUS_SHARED_DATA unset: skipped a_root_child_moved_far_away_renders_or_is_refused");
+        return;
+    };
+    let bytes = std::fs::read(data.join("vdb/vpt_box.vdb")).unwrap();
+    // the box's voxels span [-10, 10]: its root children sit at the octants around 0, one of
+    // them at (-4096, -4096, -4096), a pattern the file holds once
+    let at = |x: i32, y: i32, z: i32| [x, y, z].iter().flat_map(|v| v.to_le_bytes()).collect();
+    let child: Vec<u8> = at(-4096, -4096, -4096);
+    let found: Vec<usize> = (0..bytes.len() - 12)
+        .filter(|&i| bytes[i..i + 12] == child[..])
+        .collect();
+    assert_eq!(found.len(), 1, "the root child origin is not where it was");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/far_child");
+    std::fs::create_dir_all(&dir).unwrap();
+    let moved = |name: &str, x: i32| {
+        let mut damaged = bytes.clone();
+        damaged[found[0]..found[0] + 12].copy_from_slice(&at(x, -4096, -4096));
+        let path = dir.join(name);
+        std::fs::write(&path, damaged).unwrap();
+        path
+    };
+    // 64 root nodes away: a 266,261 × 21 × 21 box, 117 M voxels, 3 filled corners of it
+    let near = moved("near.vdb", -4096 - (64 << 12));
+    let out = dir.join("near.png");
+    for renderer in ["auto", "reference"] {
+        let o = nimbus(&[
+            "render",
+            near.to_str().unwrap(),
+            "--renderer",
+            renderer,
+            "--res",
+            "32x24",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{renderer}: {}", stderr(&o));
+    }
+    // 4096 root nodes away: a 16.8 M × 21 × 21 box, past the dense limit (2^30 values)
+    let far = moved("far.vdb", -4096 - (4096 << 12));
+    let o = nimbus(&["render", far.to_str().unwrap(), "--res", "32x24"]);
+    let message = stderr(&o);
+    assert!(!o.status.success(), "{message}");
+    assert!(
+        message.contains(far.to_str().unwrap()) && message.contains("1073741824"),
+        "{message}"
+    );
+}
