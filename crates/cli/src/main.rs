@@ -28,7 +28,25 @@ enum Command {
     Bench(cmd::bench::Args),
 }
 
+/// Mesa's device-select Vulkan layer asks a Wayland compositor which GPU is the default and, on
+/// a machine without one, prints `error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment.` twice on every GPU run. nimbus picks its adapter itself, so the layer is off
+/// (`NODEVICE_SELECT`) unless the user set it up (`MESA_VK_DEVICE_SELECT`, `NODEVICE_SELECT`).
+#[allow(
+    unsafe_code,
+    reason = "set_var is sound here: it runs first in main, before any other thread exists"
+)]
+fn quiet_device_select() {
+    if std::env::var_os("MESA_VK_DEVICE_SELECT").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        // SAFETY: no other thread exists yet to read the environment concurrently.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_device_select();
     // Any error exits with status 1, argument errors included (clap's own is 2).
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

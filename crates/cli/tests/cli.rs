@@ -81,6 +81,8 @@ fn every_example_renders() {
         ]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         assert!(out.is_file());
+        // stderr holds nimbus's own lines only (Mesa's device-select layer is kept quiet)
+        assert!(!stderr(&o).contains("XDG_RUNTIME_DIR"), "{}", stderr(&o));
     }
 }
 

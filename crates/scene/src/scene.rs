@@ -94,7 +94,7 @@ pub enum SceneError {
         message: String,
     },
     /// A grid source failed to load.
-    #[error("{path}: container `{container}`: {message}")]
+    #[error("{}", source_text(path, container, message))]
     Source {
         /// The scene file.
         path: PathBuf,
@@ -103,6 +103,16 @@ pub enum SceneError {
         /// The loader's error, with its own file path.
         message: String,
     },
+}
+
+/// `path: container `c`: message`, naming the file once where the message already starts with it
+/// (a .vdb or .xml rendered directly is its own scene file).
+fn source_text(path: &Path, container: &str, message: &str) -> String {
+    let prefix = format!("{}: ", path.display());
+    match message.strip_prefix(&prefix) {
+        Some(rest) => format!("{prefix}container `{container}`: {rest}"),
+        None => format!("{prefix}container `{container}`: {message}"),
+    }
 }
 
 /// The whole scene file.
