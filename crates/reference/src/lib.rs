@@ -58,6 +58,17 @@ impl Default for Options {
 
 /// Renders `scene`; `progress` is told how many rows are done.
 pub fn render(scene: &Scene, options: &Options, progress: &(dyn Fn(u32) + Sync)) -> Image {
+    render_samples(scene, options, 0..scene.render.spp.max(1), progress)
+}
+
+/// Renders samples `samples` of every pixel of `scene` and averages them: sample `s` is the same
+/// whichever range holds it, so the samples of a progressive render add up to [`render`]'s.
+pub fn render_samples(
+    scene: &Scene,
+    options: &Options,
+    samples: std::ops::Range<u32>,
+    progress: &(dyn Fn(u32) + Sync),
+) -> Image {
     let r = &scene.render;
     let (width, height) = (r.width, r.height);
     let rays = RayGenerator::new(&scene.camera, width, height);
@@ -88,7 +99,7 @@ pub fn render(scene: &Scene, options: &Options, progress: &(dyn Fn(u32) + Sync))
             for (x, out) in row.iter_mut().enumerate() {
                 let x = x as u32;
                 let (mut c_sum, mut t_sum) = (Vec3::ZERO, Vec3::ZERO);
-                for sample in 0..r.spp {
+                for sample in samples.clone() {
                     let mut sampler = Sampler::new(x, y, r.frame, sample, r.seed);
                     let (dx, dy) = if r.jitter {
                         pixel_offset(options.filter, &mut sampler)
@@ -100,7 +111,7 @@ pub fn render(scene: &Scene, options: &Options, progress: &(dyn Fn(u32) + Sync))
                     c_sum += c;
                     t_sum += t;
                 }
-                let n = r.spp as f32;
+                let n = samples.len().max(1) as f32;
                 let (c, t) = (c_sum / n, t_sum / n);
                 let rgb = c + t * background;
                 *out = [rgb.x, rgb.y, rgb.z, 1.0 - t.element_sum() / 3.0];

@@ -1,11 +1,12 @@
-//! `nimbus render`: a scene file or a grid file to an image.
+//! `nimbus render`: a scene file or a grid file to an image. The render itself is
+//! nimbus_render's (the renderer choice and its fallback, the options' checks, the samples);
+//! this file is the command line around it: arguments, frames, output files, progress.
 
 use anyhow::{Context, Result, bail};
 use nimbus_io::scene::{FileLoader, Overrides};
 use nimbus_reference::{Options, PixelFilter, ShadowRays};
+use nimbus_render::{Engine, RenderOptions, Session, settings_toml};
 use nimbus_scene::frames::{FrameRange, has_frame_pattern, substitute_frame};
-use nimbus_scene::image::Image;
-use nimbus_scene::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -20,37 +21,12 @@ pub enum Renderer {
     Reference,
 }
 
-/// The renderer a run settled on.
-pub enum Engine {
-    /// The GPU, on this device.
-    Gpu(Box<nimbus_gpu::Gpu>),
-    /// The CPU reference.
-    Reference,
-}
-
-impl Engine {
-    /// Resolves `choice`: `auto` falls back to the reference with a one-line notice.
-    pub fn new(choice: Renderer) -> Result<Self> {
-        match choice {
-            Renderer::Reference => Ok(Self::Reference),
-            Renderer::Gpu => Ok(Self::Gpu(Box::new(
-                nimbus_gpu::Gpu::new().context("--renderer gpu")?,
-            ))),
-            Renderer::Auto => match nimbus_gpu::Gpu::new() {
-                Ok(gpu) => Ok(Self::Gpu(Box::new(gpu))),
-                Err(e) => {
-                    eprintln!("notice: {e}; rendering with the CPU reference");
-                    Ok(Self::Reference)
-                }
-            },
-        }
-    }
-
-    /// "gpu" or "reference".
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::Gpu(_) => "gpu",
-            Self::Reference => "reference",
+impl From<Renderer> for nimbus_render::Renderer {
+    fn from(r: Renderer) -> Self {
+        match r {
+            Renderer::Auto => Self::Auto,
+            Renderer::Gpu => Self::Gpu,
+            Renderer::Reference => Self::Reference,
         }
     }
 }
@@ -153,12 +129,19 @@ pub fn run(args: Args) -> Result<()> {
     if args.spp == Some(0) {
         bail!("--spp must be at least 1");
     }
-    if !(args.fluid_scale >= 0.05 && args.fluid_scale <= 1.0) {
-        bail!("--fluid-scale {} is outside [0.05, 1]", args.fluid_scale);
-    }
-    if !(args.step_scale > 0.0 && args.step_scale <= 64.0) {
-        bail!("--step-scale {} is outside (0, 64]", args.step_scale);
-    }
+    let options = RenderOptions {
+        renderer: args.renderer.into(),
+        fluid_scale: args.fluid_scale,
+        reference: Options {
+            step_scale: args.step_scale,
+            shadow_rays: args.shadow_rays,
+            filter: match args.filter {
+                Filter::Box => PixelFilter::Box,
+                Filter::Gaussian => PixelFilter::Gaussian,
+            },
+        },
+    };
+    options.validate()?;
     let output = match &args.output {
         Some(p) => p.clone(),
         None => default_output(&args.input, args.frames.is_some())?,
@@ -190,16 +173,11 @@ pub fn run(args: Args) -> Result<()> {
         camera: args.camera.clone(),
     };
     let loader = FileLoader::default();
-    let options = Options {
-        step_scale: args.step_scale,
-        shadow_rays: args.shadow_rays,
-        filter: match args.filter {
-            Filter::Box => PixelFilter::Box,
-            Filter::Gaussian => PixelFilter::Gaussian,
-        },
-    };
     let sequence = frames.len() > 1;
-    let mut engine = Engine::new(args.renderer)?;
+    let (engine, notice) = Engine::new(options.renderer).context("--renderer gpu")?;
+    if let Some(notice) = notice {
+        eprintln!("notice: {notice}");
+    }
     let bar = progress_bar(frames.len() as u64, "frames");
     for frame in frames.frames() {
         let out = PathBuf::from(substitute_frame(&pattern, frame));
@@ -211,54 +189,44 @@ pub fn run(args: Args) -> Result<()> {
             .resolve(frame, &overrides, &loader)
             .with_context(|| format!("frame {frame}"))?;
         scene.render.jitter = !args.no_jitter;
+        let spp = scene.render.spp.max(1);
         let start = Instant::now();
-        let mut image = None;
-        if let Engine::Gpu(gpu) = &engine {
-            let gpu_options = nimbus_gpu::march::Options {
-                fluid_scale: args.fluid_scale,
-                ..Default::default()
-            };
-            let rendered = if nimbus_gpu::march::renders_empty(&scene) {
-                nimbus_gpu::march::render(gpu, &scene, &gpu_options)
-            } else {
-                nimbus_gpu::march::Prepared::new(gpu, &scene, &gpu_options).and_then(|mut p| {
-                    let prepared = start.elapsed().as_secs_f64();
-                    let i = p.render(scene.render.spp)?;
-                    if args.verbose {
-                        bar.suspend(|| {
-                            eprintln!(
-                                "gpu: prepare {prepared:.2} s ({}), {} frame(s) {:.2} s",
-                                p.timings,
-                                scene.render.spp,
-                                start.elapsed().as_secs_f64() - prepared
-                            )
-                        });
-                    }
-                    Ok(i)
-                })
-            };
-            match rendered {
-                Ok(i) => image = Some(i),
-                Err(e) if args.renderer == Renderer::Gpu => {
-                    return Err(e).with_context(|| format!("frame {frame} on {}", gpu.info.name));
-                }
-                Err(e) => {
-                    bar.suspend(|| {
-                        eprintln!(
-                            "notice: the GPU cannot render this scene ({e}); rendering with the CPU reference"
-                        )
-                    });
-                    engine = Engine::Reference;
-                }
-            }
-        }
-        let image = match image {
-            Some(i) => i,
-            None if sequence => nimbus_reference::render(&scene, &options, &|_| {}),
-            None => render_reference(&scene, &options),
+        let on = |e: &dyn std::fmt::Display| match engine.gpu() {
+            Some(gpu) => format!("frame {frame} on {}: {e}", gpu.info.name),
+            None => format!("frame {frame}: {e}"),
         };
+        let mut session =
+            Session::new(&engine, scene, &options).map_err(|e| anyhow::anyhow!(on(&e)))?;
+        if let Some(notice) = session.notice() {
+            bar.suspend(|| eprintln!("notice: {notice}"));
+        }
+        let prepared = start.elapsed().as_secs_f64();
+        // a single reference frame shows its rows on a terminal
+        let rows = (!sequence && session.renderer() == "reference")
+            .then(|| progress_bar(u64::from(session.scene().render.height), "rows"));
+        session
+            .add_samples(spp, &|done| {
+                if let Some(rows) = &rows {
+                    rows.set_position(u64::from(done));
+                }
+            })
+            .map_err(|e| anyhow::anyhow!(on(&e)))?;
+        if let Some(rows) = rows {
+            rows.finish_and_clear();
+        }
+        let image = session.image().map_err(|e| anyhow::anyhow!(on(&e)))?;
         let seconds = start.elapsed().as_secs_f64();
-        let settings = settings_toml(&scene, &options, engine.name());
+        if let (true, Some(t)) = (args.verbose, session.gpu_timings()) {
+            bar.suspend(|| {
+                eprintln!(
+                    "gpu: prepare {prepared:.2} s ({t}), {spp} frame(s) {:.2} s",
+                    seconds - prepared
+                )
+            });
+        }
+        let scene = session.scene();
+        let renderer = session.renderer();
+        let settings = settings_toml(scene, &options, renderer);
         if args.verbose {
             bar.suspend(|| print!("{settings}"));
         }
@@ -272,9 +240,9 @@ pub fn run(args: Args) -> Result<()> {
                 r.width,
                 r.height,
                 r.spp,
-                match &engine {
-                    Engine::Gpu(gpu) => format!("gpu: {}", gpu.info.name),
-                    Engine::Reference => "reference".into(),
+                match engine.gpu() {
+                    Some(gpu) if renderer == "gpu" => format!("gpu: {}", gpu.info.name),
+                    _ => "reference".into(),
                 }
             )
         });
@@ -305,92 +273,4 @@ fn progress_bar(len: u64, unit: &str) -> indicatif::ProgressBar {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     bar
-}
-
-/// Renders with the reference, with a progress bar over rows on a terminal.
-pub fn render_reference(scene: &Scene, options: &Options) -> Image {
-    let bar = progress_bar(u64::from(scene.render.height), "rows");
-    let image = nimbus_reference::render(scene, options, &|rows| bar.set_position(u64::from(rows)));
-    bar.finish_and_clear();
-    image
-}
-
-/// The effective settings, as TOML: printed by --verbose and stored in EXR headers.
-pub fn settings_toml(scene: &Scene, options: &Options, renderer: &str) -> String {
-    use toml::{Table, Value};
-    let floats = |v: &[f64]| Value::Array(v.iter().map(|&x| Value::Float(x)).collect());
-    let r = &scene.render;
-    let mut render = Table::new();
-    render.insert("renderer".into(), Value::String(renderer.into()));
-    render.insert(
-        "resolution".into(),
-        Value::Array(vec![i64::from(r.width).into(), i64::from(r.height).into()]),
-    );
-    render.insert("spp".into(), i64::from(r.spp).into());
-    render.insert("seed".into(), i64::from(r.seed).into());
-    render.insert("frame".into(), i64::from(r.frame).into());
-    render.insert("jitter".into(), r.jitter.into());
-    render.insert("background".into(), floats(&r.background.map(f64::from)));
-    let mut reference = Table::new();
-    reference.insert("step_scale".into(), f64::from(options.step_scale).into());
-    let shadow_rays = match options.shadow_rays {
-        ShadowRays::All => Value::String("all".into()),
-        ShadowRays::PerRay(n) => i64::from(n).into(),
-    };
-    reference.insert("shadow_rays".into(), shadow_rays);
-    reference.insert(
-        "filter".into(),
-        Value::String(format!("{:?}", options.filter).to_lowercase()),
-    );
-    let c = &scene.camera;
-    let mut camera = Table::new();
-    camera.insert("focal_length".into(), c.focal_length.into());
-    camera.insert(
-        "horizontal_film_aperture".into(),
-        c.horizontal_film_aperture.into(),
-    );
-    camera.insert(
-        "vertical_film_aperture".into(),
-        c.vertical_film_aperture.into(),
-    );
-    camera.insert(
-        "film_fit".into(),
-        Value::String(format!("{:?}", c.film_fit).to_lowercase()),
-    );
-    camera.insert("near_clip".into(), c.near_clip.into());
-    camera.insert("far_clip".into(), c.far_clip.into());
-    camera.insert("orthographic".into(), c.orthographic.into());
-    camera.insert("eye".into(), floats(&c.position().to_array()));
-    let forward = c.world_from_view.transform_vector3(glam::DVec3::NEG_Z);
-    camera.insert("forward".into(), floats(&forward.to_array()));
-    let containers = scene
-        .containers
-        .iter()
-        .map(|k| {
-            let mut t = Table::new();
-            t.insert("name".into(), Value::String(k.name.clone()));
-            t.insert(
-                "resolution".into(),
-                Value::Array(
-                    k.resolution
-                        .to_array()
-                        .map(|v| i64::from(v).into())
-                        .to_vec(),
-                ),
-            );
-            t.insert("dimensions".into(), floats(&k.dimensions.to_array()));
-            t.insert("step_local".into(), k.step_local().into());
-            Value::Table(t)
-        })
-        .collect();
-    let mut top = Table::new();
-    top.insert("render".into(), Value::Table(render));
-    top.insert("reference".into(), Value::Table(reference));
-    top.insert("camera".into(), Value::Table(camera));
-    top.insert("container".into(), Value::Array(containers));
-    top.insert(
-        "lights".into(),
-        i64::try_from(scene.lights.len()).unwrap_or(i64::MAX).into(),
-    );
-    toml::to_string(&top).unwrap_or_default()
 }

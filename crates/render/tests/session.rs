@@ -1,0 +1,141 @@
+//! The render library as a front end uses it: options checked in one place, progressive sessions
+//! that add up to the one-shot render, the fallback from the GPU to the reference.
+
+use nimbus_render::{Engine, Error, RenderOptions, Renderer, Session, render};
+use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
+use std::path::Path;
+
+struct NoFiles;
+impl SourceLoader for NoFiles {
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+        Err(format!(
+            "{}: the test needs no files",
+            request.path.display()
+        ))
+    }
+}
+
+/// A small self-shadowed smoke, jittered, `containers` copies side by side.
+fn smoke(containers: usize) -> Scene {
+    let mut text = String::from("[render]\nresolution = [24, 16]\nspp = 4\n");
+    for i in 0..containers {
+        text.push_str(&format!(
+            "[[container]]\ngenerator = {{ kind = \"s1_smoke\", resolution = 12 }}\n\
+             translate = [{}, 0, 0]\n[container.shading]\nself_shadowing = true\n",
+            i as f64 * 0.3
+        ));
+    }
+    text.push_str("[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.5]\n");
+    let path = Path::new("smoke.toml");
+    SceneFile::parse(&text, path)
+        .unwrap()
+        .resolve(path, &NoFiles)
+        .unwrap()
+}
+
+fn max_difference(a: &nimbus_scene::image::Image, b: &nimbus_scene::image::Image) -> f32 {
+    a.pixels
+        .iter()
+        .zip(&b.pixels)
+        .flat_map(|(p, q)| (0..4).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn options_are_checked_in_one_place() {
+    assert!(RenderOptions::default().validate().is_ok());
+    let bad = [
+        RenderOptions {
+            fluid_scale: 0.01,
+            ..Default::default()
+        },
+        RenderOptions {
+            fluid_scale: f32::NAN,
+            ..Default::default()
+        },
+        RenderOptions {
+            reference: nimbus_reference::Options {
+                step_scale: 0.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+    ];
+    for options in bad {
+        let e = options.validate().unwrap_err();
+        assert!(matches!(e, Error::Options(_)), "{e}");
+        // a session refuses them too, before preparing anything
+        let engine = Engine::Reference;
+        assert!(Session::new(&engine, smoke(1), &options).is_err());
+    }
+}
+
+#[test]
+fn a_progressive_reference_session_adds_up_to_the_one_shot_render() {
+    let engine = Engine::Reference;
+    let scene = smoke(1);
+    let options = RenderOptions::default();
+    let whole = render(&engine, &scene, &options).unwrap();
+    assert_eq!(whole.renderer, "reference");
+    let mut session = Session::new(&engine, scene.clone(), &options).unwrap();
+    assert!(matches!(session.image(), Err(Error::NoSamples)));
+    session.add_samples(1, &|_| {}).unwrap();
+    let first = session.image().unwrap();
+    session.add_samples(3, &|_| {}).unwrap();
+    assert_eq!(session.samples(), 4);
+    let four = session.image().unwrap();
+    assert!(max_difference(&four, &whole.image) < 1e-5);
+    assert!(
+        max_difference(&first, &whole.image) > 1e-3,
+        "samples differ"
+    );
+    // an edited scene starts again
+    let mut edited = scene;
+    edited.render.background = [1.0, 0.0, 0.0];
+    session.set_scene(edited).unwrap();
+    assert_eq!(session.samples(), 0);
+    session.add_samples(1, &|_| {}).unwrap();
+    assert!(max_difference(&session.image().unwrap(), &first) > 0.1);
+}
+
+#[test]
+fn a_progressive_gpu_session_adds_up_and_auto_falls_back_where_the_gpu_refuses() {
+    let (engine, notice) = match Engine::new(Renderer::Auto) {
+        Ok((engine, notice)) if engine.gpu().is_some() => (engine, notice),
+        _ if std::env::var_os("CI").is_some() => panic!("CI is set but there is no GPU adapter"),
+        _ => {
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "NO GPU ADAPTER: skipped the GPU session test"
+            );
+            return;
+        }
+    };
+    assert!(notice.is_none());
+    let options = RenderOptions::default();
+    let scene = smoke(1);
+    let whole = render(&engine, &scene, &options).unwrap();
+    assert_eq!(whole.renderer, "gpu");
+    let mut session = Session::new(&engine, scene, &options).unwrap();
+    assert!(session.gpu_timings().is_some());
+    session.add_samples(2, &|_| {}).unwrap();
+    session.add_samples(2, &|_| {}).unwrap();
+    assert_eq!(max_difference(&session.image().unwrap(), &whole.image), 0.0);
+
+    // nine containers: more than the GPU's march takes; auto says so and the reference draws
+    let crowded = smoke(9);
+    let fallback = render(&engine, &crowded, &options).unwrap();
+    assert_eq!(fallback.renderer, "reference");
+    let notice = fallback.notice.unwrap();
+    assert!(
+        notice.contains("rendering with the CPU reference"),
+        "{notice}"
+    );
+    // asked for the GPU, the same scene is an error
+    let (gpu_only, _) = Engine::new(Renderer::Gpu).unwrap();
+    assert!(matches!(
+        render(&gpu_only, &crowded, &options),
+        Err(Error::Gpu(_))
+    ));
+}
