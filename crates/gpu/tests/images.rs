@@ -8,33 +8,35 @@ use nimbus_scene::image::Image;
 use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
 use std::path::Path;
 
-/// Each scene and its PSNR threshold (dB) against the reference, in one table.
+/// Each scene and its PSNR floor (dB) against the reference, in one table: a few dB under what it
+/// measures on lavapipe (docs/fidelity.md), 10 % under where agreement is to float rounding
+/// (a GPU's own filtering and transcendentals may round differently).
 const SCENES: [(&str, &str, f64); 17] = [
     (
         "s1a",
         include_str!("../../../examples/s1a-emission/scene.toml"),
-        35.0,
+        100.0,
     ),
-    ("fire-unshadowed", FIRE, 35.0),
-    ("overlap", OVERLAP, 35.0),
-    ("inside", INSIDE, 35.0),
-    ("rotated-scaled", ROTATED, 35.0),
-    ("point-and-spot", LIGHTS, 35.0),
+    ("fire-unshadowed", FIRE, 85.0),
+    ("overlap", OVERLAP, 67.0),
+    ("inside", INSIDE, 125.0),
+    ("rotated-scaled", ROTATED, 103.0),
+    ("point-and-spot", LIGHTS, 83.0),
     (
         "s1b-self-shadowed",
         include_str!("../../../examples/s1-smoke/scene.toml"),
-        35.0,
+        60.0,
     ),
-    ("fire-shadowed", FIRE_SHADOWED, 35.0),
-    ("cross-shadow", CROSS, 35.0),
-    ("point-spot-shadowed", LIGHTS_SHADOWED, 35.0),
-    ("builtin-light", BUILTIN, 35.0),
-    ("smooth", SMOOTH, 35.0),
-    ("texture-perlin", TEXTURE_PERLIN, 35.0),
-    ("texture-billow", TEXTURE_BILLOW, 35.0),
-    ("texture-volume-wave", TEXTURE_WAVE, 35.0),
-    ("texture-wispy", TEXTURE_WISPY, 35.0),
-    ("texture-space-time", TEXTURE_SPACE_TIME, 35.0),
+    ("fire-shadowed", FIRE_SHADOWED, 54.0),
+    ("cross-shadow", CROSS, 50.0),
+    ("point-spot-shadowed", LIGHTS_SHADOWED, 43.0),
+    ("builtin-light", BUILTIN, 48.0),
+    ("smooth", SMOOTH, 54.0),
+    ("texture-perlin", TEXTURE_PERLIN, 67.0),
+    ("texture-billow", TEXTURE_BILLOW, 50.0),
+    ("texture-volume-wave", TEXTURE_WAVE, 95.0),
+    ("texture-wispy", TEXTURE_WISPY, 54.0),
+    ("texture-space-time", TEXTURE_SPACE_TIME, 59.0),
 ];
 
 // Textured clouds: a constant-opacity box whose opacity (and so its self-shadowing) comes from
