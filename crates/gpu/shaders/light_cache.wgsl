@@ -25,7 +25,7 @@
 struct CacheLayer {
     world_from_texture: mat4x4<f32>,
     // the layer's cells per axis (vertices: one more; the receiver's voxels, or fewer for a big
-    // receiver: nimbus_gpu::light_cache::cells)
+    // receiver: nimbus_gpu::cache_rules::cells)
     resolution: vec3<u32>,
     // first z texel of this layer in the cache
     origin_z: u32,

@@ -5,7 +5,7 @@
 //! brick table, and the bind group entries those passes share.
 
 use crate::device::Gpu;
-use crate::march::Error;
+use crate::error::Error;
 use glam::{UVec3, Vec3, Vec4};
 use half::f16;
 use nimbus_scene::occupancy::Occupancy;
@@ -52,13 +52,13 @@ pub(crate) struct Layout {
     /// Per container, its built-in texture (gains 0 where a toggle is off).
     pub textures: Vec<TextureParams>,
     /// Per container, the shadow samples the march takes exactly before it reads the light cache
-    /// ([`crate::light_cache::near_steps`]).
+    /// ([`crate::cache_rules::near_steps`]).
     pub near_steps: Vec<u32>,
-    /// Whether each container is dense ([`crate::light_cache::dense`]).
+    /// Whether each container is dense ([`crate::cache_rules::dense`]).
     pub dense: Vec<bool>,
     /// Per container, its shadow_diffusion in [0, 1].
     pub diffusion: Vec<f32>,
-    /// Per container, the cells of its light cache layers ([`crate::light_cache::cells`]).
+    /// Per container, the cells of its light cache layers ([`crate::cache_rules::cells`]).
     pub cache_cells: Vec<UVec3>,
 }
 
@@ -161,18 +161,18 @@ impl Layout {
             .iter()
             .zip(&params)
             .zip(&textures)
-            .map(|((c, p), t)| crate::light_cache::near_steps(c, p, t))
+            .map(|((c, p), t)| crate::cache_rules::near_steps(c, p, t))
             .collect();
         let dense = containers
             .iter()
             .zip(&params)
-            .map(|(c, p)| crate::light_cache::dense(c, p))
+            .map(|(c, p)| crate::cache_rules::dense(c, p))
             .collect();
         Self {
             dense,
             cache_cells: containers
                 .iter()
-                .map(|c| crate::light_cache::cells(c.resolution))
+                .map(|c| crate::cache_rules::cells(c.resolution))
                 .collect(),
             diffusion: containers
                 .iter()

@@ -168,30 +168,30 @@ impl Gpu {
     }
 
     /// Waits for every submission, failing (not hanging) on a lost or hung device.
-    pub fn wait(&self) -> Result<(), crate::march::Error> {
+    pub fn wait(&self) -> Result<(), crate::error::Error> {
         let status = self.device.poll(wgpu::PollType::Wait {
             submission_index: None,
             timeout: Some(SUBMISSION_TIMEOUT),
         });
         if let Some(reason) = self.lost.lock().ok().and_then(|l| l.clone()) {
-            return Err(crate::march::Error::Device(format!(
+            return Err(crate::error::Error::Device(format!(
                 "the device was lost ({reason})"
             )));
         }
         status
             .map(|_| ())
-            .map_err(|e| crate::march::Error::Device(format!("waiting for the GPU: {e}")))
+            .map_err(|e| crate::error::Error::Device(format!("waiting for the GPU: {e}")))
     }
 
     /// Copies a MAP_READ buffer's contents back.
-    pub fn read(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, crate::march::Error> {
+    pub fn read(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, crate::error::Error> {
         let slice = buffer.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
         self.wait()?;
-        let fail = |e: String| crate::march::Error::Device(format!("reading back: {e}"));
+        let fail = |e: String| crate::error::Error::Device(format!("reading back: {e}"));
         rx.recv()
             .map_err(|e| fail(e.to_string()))?
             .map_err(|e| fail(e.to_string()))?;

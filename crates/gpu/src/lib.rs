@@ -1,16 +1,62 @@
-//! The nimbus GPU renderer on wgpu: headless device setup, the scene's data on the GPU (atlas) and
-//! its records as WGSL constants (scene_block), the volume pass (march), the light
-//! cache it reads its shadows from (shadow: exact shadow rays in light_cache, or Fourier opacity
-//! maps), the WGSL mirror of the shading model and its parameter
-//! records, and the tests that hold them to the Rust definitions and to the CPU reference.
+//! The nimbus GPU renderer on wgpu. Its modules in dependency order (none imports a later one):
+//! error (the crate's error type), device (the adapter, waits, compiled programs), cache_rules
+//! (how fine each light cache is, near samples), shaders (the WGSL sources and the prelude Rust
+//! emits), atlas (the scene's data on the GPU), plan (who shadows whom), scene_block (the scene's
+//! records as WGSL constants and its glue), light_cache (the exact cache fill), shadow (the fill
+//! dispatch and the Fourier opacity maps), march (the volume pass and the frame). The tests hold
+//! the WGSL to the Rust definitions and the images to the CPU reference.
 
 pub mod atlas;
+pub mod cache_rules;
 pub mod device;
+pub mod error;
 pub mod light_cache;
 pub mod march;
+pub mod plan;
 pub mod scene_block;
 pub mod shaders;
 pub mod shadow;
 pub mod testing;
 
 pub use device::Gpu;
+pub use error::Error;
+
+/// The crate's fixed shaders, composed, by name (the naga validation test walks this list, with
+/// each scene's own shaders from [`march::sources`]).
+pub fn all_shaders() -> Vec<(&'static str, String)> {
+    vec![
+        (
+            "params+shading",
+            [
+                shaders::prelude().as_str(),
+                shaders::PARAMS,
+                shaders::SHADING,
+            ]
+            .concat(),
+        ),
+        (
+            "texture",
+            [
+                shaders::prelude().as_str(),
+                &shaders::permutation(),
+                shaders::SHADING,
+                shaders::TEXTURE,
+            ]
+            .concat(),
+        ),
+        (
+            "eval_shading",
+            [
+                shaders::prelude().as_str(),
+                shaders::PARAMS,
+                shaders::SHADING,
+                shaders::EVAL_SHADING,
+            ]
+            .concat(),
+        ),
+        (
+            "fom_bake",
+            shadow::bake_source(&shadow::MapOptions::default()),
+        ),
+    ]
+}

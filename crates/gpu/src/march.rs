@@ -4,6 +4,7 @@
 
 use crate::atlas::{Layout, Uploaded, pass_layout_entries, storage_entry};
 use crate::device::Gpu;
+use crate::error::Error;
 use crate::scene_block;
 use crate::shaders;
 use crate::shadow;
@@ -17,57 +18,9 @@ use wgpu::util::DeviceExt;
 /// Containers one march handles (the shader is unrolled over them).
 pub const MAX_CONTAINERS: usize = 8;
 
-/// Why a scene cannot be rendered on this adapter.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// More containers than one march takes.
-    #[error("the scene has {0} containers; the GPU march takes at most {MAX_CONTAINERS}")]
-    TooManyContainers(usize),
-    /// A grid atlas would exceed the adapter's 3D texture size.
-    #[error(
-        "container `{container}` ({}x{}x{} voxels): the {what} would be {}x{}x{} texels, over the adapter's 3D texture limit of {limit}",
-        resolution[0], resolution[1], resolution[2], size[0], size[1], size[2]
-    )]
-    TooLarge {
-        /// The container that overflowed it.
-        container: String,
-        /// Its grid resolution.
-        resolution: [u32; 3],
-        /// Which texture.
-        what: &'static str,
-        /// The texture's size.
-        size: [u32; 3],
-        /// `max_texture_dimension_3d`.
-        limit: u32,
-    },
-    /// A buffer or texture would exceed the adapter's memory limits.
-    #[error("{what} needs {bytes} bytes, over the adapter's limit of {limit} bytes")]
-    OutOfMemory {
-        /// What it is.
-        what: String,
-        /// Its size.
-        bytes: u64,
-        /// The limit.
-        limit: u64,
-    },
-    /// Uploading would take more memory than the machine has available.
-    #[error("{what} needs {bytes} bytes of memory, more than the {available} bytes available")]
-    HostMemory {
-        /// What it is.
-        what: String,
-        /// What it needs.
-        bytes: u64,
-        /// What the machine has available.
-        available: u64,
-    },
-    /// The device was lost, ran out of memory or a readback failed.
-    #[error("the GPU failed: {0}")]
-    Device(String),
-}
-
 /// The march shader for a scene: prelude, records, shading, volume, the scene's constants and
 /// glue, the pass.
-pub(crate) fn source(up: &Layout, layers: &shadow::Layers) -> String {
+pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
     [
         shaders::prelude().as_str(),
         shaders::PARAMS,
@@ -85,7 +38,7 @@ pub(crate) fn source(up: &Layout, layers: &shadow::Layers) -> String {
 /// Every shader `scene` needs, specialised for it, by name (for validation without an adapter).
 pub fn sources(scene: &Scene) -> Vec<(String, String)> {
     let layout = Layout::new(scene);
-    let plan = shadow::Plan::new(&layout);
+    let plan = crate::plan::Plan::new(&layout);
     vec![
         ("march".into(), source(&layout, &plan.layers)),
         (
@@ -222,7 +175,7 @@ impl<'g> Prepared<'g> {
     pub fn new(gpu: &'g Gpu, scene: &Scene, options: &Options) -> Result<Self, Error> {
         let n = scene.containers.len();
         if n > MAX_CONTAINERS {
-            return Err(Error::TooManyContainers(n));
+            return Err(Error::TooManyContainers(n, MAX_CONTAINERS));
         }
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);

@@ -40,7 +40,7 @@ pub fn prelude() -> String {
     float("BIAS_LIMIT", shading::BIAS_LIMIT);
     float("SHADOW_SCALE_MAX", shading::SHADOW_SCALE_MAX);
     float("DECAY_MIN_DISTANCE", shading::DECAY_MIN_DISTANCE);
-    float("TAU_CAP", crate::light_cache::TAU_CAP);
+    float("TAU_CAP", crate::cache_rules::TAU_CAP);
     float("PI", std::f32::consts::PI);
     float("SQRT_2", std::f32::consts::SQRT_2);
     float("TAU", std::f32::consts::TAU);
@@ -129,28 +129,6 @@ fn upper_snake(name: &str) -> String {
         out.push(c.to_ascii_uppercase());
     }
     out
-}
-
-/// Every shader the crate builds, composed, by name (the naga validation test walks this list).
-pub fn all() -> Vec<(&'static str, String)> {
-    vec![
-        (
-            "params+shading",
-            [prelude().as_str(), PARAMS, SHADING].concat(),
-        ),
-        (
-            "texture",
-            [prelude().as_str(), &permutation(), SHADING, TEXTURE].concat(),
-        ),
-        (
-            "eval_shading",
-            [prelude().as_str(), PARAMS, SHADING, EVAL_SHADING].concat(),
-        ),
-        (
-            "fom_bake",
-            crate::shadow::bake_source(&crate::shadow::MapOptions::default()),
-        ),
-    ]
 }
 
 #[cfg(test)]

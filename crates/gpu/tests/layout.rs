@@ -2,7 +2,6 @@
 //! `#[repr(C)]` record agrees with it in size and in each field's name and offset. A WGSL error or
 //! a layout drift fails here without an adapter.
 
-use nimbus_gpu::shaders;
 use nimbus_scene::params::{ContainerParams, FrameParams, LightParams};
 use std::mem::{offset_of, size_of};
 use wgpu::naga;
@@ -47,14 +46,14 @@ macro_rules! fields {
 
 #[test]
 fn every_shader_validates() {
-    for (name, source) in shaders::all() {
+    for (name, source) in nimbus_gpu::all_shaders() {
         module(name, &source);
     }
 }
 
 #[test]
 fn mirrored_records_match_their_rust_layout() {
-    let all = shaders::all();
+    let all = nimbus_gpu::all_shaders();
     let m = module(all[0].0, &all[0].1);
     assert_layout::<ContainerParams>(
         &m,

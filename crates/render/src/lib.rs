@@ -89,7 +89,7 @@ pub enum Error {
     NoGpu(#[source] nimbus_gpu::device::Error),
     /// The GPU renderer was asked for and it cannot render the scene (or it failed).
     #[error(transparent)]
-    Gpu(#[from] nimbus_gpu::march::Error),
+    Gpu(#[from] nimbus_gpu::Error),
     /// An image was asked for before any sample was rendered.
     #[error("no samples rendered yet")]
     NoSamples,
