@@ -3,7 +3,8 @@
 //! (how fine each light cache is, near samples), shaders (the WGSL sources and the prelude Rust
 //! emits), atlas (the scene's data on the GPU), plan (who shadows whom), scene_block (the scene's
 //! records as WGSL constants and its glue), light_cache (the exact cache fill), shadow (the fill
-//! dispatch and the Fourier opacity maps), march (the volume pass and the frame). The tests hold
+//! dispatch and the Fourier opacity maps), upsample (the reduced volume pass to the output size),
+//! march (the volume pass and the frame). The tests hold
 //! the WGSL to the Rust definitions and the images to the CPU reference.
 
 pub mod atlas;
@@ -17,6 +18,7 @@ pub mod scene_block;
 pub mod shaders;
 pub mod shadow;
 pub mod testing;
+mod upsample;
 
 pub use device::Gpu;
 pub use error::Error;
@@ -54,6 +56,7 @@ pub fn all_shaders() -> Vec<(&'static str, String)> {
             ]
             .concat(),
         ),
+        ("upsample", include_str!("../shaders/upsample.wgsl").into()),
         (
             "fom_bake",
             shadow::bake_source(&shadow::MapOptions::default()),

@@ -8,6 +8,7 @@ use crate::error::Error;
 use crate::scene_block;
 use crate::shaders;
 use crate::shadow;
+use crate::upsample::Upsample;
 use glam::Vec3;
 use nimbus_scene::image::Image;
 use nimbus_scene::occupancy::Occupancy;
@@ -131,6 +132,8 @@ pub struct Prepared<'g> {
     uniform: wgpu::Buffer,
     accumulation: wgpu::Buffer,
     readback: wgpu::Buffer,
+    /// The pass to the output size, where the volume pass runs smaller.
+    upsample: Option<Upsample>,
     /// Begin/end timestamps of the march, where the device has timestamp queries.
     timestamps: Option<Timestamps>,
     /// Where the preparation went.
@@ -273,6 +276,11 @@ impl<'g> Prepared<'g> {
             pipeline,
             bind,
             uniform,
+            upsample: if (w, h) == output {
+                None
+            } else {
+                Some(Upsample::new(gpu, &accumulation, (w, h), output)?)
+            },
             accumulation,
             readback,
             timestamps: Timestamps::new(gpu),
@@ -342,8 +350,21 @@ impl<'g> Prepared<'g> {
         self.gpu.wait()
     }
 
-    /// Reads the accumulation back as the average of `spp` samples.
+    /// The average of `spp` accumulated samples at the output size (upsampled on the GPU where
+    /// the volume pass runs smaller).
     pub fn read(&self, spp: u32) -> Result<Image, Error> {
+        let Some(upsample) = &self.upsample else {
+            return self.read_volume(spp);
+        };
+        Ok(Image {
+            width: self.output.0,
+            height: self.output.1,
+            pixels: upsample.read(self.gpu, spp)?,
+        })
+    }
+
+    /// The average of `spp` accumulated samples at the volume pass's own size.
+    pub fn read_volume(&self, spp: u32) -> Result<Image, Error> {
         let bytes = self.readback.size();
         let mut encoder = self
             .gpu
@@ -357,15 +378,10 @@ impl<'g> Prepared<'g> {
             .iter()
             .map(|p| p.map(|v| v * scale))
             .collect();
-        let image = Image {
+        Ok(Image {
             width: self.width,
             height: self.height,
             pixels,
-        };
-        Ok(if (self.width, self.height) == self.output {
-            image
-        } else {
-            image.upsample(self.output.0, self.output.1)
         })
     }
 

@@ -488,6 +488,39 @@ fn shadows_agree_across_optical_depth() {
 
 /// A grid over the adapter's 3D texture limit is refused with an error naming the container, its
 /// size and the limit (not a panic or a validation crash).
+/// `--fluid-scale`: the volume pass at a fraction of the size, brought to the output size by the
+/// GPU's upsample pass exactly as `Image::upsample` does it on the CPU.
+#[test]
+fn the_upsample_pass_is_image_upsample() {
+    let Some(gpu) = testing::device("the_upsample_pass_is_image_upsample") else {
+        return;
+    };
+    let scene = scene("fire-shadowed", FIRE_SHADOWED);
+    for scale in [0.5, 0.37] {
+        let options = march::Options {
+            fluid_scale: scale,
+            ..Default::default()
+        };
+        let mut p = march::Prepared::new(&gpu, &scene, &options).unwrap();
+        for sample in 0..3 {
+            p.march(sample).unwrap();
+        }
+        let small = p.read_volume(3).unwrap();
+        assert!(
+            small.width < scene.render.width,
+            "{scale}: the pass ran at full size"
+        );
+        let on_cpu = small.upsample(scene.render.width, scene.render.height);
+        let on_gpu = p.read(3).unwrap();
+        let d = on_gpu.difference(&on_cpu).expect("the output size");
+        assert!(d.max_abs < 1e-6 && d.max_alpha < 1e-6, "{scale}: {d:?}");
+        assert!(
+            on_gpu.pixels.iter().any(|p| p[3] > 0.1),
+            "{scale}: an empty image"
+        );
+    }
+}
+
 #[test]
 fn a_grid_over_the_texture_limit_is_a_clear_error() {
     let Some(gpu) = testing::device("a_grid_over_the_texture_limit_is_a_clear_error") else {

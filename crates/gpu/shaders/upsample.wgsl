@@ -1,0 +1,46 @@
+// The upsample pass: the volume pass's accumulation (run at a fraction of the image size,
+// `--fluid-scale`) averaged over its samples and brought to the output size bilinearly, pixel
+// centres aligned and edges clamped — nimbus_scene::image::Image::upsample operation for
+// operation (crates/gpu/tests/images.rs holds the two together).
+
+struct Params {
+    // source width, height; output width, height
+    sizes: vec4<u32>,
+    // 1 / samples accumulated
+    scale: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> source: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> output: array<vec4<f32>>;
+
+// Output pixel i's two source pixels along an axis and the weight of the second.
+fn axis(out: u32, src: u32, i: u32) -> vec3<f32> {
+    let x = max((f32(i) + 0.5) * f32(src) / f32(out) - 0.5, 0.0);
+    let i0 = min(u32(x), src - 1u);
+    return vec3<f32>(f32(i0), f32(min(i0 + 1u, src - 1u)), x - f32(i0));
+}
+
+fn at(x: f32, y: f32) -> vec4<f32> {
+    return source[u32(y) * params.sizes.x + u32(x)] * params.scale;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dst = params.sizes.zw;
+    if id.x >= dst.x || id.y >= dst.y {
+        return;
+    }
+    let ay = axis(dst.y, params.sizes.y, id.y);
+    let ax = axis(dst.x, params.sizes.x, id.x);
+    let a = at(ax.x, ay.x);
+    let b = at(ax.y, ay.x);
+    let c = at(ax.x, ay.y);
+    let d = at(ax.y, ay.y);
+    let top = a + (b - a) * ax.z;
+    let bottom = c + (d - c) * ax.z;
+    output[id.y * dst.x + id.x] = top + (bottom - top) * ay.z;
+}
