@@ -2,10 +2,10 @@
 // maps: one invocation per vertex of a receiving container, the optical depth towards one light
 // through every map in maps[first_map .. first_map + map_count].
 
-@group(0) @binding(0) var<uniform> bake: BakeParams;
-@group(0) @binding(1) var<storage, read> maps: array<MapParams>;
-@group(0) @binding(2) var<storage, read> coefficients: array<f32>;
-@group(0) @binding(3) var light_cache: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(BINDING_UNIFORM) var<uniform> bake: BakeParams;
+@group(0) @binding(BINDING_BAKE_MAPS) var<storage, read> maps: array<MapParams>;
+@group(0) @binding(BINDING_BAKE_COEFFICIENTS) var<storage, read> coefficients: array<f32>;
+@group(0) @binding(BINDING_BAKE_CACHE) var light_cache: texture_storage_3d<rgba16float, write>;
 
 // The optical depth per unit opacity at depth d from one texel's coefficients (its series spans
 // depths coefficients[base] to coefficients[base + 1]).

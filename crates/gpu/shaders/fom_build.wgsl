@@ -2,8 +2,8 @@
 // ahead of this file defines `caster()`, `caster_slot()`, `caster_ramps()` and `caster_texture()`, the constant record of container
 // CASTER (a pipeline-overridable constant), so every shading branch folds away.
 
-@group(0) @binding(0) var<uniform> map: MapParams;
-@group(0) @binding(6) var<storage, read_write> coefficients: array<f32>;
+@group(0) @binding(BINDING_UNIFORM) var<uniform> map: MapParams;
+@group(0) @binding(BINDING_COEFFICIENTS) var<storage, read_write> coefficients: array<f32>;
 
 @compute @workgroup_size(8, 8)
 fn build(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -53,10 +53,10 @@ struct SweepSlice {
     _pad0: u32,
 }
 
-@group(0) @binding(0) var<uniform> layer: CacheLayer;
-@group(0) @binding(6) var light_cache: texture_storage_3d<rgba16float, write>;
-@group(0) @binding(7) var<storage, read_write> ring: array<vec4<f32>>;
-@group(0) @binding(8) var<uniform> slice: SweepSlice;
+@group(0) @binding(BINDING_UNIFORM) var<uniform> layer: CacheLayer;
+@group(0) @binding(BINDING_LIGHT_CACHE) var light_cache: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(BINDING_RING) var<storage, read_write> ring: array<vec4<f32>>;
+@group(0) @binding(BINDING_SWEEP_SLICE) var<uniform> slice: SweepSlice;
 
 fn world(u: vec3<f32>) -> vec3<f32> {
     return (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;

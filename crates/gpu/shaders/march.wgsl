@@ -15,9 +15,9 @@
 // incandescence, opacity); the light cache (the optical depth towards each shadowed light at each
 // vertex of each receiver, light_cache.wgsl). Output: linear RGBA, accumulated over samples.
 
-@group(0) @binding(0) var<uniform> frame: FrameParams;
-@group(0) @binding(6) var light_cache: texture_3d<f32>;
-@group(0) @binding(7) var<storage, read_write> accumulation: array<vec4<f32>>;
+@group(0) @binding(BINDING_UNIFORM) var<uniform> frame: FrameParams;
+@group(0) @binding(BINDING_LIGHT_CACHE) var light_cache: texture_3d<f32>;
+@group(0) @binding(BINDING_ACCUMULATION) var<storage, read_write> accumulation: array<vec4<f32>>;
 
 // What the containers add at one step.
 struct Gather {

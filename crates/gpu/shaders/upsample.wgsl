@@ -1,7 +1,7 @@
 // The upsample pass: the volume pass's accumulation (run at a fraction of the image size,
 // `--fluid-scale`) averaged over its samples and brought to the output size bilinearly, pixel
 // centres aligned and edges clamped — nimbus_scene::image::Image::upsample operation for
-// operation (crates/gpu/tests/images.rs holds the two together).
+// operation (crates/gpu/tests/images.rs holds the two together). After the prelude.
 
 struct Params {
     // source width, height; output width, height
@@ -13,9 +13,9 @@ struct Params {
     _pad2: f32,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> source: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read_write> output: array<vec4<f32>>;
+@group(0) @binding(BINDING_UNIFORM) var<uniform> params: Params;
+@group(0) @binding(BINDING_UPSAMPLE_SOURCE) var<storage, read> source: array<vec4<f32>>;
+@group(0) @binding(BINDING_UPSAMPLE_OUTPUT) var<storage, read_write> output: array<vec4<f32>>;
 
 // Output pixel i's two source pixels along an axis and the weight of the second.
 fn axis(out: u32, src: u32, i: u32) -> vec3<f32> {

@@ -4,6 +4,7 @@
 //! between containers), the ramp atlas ([`RAMP_TEXELS`] texels, three rows per container), the
 //! brick table, and the bind group entries those passes share.
 
+use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
 use glam::{UVec3, Vec3, Vec4};
@@ -438,14 +439,14 @@ impl Uploaded {
         })
     }
 
-    /// A pass's bind group entries: its uniform at binding 0, the volume data, then `extra`.
+    /// A pass's bind group entries: its uniform (bindings::UNIFORM), the volume data, then `extra`.
     pub fn bind_entries<'a>(
         &'a self,
         uniform: &'a wgpu::Buffer,
         extra: impl IntoIterator<Item = wgpu::BindGroupEntry<'a>>,
     ) -> Vec<wgpu::BindGroupEntry<'a>> {
         let mut all = vec![wgpu::BindGroupEntry {
-            binding: 0,
+            binding: bindings::UNIFORM,
             resource: uniform.as_entire_binding(),
         }];
         all.extend(self.entries());
@@ -453,39 +454,39 @@ impl Uploaded {
         all
     }
 
-    /// The bind group entries of the volume data (bindings 1–5 of march.wgsl and shadow.wgsl).
+    /// The bind group entries of the volume data (bindings::BRICKS … SAMPLER).
     pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 5] {
         [
             wgpu::BindGroupEntry {
-                binding: 1,
+                binding: bindings::BRICKS,
                 resource: self.bricks.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
-                binding: 2,
+                binding: bindings::GRIDS,
                 resource: wgpu::BindingResource::TextureView(&self.grids),
             },
             wgpu::BindGroupEntry {
-                binding: 3,
+                binding: bindings::EXTRAS,
                 resource: wgpu::BindingResource::TextureView(&self.extras),
             },
             wgpu::BindGroupEntry {
-                binding: 4,
+                binding: bindings::RAMPS,
                 resource: wgpu::BindingResource::TextureView(&self.ramps),
             },
             wgpu::BindGroupEntry {
-                binding: 5,
+                binding: bindings::SAMPLER,
                 resource: wgpu::BindingResource::Sampler(&self.sampler),
             },
         ]
     }
 }
 
-/// A pass's bind group layout: its uniform at binding 0, the volume data, then `extra`
+/// A pass's bind group layout: its uniform (bindings::UNIFORM), the volume data, then `extra`
 /// (mirrors [`Uploaded::bind_entries`]).
 pub(crate) fn pass_layout_entries(
     extra: impl IntoIterator<Item = wgpu::BindGroupLayoutEntry>,
 ) -> Vec<wgpu::BindGroupLayoutEntry> {
-    let mut entries = vec![uniform_entry(0)];
+    let mut entries = vec![uniform_entry(bindings::UNIFORM)];
     entries.extend(volume_layout_entries());
     entries.extend(extra);
     entries
@@ -506,7 +507,7 @@ pub(crate) fn cache_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-/// The bind group layout entries of the volume data (bindings 1–5).
+/// The bind group layout entries of the volume data (bindings::BRICKS … SAMPLER).
 pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
     let texture = |binding, dimension| wgpu::BindGroupLayoutEntry {
         binding,
@@ -519,12 +520,12 @@ pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
         count: None,
     };
     [
-        storage_entry(1, true),
-        texture(2, wgpu::TextureViewDimension::D3),
-        texture(3, wgpu::TextureViewDimension::D3),
-        texture(4, wgpu::TextureViewDimension::D2),
+        storage_entry(bindings::BRICKS, true),
+        texture(bindings::GRIDS, wgpu::TextureViewDimension::D3),
+        texture(bindings::EXTRAS, wgpu::TextureViewDimension::D3),
+        texture(bindings::RAMPS, wgpu::TextureViewDimension::D2),
         wgpu::BindGroupLayoutEntry {
-            binding: 5,
+            binding: bindings::SAMPLER,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
             count: None,

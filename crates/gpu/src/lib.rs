@@ -1,5 +1,5 @@
 //! The nimbus GPU renderer on wgpu. Its modules in dependency order (none imports a later one):
-//! error (the crate's error type), device (the adapter, waits, compiled programs), cache_rules
+//! bindings (group 0's binding numbers), error (the crate's error type), device (the adapter, waits, compiled programs), cache_rules
 //! (how fine each light cache is, near samples), shaders (the WGSL sources and the prelude Rust
 //! emits), atlas (the scene's data on the GPU), plan (who shadows whom), scene_block (the scene's
 //! records as WGSL constants and its glue), light_cache (the exact cache fill), shadow (the fill
@@ -8,6 +8,7 @@
 //! the WGSL to the Rust definitions and the images to the CPU reference.
 
 pub mod atlas;
+pub mod bindings;
 pub mod cache_rules;
 pub mod device;
 pub mod error;
@@ -56,7 +57,7 @@ pub fn all_shaders() -> Vec<(&'static str, String)> {
             ]
             .concat(),
         ),
-        ("upsample", include_str!("../shaders/upsample.wgsl").into()),
+        ("upsample", upsample::shader()),
         (
             "fom_bake",
             shadow::bake_source(&shadow::MapOptions::default()),

@@ -14,6 +14,7 @@
 //! of it, which darkened dense media (docs/performance.md §shadows has the measurements).
 
 use crate::atlas::{self, Layout, Uploaded};
+use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
 use crate::plan::{Bake, LightRef, Plan};
@@ -207,10 +208,10 @@ pub(crate) fn encode(
     }
     let device = &gpu.device;
     let entries = atlas::pass_layout_entries([
-        atlas::cache_storage_entry(6),
-        atlas::storage_entry(7, false),
+        atlas::cache_storage_entry(bindings::LIGHT_CACHE),
+        atlas::storage_entry(bindings::RING, false),
         wgpu::BindGroupLayoutEntry {
-            binding: 8,
+            binding: bindings::SWEEP_SLICE,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty: wgpu::BufferBindingType::Uniform,
@@ -277,15 +278,15 @@ pub(crate) fn encode(
             &uniform,
             [
                 wgpu::BindGroupEntry {
-                    binding: 6,
+                    binding: bindings::LIGHT_CACHE,
                     resource: wgpu::BindingResource::TextureView(cache),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 7,
+                    binding: bindings::RING,
                     resource: ring.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 8,
+                    binding: bindings::SWEEP_SLICE,
                     resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                         buffer: &slice_buffer,
                         offset: 0,

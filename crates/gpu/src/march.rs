@@ -3,6 +3,7 @@
 //! [`crate::scene_block`]) and renders frames from it.
 
 use crate::atlas::{Layout, Uploaded, pass_layout_entries, storage_entry};
+use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
 use crate::scene_block;
@@ -207,7 +208,7 @@ impl<'g> Prepared<'g> {
         }
         let entries = pass_layout_entries([
             wgpu::BindGroupLayoutEntry {
-                binding: 6,
+                binding: bindings::LIGHT_CACHE,
                 visibility: wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Float { filterable: true },
@@ -216,7 +217,7 @@ impl<'g> Prepared<'g> {
                 },
                 count: None,
             },
-            storage_entry(7, false),
+            storage_entry(bindings::ACCUMULATION, false),
         ]);
         let compile = std::time::Instant::now();
         let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);
@@ -244,11 +245,11 @@ impl<'g> Prepared<'g> {
             &uniform,
             [
                 wgpu::BindGroupEntry {
-                    binding: 6,
+                    binding: bindings::LIGHT_CACHE,
                     resource: wgpu::BindingResource::TextureView(&cache.view),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 7,
+                    binding: bindings::ACCUMULATION,
                     resource: accumulation.as_entire_binding(),
                 },
             ],

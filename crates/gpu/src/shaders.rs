@@ -57,6 +57,9 @@ pub fn prelude() -> String {
         ));
     }
     let mut uint = |name: String, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
+    for (name, binding) in crate::bindings::ALL {
+        uint(format!("BINDING_{name}"), binding);
+    }
     for index in 0..=10 {
         if let Some(input) = Input::from_maya(index) {
             uint(
@@ -148,5 +151,6 @@ mod tests {
             "{p}"
         );
         assert!(p.contains("const T_MIN: f32 = 0.001;"), "{p}");
+        assert!(p.contains("const BINDING_GRIDS: u32 = 2u;"), "{p}");
     }
 }

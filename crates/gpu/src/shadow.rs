@@ -12,6 +12,7 @@
 //! them, and each caster keeps its own colour (sigma_per_alpha) and shadow_opacity exactly.
 
 use crate::atlas::{self, Layout, Uploaded, storage_entry, uniform_entry};
+use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
 use crate::light_cache;
@@ -384,7 +385,7 @@ fn encode_maps(
     });
 
     // build every map with its caster's pipeline
-    let entries = atlas::pass_layout_entries([storage_entry(6, false)]);
+    let entries = atlas::pass_layout_entries([storage_entry(bindings::COEFFICIENTS, false)]);
     let build = gpu.program("fom build", build_source(up, o), &entries);
     for m in &maps {
         let pipeline = build.pipeline(device, "build", &[("CASTER", f64::from(m.caster))]);
@@ -396,7 +397,7 @@ fn encode_maps(
         let all = up_gpu.bind_entries(
             &uniform,
             [wgpu::BindGroupEntry {
-                binding: 6,
+                binding: bindings::COEFFICIENTS,
                 resource: coefficients.as_entire_binding(),
             }],
         );
@@ -447,10 +448,10 @@ fn encode_maps(
         "fom bake",
         bake_source(o),
         &[
-            uniform_entry(0),
-            storage_entry(1, true),
-            storage_entry(2, true),
-            atlas::cache_storage_entry(3),
+            uniform_entry(bindings::UNIFORM),
+            storage_entry(bindings::BAKE_MAPS, true),
+            storage_entry(bindings::BAKE_COEFFICIENTS, true),
+            atlas::cache_storage_entry(bindings::BAKE_CACHE),
         ],
     );
     let pipeline = bake.pipeline(device, "main", &[]);
@@ -465,19 +466,19 @@ fn encode_maps(
             layout: &bake.layout,
             entries: &[
                 wgpu::BindGroupEntry {
-                    binding: 0,
+                    binding: bindings::UNIFORM,
                     resource: uniform.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 1,
+                    binding: bindings::BAKE_MAPS,
                     resource: record_buffer.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 2,
+                    binding: bindings::BAKE_COEFFICIENTS,
                     resource: coefficients.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 3,
+                    binding: bindings::BAKE_CACHE,
                     resource: wgpu::BindingResource::TextureView(view),
                 },
             ],

@@ -3,6 +3,7 @@
 //! readback of the output is all that crosses to the host.
 
 use crate::atlas::{storage_entry, uniform_entry};
+use crate::bindings;
 use crate::device::{Gpu, Program};
 use crate::error::Error;
 use std::sync::Arc;
@@ -15,6 +16,15 @@ struct Params {
     sizes: [u32; 4],
     scale: f32,
     _pad: [f32; 3],
+}
+
+/// The pass's shader: the prelude (its binding numbers), then upsample.wgsl.
+pub(crate) fn shader() -> String {
+    [
+        crate::shaders::prelude().as_str(),
+        include_str!("../shaders/upsample.wgsl"),
+    ]
+    .concat()
 }
 
 /// The pass, bound to one accumulation buffer.
@@ -44,11 +54,11 @@ impl Upsample {
         }
         let program = gpu.program(
             "upsample",
-            include_str!("../shaders/upsample.wgsl").into(),
+            shader(),
             &[
-                uniform_entry(0),
-                storage_entry(1, true),
-                storage_entry(2, false),
+                uniform_entry(bindings::UNIFORM),
+                storage_entry(bindings::UPSAMPLE_SOURCE, true),
+                storage_entry(bindings::UPSAMPLE_OUTPUT, false),
             ],
         );
         let buffer = |label, usage| {
@@ -92,15 +102,15 @@ impl Upsample {
             layout: &self.program.layout,
             entries: &[
                 wgpu::BindGroupEntry {
-                    binding: 0,
+                    binding: bindings::UNIFORM,
                     resource: uniform.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 1,
+                    binding: bindings::UPSAMPLE_SOURCE,
                     resource: self.source.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 2,
+                    binding: bindings::UPSAMPLE_OUTPUT,
                     resource: self.output.as_entire_binding(),
                 },
             ],

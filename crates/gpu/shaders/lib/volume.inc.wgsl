@@ -4,11 +4,11 @@
 // The container's ContainerParams and Slot are constants of the scene block
 // (nimbus_gpu::march::constants_block), so every branch on a shading choice folds away.
 
-@group(0) @binding(1) var<storage, read> bricks: array<u32>;
-@group(0) @binding(2) var grids: texture_3d<f32>;
-@group(0) @binding(3) var extras: texture_3d<f32>;
-@group(0) @binding(4) var ramps: texture_2d<f32>;
-@group(0) @binding(5) var linear_clamp: sampler;
+@group(0) @binding(BINDING_BRICKS) var<storage, read> bricks: array<u32>;
+@group(0) @binding(BINDING_GRIDS) var grids: texture_3d<f32>;
+@group(0) @binding(BINDING_EXTRAS) var extras: texture_3d<f32>;
+@group(0) @binding(BINDING_RAMPS) var ramps: texture_2d<f32>;
+@group(0) @binding(BINDING_SAMPLER) var linear_clamp: sampler;
 
 const RAMP_TEXELS: f32 = 1024.0;
 const BRICK: u32 = 8u;
