@@ -3,8 +3,8 @@
 //! (how fine each light cache is, near samples), shaders (the WGSL sources and the prelude Rust
 //! emits), atlas (the scene's data on the GPU), plan (who shadows whom), scene_block (the scene's
 //! records as WGSL constants and its glue), light_cache (the exact cache fill), shadow (the fill
-//! dispatch and the Fourier opacity maps), upsample (the reduced volume pass to the output size),
-//! march (the volume pass and the frame). The tests hold
+//! dispatch and the Fourier opacity maps), march (the volume pass), upsample (the reduced volume
+//! pass to the output size), frame (the passes of a frame in order: `frame::Prepared`). The tests hold
 //! the WGSL to the Rust definitions and the images to the CPU reference.
 
 pub mod atlas;
@@ -12,6 +12,7 @@ pub mod bindings;
 pub mod cache_rules;
 pub mod device;
 pub mod error;
+pub mod frame;
 pub mod light_cache;
 pub mod march;
 pub mod plan;

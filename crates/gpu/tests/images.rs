@@ -2,7 +2,7 @@
 //! (no jitter: pixel centres, the same march offsets; the reference traces every shadow ray, the
 //! GPU reads its light cache). On failure the images go to target/test-output/.
 
-use nimbus_gpu::{march, testing};
+use nimbus_gpu::{frame, testing};
 use nimbus_reference::Options;
 use nimbus_scene::image::Image;
 use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
@@ -404,7 +404,7 @@ fn compare(
     reference: &Image,
     floor: f64,
 ) -> Option<String> {
-    let image = march::render(gpu, scene, &march::Options::default()).unwrap();
+    let image = frame::render(gpu, scene, &frame::Options::default()).unwrap();
     let d = image.difference(reference).unwrap();
     eprintln!(
         "{name}: PSNR {:.2} dB (floor {floor}), max abs {:.4}",
@@ -497,11 +497,11 @@ fn the_upsample_pass_is_image_upsample() {
     };
     let scene = scene("fire-shadowed", FIRE_SHADOWED);
     for scale in [0.5, 0.37] {
-        let options = march::Options {
+        let options = frame::Options {
             fluid_scale: scale,
             ..Default::default()
         };
-        let mut p = march::Prepared::new(&gpu, &scene, &options).unwrap();
+        let mut p = frame::Prepared::new(&gpu, &scene, &options).unwrap();
         for sample in 0..3 {
             p.march(sample).unwrap();
         }
@@ -537,7 +537,7 @@ fn a_grid_over_the_texture_limit_is_a_clear_error() {
         density: Some(grid),
         ..Default::default()
     });
-    let message = match march::render(&gpu, &scene, &march::Options::default()) {
+    let message = match frame::render(&gpu, &scene, &frame::Options::default()) {
         Ok(_) => panic!("a {r} grid rendered on a {limit} limit"),
         Err(e) => e.to_string(),
     };
@@ -565,11 +565,11 @@ fn fourier_opacity_map_sweep() {
     eprintln!("|---|---|---|---|---|");
     for size in [128, 256, 512] {
         for harmonics in [2, 4, 8, 12] {
-            let options = march::Options {
+            let options = frame::Options {
                 maps: nimbus_gpu::shadow::MapOptions { size, harmonics },
                 ..Default::default()
             };
-            let mut prepared = march::Prepared::new(&gpu, &scene, &options).unwrap();
+            let mut prepared = frame::Prepared::new(&gpu, &scene, &options).unwrap();
             let image = prepared.render(1).unwrap();
             let d = image.difference(&reference).unwrap();
             eprintln!(
@@ -594,9 +594,9 @@ fn shadow_diffusion_softens_shadows() {
     for c in &mut soft.containers {
         c.shading.shadow_diffusion = 1.0;
     }
-    let options = march::Options::default();
-    let a = march::render(&gpu, &sharp, &options).unwrap();
-    let b = march::render(&gpu, &soft, &options).unwrap();
+    let options = frame::Options::default();
+    let a = frame::render(&gpu, &sharp, &options).unwrap();
+    let b = frame::render(&gpu, &soft, &options).unwrap();
     let d = a.difference(&b).unwrap();
     eprintln!(
         "diffusion 1 vs 0: max abs {:.4}, PSNR {:.1} dB",

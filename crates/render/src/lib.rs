@@ -9,7 +9,7 @@ mod settings;
 pub use settings::settings_toml;
 
 use nimbus_gpu::Gpu;
-use nimbus_gpu::march::{Prepared, Timings};
+use nimbus_gpu::frame::{Prepared, Timings};
 use nimbus_scene::image::Image;
 use nimbus_scene::scene::Scene;
 
@@ -70,8 +70,8 @@ impl RenderOptions {
         Ok(())
     }
 
-    fn gpu(&self) -> nimbus_gpu::march::Options {
-        nimbus_gpu::march::Options {
+    fn gpu(&self) -> nimbus_gpu::frame::Options {
+        nimbus_gpu::frame::Options {
             fluid_scale: self.fluid_scale,
             ..Default::default()
         }
@@ -192,7 +192,7 @@ impl<'e> Session<'e> {
         self.samples = 0;
         self.state = match self.engine {
             Engine::Reference => State::Reference(Vec::new()),
-            Engine::Gpu { .. } if nimbus_gpu::march::renders_empty(&self.scene) => State::Empty,
+            Engine::Gpu { .. } if nimbus_gpu::frame::renders_empty(&self.scene) => State::Empty,
             Engine::Gpu { gpu, auto } => {
                 match Prepared::new(gpu, &self.scene, &self.options.gpu()) {
                     Ok(p) => State::Gpu(Box::new(p)),

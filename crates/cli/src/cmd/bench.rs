@@ -175,11 +175,11 @@ pub fn run(args: Args) -> Result<()> {
         let scene = scene_at(1)?;
         for &fluid_scale in &args.fluid_scale {
             let start = Instant::now();
-            let options = nimbus_gpu::march::Options {
+            let options = nimbus_gpu::frame::Options {
                 fluid_scale,
                 ..Default::default()
             };
-            let mut prepared = nimbus_gpu::march::Prepared::new(gpu, &scene, &options)
+            let mut prepared = nimbus_gpu::frame::Prepared::new(gpu, &scene, &options)
                 .with_context(|| format!("{name} on the GPU"))?;
             prepared.march(0)?;
             let prepare = start.elapsed().as_secs_f64();

@@ -1,0 +1,209 @@
+//! A GPU frame: the passes in the order they run, as docs/architecture.md lists them — upload
+//! ([`crate::atlas`]), light cache ([`crate::shadow`]: exact rays or opacity maps), march
+//! ([`crate::march`]), upsample where the volume pass runs smaller ([`crate::upsample`]), readback.
+//! A scene is prepared once ([`Prepared::new`]) and renders any number of samples.
+
+use crate::atlas::Uploaded;
+use crate::device::Gpu;
+use crate::error::Error;
+use crate::march::{MAX_CONTAINERS, MarchPass};
+use crate::plan::LightCache;
+use crate::shadow;
+use crate::upsample::Upsample;
+use nimbus_scene::image::Image;
+use nimbus_scene::occupancy::Occupancy;
+use nimbus_scene::scene::Scene;
+
+/// How the GPU renders, beyond the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// The volume pass runs at this fraction of the output resolution (in (0, 1]) and is
+    /// upsampled bilinearly: 0.5 marches a quarter of the rays.
+    pub fluid_scale: f32,
+    /// Where the light cache comes from.
+    pub shadows: shadow::Method,
+    /// The Fourier opacity maps' size (with [`shadow::Method::FourierOpacityMaps`]).
+    pub maps: shadow::MapOptions,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            fluid_scale: 1.0,
+            shadows: shadow::Method::default(),
+            maps: shadow::MapOptions::default(),
+        }
+    }
+}
+
+/// A scene prepared on the GPU: its passes, in order.
+pub struct Prepared<'g> {
+    gpu: &'g Gpu,
+    /// The output size.
+    output: (u32, u32),
+    /// 1. The scene's grids, ramps and bricks on the GPU.
+    _atlas: Uploaded,
+    /// 2. The light cache the march reads its shadows from.
+    _cache: LightCache,
+    /// 3. The march.
+    march: MarchPass,
+    /// 4. The pass to the output size, where the march runs smaller.
+    upsample: Option<Upsample>,
+    /// Where the preparation went.
+    pub timings: Timings,
+}
+
+/// Seconds each stage of [`Prepared::new`] took, start to finish on the host.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Packing the grids, ramps and bricks and creating their textures.
+    pub upload: f64,
+    /// Compiling the light cache's pipelines.
+    pub cache_compile: f64,
+    /// Running them (the shadow rays or opacity maps), submit to done.
+    pub cache_run: f64,
+    /// Compiling the march pipeline.
+    pub march_compile: f64,
+}
+
+impl Timings {
+    /// Seconds spent filling the light cache (shadow rays or opacity maps, with their compiles).
+    pub fn light_cache(&self) -> f64 {
+        self.cache_compile + self.cache_run
+    }
+}
+
+impl std::fmt::Display for Timings {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "upload {:.2} s, light cache {:.2} s (compile {:.2} s), march compile {:.2} s",
+            self.upload,
+            self.light_cache(),
+            self.cache_compile,
+            self.march_compile
+        )
+    }
+}
+
+impl<'g> Prepared<'g> {
+    /// Uploads `scene`, fills its light cache and builds its march (and upsample) passes.
+    pub fn new(gpu: &'g Gpu, scene: &Scene, options: &Options) -> Result<Self, Error> {
+        let n = scene.containers.len();
+        if n > MAX_CONTAINERS {
+            return Err(Error::TooManyContainers(n, MAX_CONTAINERS));
+        }
+        let device = &gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let clock = std::time::Instant::now();
+        let atlas = Uploaded::new(gpu, scene)?;
+        let mut timings = Timings {
+            upload: clock.elapsed().as_secs_f64(),
+            ..Timings::default()
+        };
+        let start = std::time::Instant::now();
+        let cache = shadow::build(gpu, scene, &atlas, options.shadows, &options.maps)?;
+        timings.cache_compile = cache.compile_seconds;
+        timings.cache_run = start.elapsed().as_secs_f64() - cache.compile_seconds;
+        let output = (scene.render.width, scene.render.height);
+        let scale = options.fluid_scale.clamp(0.05, 1.0);
+        let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
+        let size = (reduce(output.0), reduce(output.1));
+        let (march, compile) = MarchPass::new(gpu, scene, &atlas, &cache, size)?;
+        timings.march_compile = compile;
+        let upsample = if size == output {
+            None
+        } else {
+            Some(Upsample::new(gpu, march.accumulation(), size, output)?)
+        };
+        if let Some(e) = pollster::block_on(validation.pop()) {
+            return Err(Error::Device(e.to_string()));
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Device(e.to_string()));
+        }
+        Ok(Self {
+            gpu,
+            output,
+            _atlas: atlas,
+            _cache: cache,
+            march,
+            upsample,
+            timings,
+        })
+    }
+
+    /// Records one march of sample `sample` (added to the accumulation unless it is the first).
+    pub fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, sample: u32) {
+        self.march.encode(self.gpu, encoder, sample);
+    }
+
+    /// Marches sample `sample` and waits: the wall time of submit-to-done and, where the device
+    /// has timestamp queries, the GPU time of the pass, in seconds.
+    pub fn march_timed(&mut self, sample: u32) -> Result<(f64, Option<f64>), Error> {
+        self.march.march_timed(self.gpu, sample)
+    }
+
+    /// Marches sample `sample` and waits for it.
+    pub fn march(&mut self, sample: u32) -> Result<(), Error> {
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        self.encode(&mut encoder, sample);
+        self.gpu.queue.submit([encoder.finish()]);
+        self.gpu.wait()
+    }
+
+    /// The average of `spp` accumulated samples at the output size (upsampled on the GPU where
+    /// the march runs smaller).
+    pub fn read(&self, spp: u32) -> Result<Image, Error> {
+        let Some(upsample) = &self.upsample else {
+            return self.read_volume(spp);
+        };
+        Ok(Image {
+            width: self.output.0,
+            height: self.output.1,
+            pixels: upsample.read(self.gpu, spp)?,
+        })
+    }
+
+    /// The average of `spp` accumulated samples at the march's own size.
+    pub fn read_volume(&self, spp: u32) -> Result<Image, Error> {
+        self.march.read(self.gpu, spp)
+    }
+
+    /// Marches `spp` jittered samples, accumulating on the GPU, and reads back their average.
+    pub fn render(&mut self, spp: u32) -> Result<Image, Error> {
+        for sample in 0..spp.max(1) {
+            self.march(sample)?;
+        }
+        self.read(spp)
+    }
+}
+
+/// Whether `scene` renders as its background alone: no container, or none that can hold
+/// extinction anywhere (an all-zero grid): nothing to upload, compile or march.
+pub fn renders_empty(scene: &Scene) -> bool {
+    scene
+        .containers
+        .iter()
+        .all(|c| Occupancy::new(c, c.shading.render_interpolator).holds_nothing())
+}
+
+/// Renders `scene`, averaging `scene.render.spp` jittered frames.
+pub fn render(gpu: &Gpu, scene: &Scene, options: &Options) -> Result<Image, Error> {
+    if renders_empty(scene) {
+        let b = scene.render.background;
+        return Ok(Image {
+            width: scene.render.width,
+            height: scene.render.height,
+            pixels: vec![
+                [b[0], b[1], b[2], 0.0];
+                (scene.render.width * scene.render.height) as usize
+            ],
+        });
+    }
+    Prepared::new(gpu, scene, options)?.render(scene.render.spp)
+}
