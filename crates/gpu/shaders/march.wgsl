@@ -10,7 +10,7 @@
 //
 // Inputs: FrameParams; the brick occupancy of each container (exact empty-space skipping, the
 // reference's own table); the grid atlas (density, temperature, fuel, pressure of every container
-// in one rgba16float 3D texture, containers stacked along z); the velocity·velocity_scale/falloff
+// in one rgba16float 3D texture, containers stacked along z); the velocity/falloff
 // atlas laid out the same way; the ramp atlas (three 1024-texel rows per container: colour,
 // incandescence, opacity); the light cache (the optical depth towards each shadowed light at each
 // vertex of each receiver, light_cache.wgsl). Output: linear RGBA, accumulated over samples.

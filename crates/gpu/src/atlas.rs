@@ -301,7 +301,6 @@ impl Uploaded {
         for (c, slot) in containers.iter().zip(slots) {
             let g = &c.grids;
             let r = c.resolution;
-            let scale = Vec3::from(c.shading.velocity_scale);
             let needs_extras = g.velocity.is_some() || g.falloff.is_some();
             for z in 0..r.z {
                 for y in 0..r.y {
@@ -319,8 +318,7 @@ impl Uploaded {
                             let vel = g
                                 .velocity
                                 .as_ref()
-                                .map_or(Vec3::ZERO, |v| Vec3::from(v.voxel(xi, yi, zi)))
-                                * scale;
+                                .map_or(Vec3::ZERO, |v| Vec3::from(v.voxel(xi, yi, zi)));
                             let falloff = g.falloff.as_ref().map_or(1.0, |f| f.voxel(xi, yi, zi));
                             extra_texels[at] = [vel.x, vel.y, vel.z, falloff];
                         }

@@ -521,6 +521,35 @@ fn the_upsample_pass_is_image_upsample() {
     }
 }
 
+/// The speed input and a texture in grid coordinates read the velocity grid scaled by the record's
+/// velocity_scale (the atlas holds the velocity as it is): GPU against the reference.
+#[test]
+fn velocity_scale_reaches_the_speed_input_and_grid_coordinates() {
+    let Some(gpu) = testing::device("velocity_scale_reaches_the_speed_input_and_grid_coordinates")
+    else {
+        return;
+    };
+    let text = FIRE.replace(
+        "incandescence_input_bias = 0.2",
+        "incandescence_input = \"speed\"\nvelocity_scale = [3.0, 0.5, 1.5]",
+    ) + "[container.shading.texture]\ntexture_type = \"perlin\"\nopacity_texture = true\ncoordinate_method = \"grid\"\ncoordinate_speed = 0.4\ntexture_time = 1.5\n";
+    let mut scene = scene("speed", &text);
+    let c = &mut scene.containers[0];
+    let r = c.resolution;
+    let velocity = nimbus_scene::grid::VectorGrid::from_fn(r, |i, j, k| {
+        let f = |v: u32, n: u32| v as f32 / n as f32 - 0.5;
+        [f(j, r.y), -f(i, r.x), 0.3 * f(k, r.z)]
+    })
+    .unwrap();
+    let mut grids = (*c.grids).clone();
+    grids.velocity = Some(velocity);
+    c.grids = std::sync::Arc::new(grids);
+    let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+    if let Some(failure) = compare(&gpu, "speed", &scene, &reference, 88.0) {
+        panic!("{failure}");
+    }
+}
+
 #[test]
 fn a_grid_over_the_texture_limit_is_a_clear_error() {
     let Some(gpu) = testing::device("a_grid_over_the_texture_limit_is_a_clear_error") else {

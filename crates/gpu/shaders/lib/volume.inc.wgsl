@@ -136,16 +136,18 @@ struct Here {
 
 fn here(p: ContainerParams, slot: Slot, tx: TextureParams, u: vec3<f32>) -> Here {
     let v = reconstruct(grids, p, slot.origin_z, u);
-    // e.xyz is velocity ⊙ velocity_scale, e.w the falloff grid
+    // e.xyz is the velocity (scaled by the record's velocity_scale here, so an edit of the scale
+    // re-uploads nothing), e.w the falloff grid
     var e = vec4<f32>(0.0, 0.0, 0.0, 1.0);
     let textured = any(tx.gains != vec3<f32>(0.0));
     if uses_extras(p) || (textured && tx.grid_coordinates != 0u) {
         e = reconstruct(extras, p, slot.origin_z, u);
     }
-    let g = GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(e.xyz));
+    let velocity = e.xyz * p.velocity_scale;
+    let g = GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(velocity));
     var tex = 1.0;
     if textured && touches_texture(p, tx, u, g) {
-        tex = texture_value(tx, texture_point(tx, (u - 0.5) * p.local_per_texture, e.xyz));
+        tex = texture_value(tx, texture_point(tx, (u - 0.5) * p.local_per_texture, velocity));
     }
     return Here(g, e.w, tex);
 }
