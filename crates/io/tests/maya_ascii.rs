@@ -1345,3 +1345,13 @@ fn missing_files_are_io_errors_naming_the_file() {
         "{e}"
     );
 }
+
+#[test]
+fn maya_texture_defaults_are_the_models() {
+    // one set of defaults: the raw Maya record's default is the model's, back and forth
+    let raw = nimbus_io::maya_ascii::MayaTexture::default();
+    assert_eq!(
+        raw.texture(),
+        Some(nimbus_scene::texture::Texture::default())
+    );
+}
