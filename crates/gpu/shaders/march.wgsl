@@ -161,10 +161,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             continue;
         }
         if any(g.sigma > vec3<f32>(0.0)) {
-            let one_minus_t = vec3<f32>(1.0) - exp(-g.sigma * delta);
+            let step = integration_step(t_acc, g.sigma, delta);
             let source = select(vec3<f32>(0.0), g.source / g.sigma, g.sigma > vec3<f32>(0.0));
-            c_acc += t_acc * source * one_minus_t;
-            t_acc *= vec3<f32>(1.0) - one_minus_t;
+            c_acc += step.weight * source;
+            t_acc = step.behind;
             if max(max(t_acc.x, t_acc.y), t_acc.z) < T_MIN {
                 break;
             }

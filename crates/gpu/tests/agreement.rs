@@ -14,7 +14,7 @@ const TOLERANCE: f32 = 1e-4;
 /// and the penumbra ramp divides that by the 10° penumbra width: 1e-3.
 const SPOT_TOLERANCE: f32 = 1e-3;
 const POINTS: usize = 10_000;
-const OUT_STRIDE: usize = 20;
+const OUT_STRIDE: usize = 26;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -76,6 +76,10 @@ fn expected(p: &Point) -> [f32; OUT_STRIDE] {
         out[14 + input] = shading::input_value(Input::from_maya(input as i64).unwrap(), u, &g);
     }
     out[19] = shading::decay_factor(3.0 * p.x, 2);
+    let sigma = glam::Vec3::new(8.0 * p.x, 2.0 * p.edge, p.falloff);
+    let (weight, behind) = shading::integration_step(u, sigma, 0.3);
+    out[20..23].copy_from_slice(&weight.to_array());
+    out[23..26].copy_from_slice(&behind.to_array());
     out
 }
 

@@ -15,7 +15,7 @@ use glam::Vec3;
 use nimbus_scene::camera::Ray;
 use nimbus_scene::light::{Incident, Light, LightKind};
 use nimbus_scene::params::{self, ContainerParams, flags};
-use nimbus_scene::shading::T_MIN;
+use nimbus_scene::shading::{T_MIN, integration_step};
 
 /// Shadow transmittance below which a shadow ray stops (it can no longer matter).
 const SHADOW_T_MIN: f32 = 1e-5;
@@ -172,7 +172,7 @@ impl Integrator<'_> {
                 }
             }
             if !here.is_empty() {
-                let one_minus_t = Vec3::ONE - (-sigma_total * delta).exp();
+                let (weight, behind) = integration_step(t_acc, sigma_total, delta);
                 let point = ray.origin + t * ray.direction;
                 for &(volume, sigma_world, sample) in here.iter() {
                     // this container's share of the step's absorbed light: t_acc·(1 − T_i)·σ_c/σ
@@ -181,14 +181,14 @@ impl Integrator<'_> {
                         sigma_world / sigma_total,
                         Vec3::ZERO,
                     );
-                    let w = t_acc * one_minus_t * share;
+                    let w = weight * share;
                     c_acc += w * sample.emission;
                     let albedo_w = w * sample.color;
                     if albedo_w.max_element() > 0.0 {
                         c_acc += self.light_point(point, volume, albedo_w, candidates);
                     }
                 }
-                t_acc *= Vec3::ONE - one_minus_t;
+                t_acc = behind;
                 if t_acc.max_element() < T_MIN {
                     break;
                 }

@@ -278,13 +278,15 @@ pub fn spot_factor(cos_theta: f32, cone_angle: f32, penumbra_angle: f32, dropoff
     edge * cos_theta.powf(dropoff.max(0.0))
 }
 
-/// One step of front-to-back integration (the paper's equations 5–6): a segment of optical
-/// thickness `sigma·delta` with source `source` is composited behind what the ray has gathered.
+/// One step of front-to-back integration (the paper's equations 5–6), the one both renderers
+/// take (the WGSL twin is lib/shading.inc.wgsl `integration_step`, held to this by
+/// crates/gpu/tests/agreement.rs): behind a transmittance `t_acc`, a segment of extinction
+/// `sigma` and length `delta` gives its sources the weight T_acc ⊙ (1 − e^(−σΔ)) — the colour
+/// gathered is weight ⊙ source — and leaves T_acc ⊙ e^(−σΔ) behind it.
 #[inline]
-pub fn march_step(c_acc: &mut Vec3, t_acc: &mut Vec3, sigma: Vec3, source: Vec3, delta: f32) {
-    let t_i = (-sigma * delta).exp();
-    *c_acc += *t_acc * source * (Vec3::ONE - t_i);
-    *t_acc *= t_i;
+pub fn integration_step(t_acc: Vec3, sigma: Vec3, delta: f32) -> (Vec3, Vec3) {
+    let one_minus_t = Vec3::ONE - (-sigma * delta).exp();
+    (t_acc * one_minus_t, t_acc * (Vec3::ONE - one_minus_t))
 }
 
 #[cfg(test)]
@@ -427,16 +429,16 @@ mod tests {
     }
 
     #[test]
-    fn march_step_of_an_opaque_segment_gives_its_source() {
-        let (mut c, mut t) = (Vec3::ZERO, Vec3::ONE);
-        march_step(
-            &mut c,
-            &mut t,
-            Vec3::splat(1e4),
-            Vec3::new(0.2, 0.4, 0.8),
-            1.0,
+    fn an_integration_step_weighs_sources_by_what_the_segment_absorbs() {
+        // an opaque segment takes everything in front of it
+        let (w, t) = integration_step(Vec3::splat(0.5), Vec3::splat(1e4), 1.0);
+        assert!((w - Vec3::splat(0.5)).abs().max_element() < 1e-6 && t.max_element() < 1e-6);
+        // a clear one nothing; a channel at a time
+        let (w, t) = integration_step(Vec3::ONE, Vec3::new(0.0, 1.0, 2.0), 0.5);
+        assert_eq!(w.x, 0.0);
+        assert!(
+            (t.y - (-0.5f32).exp()).abs() < 1e-6 && (w.z - (1.0 - (-1.0f32).exp())).abs() < 1e-6
         );
-        assert!((c - Vec3::new(0.2, 0.4, 0.8)).abs().max_element() < 1e-6);
-        assert_eq!(t, Vec3::ZERO);
+        assert!(((w + t) - Vec3::ONE).abs().max_element() < 1e-6);
     }
 }

@@ -128,3 +128,15 @@ fn hash(x: u32) -> u32 {
     h ^= h >> 16u;
     return h;
 }
+
+// mirrors nimbus_scene::shading::integration_step: (the sources' weight T_acc(1 − e^−σΔ), the
+// transmittance behind the segment)
+struct Step {
+    weight: vec3<f32>,
+    behind: vec3<f32>,
+}
+
+fn integration_step(t_acc: vec3<f32>, sigma: vec3<f32>, delta: f32) -> Step {
+    let one_minus_t = vec3<f32>(1.0) - exp(-sigma * delta);
+    return Step(t_acc * one_minus_t, t_acc * (vec3<f32>(1.0) - one_minus_t));
+}

@@ -11,7 +11,7 @@ struct Point {
     cos_theta: f32,
 }
 
-const OUT_STRIDE: u32 = 20u;
+const OUT_STRIDE: u32 = 26u;
 
 @group(0) @binding(0) var<storage, read> points: array<Point>;
 @group(0) @binding(1) var<storage, read_write> results: array<f32>;
@@ -39,4 +39,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     // 19: quadratic decay at distance 3x
     results[base + 19u] = decay_factor(3.0 * p.x, 2u);
+    // 20..=25: an integration step behind T = u, σ = (8x, 2·edge, falloff), Δ = 0.3 (weight, behind)
+    let step = integration_step(p.u, vec3<f32>(8.0 * p.x, 2.0 * p.edge, p.falloff), 0.3);
+    for (var k = 0u; k < 3u; k++) {
+        results[base + 20u + k] = step.weight[k];
+        results[base + 23u + k] = step.behind[k];
+    }
 }
