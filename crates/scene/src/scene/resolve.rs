@@ -1,0 +1,359 @@
+//! [`SceneFile::resolve`]: a scene file made into a [`Scene`] — grid sources loaded, containers
+//! and lights placed, the camera framed where the file does not place it.
+
+use super::*;
+
+impl SceneFile {
+    /// Parses scene TOML; `path` names the file in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: path.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })
+    }
+
+    /// Reads and parses a scene file.
+    pub fn read(path: &Path) -> Result<Self, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Builds the scene at frame 1 (see [`SceneFile::resolve_frame`]).
+    pub fn resolve(&self, path: &Path, loader: &dyn SourceLoader) -> Result<Scene, SceneError> {
+        self.resolve_frame(path, loader, 1)
+    }
+
+    /// Builds the scene for `frame`: loads sources (relative paths against `path`'s folder), places
+    /// everything, frames the camera if the file does not place it, adds the key light if there is
+    /// no light.
+    pub fn resolve_frame(
+        &self,
+        path: &Path,
+        loader: &dyn SourceLoader,
+        frame: i32,
+    ) -> Result<Scene, SceneError> {
+        let invalid = |message: String| SceneError::Invalid {
+            path: path.to_owned(),
+            message,
+        };
+        let [width, height] = self.render.resolution;
+        if width == 0 || height == 0 || width > 32768 || height > 32768 {
+            return Err(invalid(format!(
+                "render.resolution {width}x{height} is outside 1..=32768"
+            )));
+        }
+        if self.render.spp == 0 {
+            return Err(invalid("render.spp must be at least 1".into()));
+        }
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut containers = Vec::with_capacity(self.containers.len());
+        for (index, spec) in self.containers.iter().enumerate() {
+            containers.push(spec.resolve(index, base, path, loader, frame)?);
+        }
+        let render = RenderSettings {
+            width,
+            height,
+            spp: self.render.spp,
+            seed: self.render.seed,
+            background: self.render.background,
+            frame,
+            ..RenderSettings::default()
+        };
+        let camera = self
+            .camera
+            .resolve(&containers, f64::from(width) / f64::from(height))
+            .map_err(invalid)?;
+        let mut lights = Vec::with_capacity(self.lights.len().max(1));
+        for (index, spec) in self.lights.iter().enumerate() {
+            lights.push(
+                spec.resolve()
+                    .map_err(|m| invalid(format!("light {}: {m}", index + 1)))?,
+            );
+        }
+        if lights.is_empty() && self.render.default_light {
+            lights.push(key_light(&camera));
+        }
+        Ok(Scene {
+            containers,
+            lights,
+            camera,
+            render,
+        })
+    }
+}
+
+pub(super) fn check_finite(values: &[f64], what: &str) -> Result<(), String> {
+    match values.iter().all(|v| v.is_finite()) {
+        true => Ok(()),
+        false => Err(format!("{what} must be finite, found {values:?}")),
+    }
+}
+
+impl ContainerSpec {
+    fn resolve(
+        &self,
+        index: usize,
+        base: &Path,
+        path: &Path,
+        loader: &dyn SourceLoader,
+        frame: i32,
+    ) -> Result<Container, SceneError> {
+        let name = self
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("container {}", index + 1));
+        let fail = |message: String| SceneError::Source {
+            path: path.to_owned(),
+            container: name.clone(),
+            message,
+        };
+        let source = match (&self.file, &self.generator) {
+            (Some(_), Some(_)) => {
+                return Err(fail("give either `file` or `generator`, not both".into()));
+            }
+            (None, None) => return Err(fail("needs a `file` or a `generator`".into())),
+            (Some(file), None) => {
+                let cache_frame = match &self.frame {
+                    Some(expr) => expr
+                        .eval(f64::from(frame))
+                        .map_err(|e| fail(format!("frame: {e}")))?,
+                    None => f64::from(frame),
+                };
+                let file = substitute_frame(&file.to_string_lossy(), cache_frame.round() as i32);
+                let file = base.join(file);
+                let request = SourceRequest {
+                    path: &file,
+                    names: &self.grids,
+                    frame: cache_frame,
+                    shape: self.shape.as_deref(),
+                };
+                loader.load(&request).map_err(fail)?
+            }
+            (None, Some(g)) => {
+                let default = if g.kind == GeneratorKind::S1Smoke {
+                    128
+                } else {
+                    64
+                };
+                let resolution = g.resolution.unwrap_or(default);
+                if !(2..=1024).contains(&resolution) {
+                    return Err(fail(format!(
+                        "generator.resolution {resolution} is outside 2..=1024"
+                    )));
+                }
+                let made = generate(g.kind, resolution, g.seed).map_err(|e| fail(e.to_string()))?;
+                LoadedSource {
+                    grids: made.grids,
+                    dimensions: made.dimensions,
+                    world_from_local: DMat4::IDENTITY,
+                }
+            }
+        };
+        let dimensions = self
+            .dimensions
+            .map(DVec3::from)
+            .unwrap_or(source.dimensions);
+        let s = &self.shading;
+        let checks = [
+            check_finite(&dimensions.to_array(), "dimensions"),
+            (dimensions.min_element() > 0.0)
+                .then_some(())
+                .ok_or(format!("dimensions must be positive, found {dimensions}")),
+            (s.quality > 0.0 && s.quality <= 64.0)
+                .then_some(())
+                .ok_or(format!("shading.quality {} is outside (0, 64]", s.quality)),
+            s.transparency
+                .iter()
+                .all(|t| (0.0..=1.0).contains(t))
+                .then_some(())
+                .ok_or(format!(
+                    "shading.transparency {:?} must lie in [0, 1]",
+                    s.transparency
+                )),
+            (0.0..=1.0)
+                .contains(&s.edge_dropoff)
+                .then_some(())
+                .ok_or(format!(
+                    "shading.edge_dropoff {} must lie in [0, 1]",
+                    s.edge_dropoff
+                )),
+        ];
+        for check in checks {
+            check.map_err(&fail)?;
+        }
+        let transform = Transform {
+            translate: self.translate.unwrap_or([0.0; 3]),
+            rotate: self.rotate.unwrap_or([0.0; 3]),
+            rotate_order: self.rotate_order.unwrap_or_default(),
+            scale: self.scale.unwrap_or([1.0; 3]),
+        };
+        if transform.scale.iter().any(|&v| v == 0.0 || !v.is_finite()) {
+            return Err(fail(format!(
+                "scale {:?} must be finite and non-zero",
+                transform.scale
+            )));
+        }
+        let mut shading = self.shading.clone();
+        shading.texture.resolve_time(frame).map_err(&fail)?;
+        Ok(Container {
+            name: name.clone(),
+            resolution: source.grids.resolution().unwrap_or(glam::UVec3::ONE),
+            grids: Arc::new(source.grids),
+            dimensions,
+            world_from_local: transform.matrix() * source.world_from_local,
+            shading,
+        })
+    }
+}
+
+impl CameraSpec {
+    fn resolve(&self, containers: &[Container], aspect: f64) -> Result<Camera, String> {
+        let mut camera = Camera {
+            focal_length: self.focal_length,
+            horizontal_film_aperture: self.horizontal_film_aperture,
+            vertical_film_aperture: self.vertical_film_aperture,
+            film_fit: self.film_fit,
+            horizontal_film_offset: self.horizontal_film_offset,
+            vertical_film_offset: self.vertical_film_offset,
+            near_clip: self.near_clip,
+            far_clip: self.far_clip,
+            orthographic: self.orthographic,
+            orthographic_width: self.orthographic_width,
+            world_from_view: DMat4::IDENTITY,
+        };
+        let positive = [
+            ("focal_length", self.focal_length),
+            ("horizontal_film_aperture", self.horizontal_film_aperture),
+            ("vertical_film_aperture", self.vertical_film_aperture),
+            ("near_clip", self.near_clip),
+            ("orthographic_width", self.orthographic_width),
+        ];
+        for (key, v) in positive {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(format!("camera.{key} must be positive, found {v}"));
+            }
+        }
+        if self.far_clip.is_nan() || self.far_clip <= self.near_clip {
+            return Err(format!(
+                "camera.far_clip {} must exceed near_clip {}",
+                self.far_clip, self.near_clip
+            ));
+        }
+        camera.world_from_view = match (self.eye, self.translate) {
+            (Some(_), Some(_)) => return Err("camera: give `eye` or `translate`, not both".into()),
+            (Some(eye), None) => {
+                let target = self.target.unwrap_or([0.0; 3]);
+                let (eye, target, up) =
+                    (DVec3::from(eye), DVec3::from(target), DVec3::from(self.up));
+                let forward = target - eye;
+                if forward.length() == 0.0
+                    || forward.cross(up).length() < 1e-9 * forward.length() * up.length()
+                {
+                    return Err("camera: eye, target and up must not be collinear".into());
+                }
+                look_at(eye, target, up)
+            }
+            (None, Some(t)) => Transform {
+                translate: t,
+                rotate: self.rotate,
+                rotate_order: self.rotate_order,
+                scale: [1.0; 3],
+            }
+            .matrix(),
+            (None, None) => frame_containers(&mut camera, containers, aspect),
+        };
+        Ok(camera)
+    }
+}
+
+/// The world-space bounds of all containers.
+pub fn world_bounds(containers: &[Container]) -> Option<(DVec3, DVec3)> {
+    let mut bounds: Option<(DVec3, DVec3)> = None;
+    for c in containers {
+        let m = c.world_from_texture();
+        for corner in 0..8 {
+            let u = DVec3::new(
+                (corner & 1) as f64,
+                ((corner >> 1) & 1) as f64,
+                (corner >> 2) as f64,
+            );
+            let p = m.transform_point3(u);
+            bounds = Some(bounds.map_or((p, p), |(lo, hi)| (lo.min(p), hi.max(p))));
+        }
+    }
+    bounds
+}
+
+/// Places `camera` to see every container, from Maya's default perspective direction (1, 0.75, 1).
+pub fn frame_containers(camera: &mut Camera, containers: &[Container], aspect: f64) -> DMat4 {
+    let (lo, hi) = world_bounds(containers).unwrap_or((DVec3::splat(-1.0), DVec3::ONE));
+    let centre = 0.5 * (lo + hi);
+    let radius = (0.5 * (hi - lo).length()).max(1e-6);
+    let (fw, fh) = camera.fitted_film(aspect);
+    let half_angle = (0.5 * fw.min(fh) * crate::camera::MM_PER_INCH / camera.focal_length).atan();
+    let distance = 1.05 * radius / half_angle.sin();
+    camera.near_clip = camera.near_clip.min(0.01 * distance);
+    camera.far_clip = camera.far_clip.max(4.0 * (distance + radius));
+    if camera.orthographic {
+        camera.orthographic_width = 2.1 * radius * camera.horizontal_film_aperture / fw.min(fh);
+    }
+    look_at(
+        centre + DVec3::new(1.0, 0.75, 1.0).normalize() * distance,
+        centre,
+        DVec3::Y,
+    )
+}
+
+/// The default key light: directional, from above left of the camera.
+pub fn key_light(camera: &Camera) -> Light {
+    let direction = camera
+        .world_from_view
+        .transform_vector3(DVec3::new(0.45, -0.65, -0.6))
+        .normalize();
+    Light {
+        kind: LightKind::Directional,
+        direction: direction.as_vec3(),
+        ..Light::default()
+    }
+}
+
+impl LightSpec {
+    fn resolve(&self) -> Result<Light, String> {
+        let position = DVec3::from(self.position);
+        let direction = match (self.direction, self.target, self.rotate) {
+            (Some(d), None, None) => DVec3::from(d),
+            (None, Some(t), None) => DVec3::from(t) - position,
+            (None, None, Some(r)) => Transform {
+                rotate: r,
+                ..Transform::default()
+            }
+            .matrix()
+            .transform_vector3(DVec3::NEG_Z),
+            (None, None, None) => DVec3::NEG_Z,
+            _ => return Err("give one of `direction`, `target` and `rotate`".into()),
+        };
+        check_finite(&direction.to_array(), "direction")?;
+        check_finite(&self.position, "position")?;
+        if direction.length() == 0.0 {
+            return Err("direction has zero length".into());
+        }
+        if !(self.intensity.is_finite() && self.color.iter().all(|c| c.is_finite())) {
+            return Err("color and intensity must be finite".into());
+        }
+        Ok(Light {
+            kind: self.kind,
+            color: Vec3::from(self.color),
+            intensity: self.intensity,
+            position: position.as_vec3(),
+            direction: direction.normalize().as_vec3(),
+            decay: self.decay_rate,
+            cone_angle: self.cone_angle.to_radians(),
+            penumbra_angle: self.penumbra_angle.to_radians(),
+            dropoff: self.dropoff,
+            shadows: self.shadows,
+        })
+    }
+}
