@@ -1,289 +1,16 @@
-//! The command layer: statements become a raw node graph (nodes with their `setAttr` records,
-//! parents, custom attributes), connections, units and file information. Nothing here knows what
-//! an attribute means; `extract` does.
+//! The statement parser: `createNode`, `setAttr`, `connectAttr`, `addAttr`, … applied to the graph.
 
-use super::lexer::{Lexer, Statement, SyntaxError, Tok, Token};
-use super::{Skipped, Units};
-use std::collections::HashMap;
+use super::*;
 
-/// A value of a `setAttr` (or any command argument).
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) enum Value {
-    /// A number.
-    Num(f64),
-    /// A bare word (`yes`, `off`, an unquoted name, ...).
-    Word(String),
-    /// A string (quoted, or a parenthesised `"a" + "b"` concatenation).
-    Str(String),
-    /// Something else: a brace list, an expression; kept as text for messages.
-    Other(String),
-}
-
-impl Value {
-    /// The value as a number: numbers, and the boolean words as 1/0.
-    pub(crate) fn number(&self) -> Option<f64> {
-        match self {
-            Value::Num(v) => Some(*v),
-            Value::Word(w) => match w.as_str() {
-                "yes" | "on" | "true" => Some(1.0),
-                "no" | "off" | "false" => Some(0.0),
-                _ => None,
-            },
-            _ => None,
-        }
-    }
-
-    /// The value as text: strings and words.
-    pub(crate) fn text(&self) -> Option<&str> {
-        match self {
-            Value::Str(s) | Value::Word(s) => Some(s),
-            _ => None,
-        }
-    }
-
-    /// A short form for messages.
-    pub(crate) fn describe(&self) -> String {
-        match self {
-            Value::Num(v) => v.to_string(),
-            Value::Word(w) => w.clone(),
-            Value::Str(s) => format!("{s:?}"),
-            Value::Other(s) => s.clone(),
-        }
-    }
-}
-
-/// A command argument: a flag (without its `-`) or a value.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) enum Arg {
-    /// `-name`.
-    Flag(String),
-    /// A value.
-    Val(Value),
-}
-
-/// One `setAttr` on a node (or a value from an evaluated connection).
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct SetAttr {
-    /// Line of the statement.
-    pub line: usize,
-    /// The attribute as written after the node name, without the leading `.` (`cl[0].clp`).
-    pub attr: String,
-    /// `-type`, if given.
-    pub ty: Option<String>,
-    /// The values after the attribute.
-    pub values: Vec<Value>,
-    /// Radians per unit of the angle unit in force at this statement.
-    pub radians_per_angle_unit: f64,
-    /// Where the value came from, when not a `setAttr` (an animation curve, for the report).
-    pub origin: Option<String>,
-}
-
-/// The broad kinds of node nimbus reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Kind {
-    /// `transform` (and `joint`, read as one).
-    Transform,
-    /// `fluidShape`.
-    Fluid,
-    /// `camera`.
-    Camera,
-    /// A light shape.
-    Light(nimbus_scene::light::LightKind),
-    /// `cacheFile`.
-    CacheFile,
-    /// `cacheBlend`.
-    CacheBlend,
-    /// A time-driven animation curve (`animCurveTL`, `TA`, `TU`, `TT`).
-    AnimCurve,
-    /// `time` (`:time1`).
-    Time,
-    /// Anything else (its transform attributes are kept in case it parents a shape).
-    Other,
-}
-
-/// A node of the file.
-#[derive(Clone, Debug)]
-pub(crate) struct RawNode {
-    /// Its name as written (namespaces kept, a leading `:` dropped).
-    pub name: String,
-    /// Its type as written (empty for default nodes only selected, never created).
-    pub type_name: String,
-    /// The kind nimbus reads it as.
-    pub kind: Kind,
-    /// Its DAG parent.
-    pub parent: Option<usize>,
-    /// Line of its `createNode` (or first mention).
-    pub line: usize,
-    /// Its attribute values, in file order.
-    pub attrs: Vec<SetAttr>,
-    /// Custom attribute names from `addAttr` (short and long).
-    pub custom: Vec<String>,
-}
-
-/// A `connectAttr`, as written.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct RawConnection {
-    /// Line of the statement.
-    pub line: usize,
-    /// Source plug `node.attr`.
-    pub source: String,
-    /// Destination plug `node.attr`.
-    pub destination: String,
-}
-
-/// Everything the command layer keeps.
-#[derive(Debug, Default)]
-pub(crate) struct RawScene {
-    /// Nodes in creation order.
-    pub nodes: Vec<RawNode>,
-    /// Short name → node indices.
-    pub by_name: HashMap<String, Vec<usize>>,
-    /// Connections.
-    pub connections: Vec<RawConnection>,
-    /// Units from `currentUnit`.
-    pub units: Units,
-    /// `requires maya "…"`.
-    pub maya_version: Option<String>,
-    /// `requires` of plug-ins: (plug-in, version).
-    pub plugins: Vec<(String, String)>,
-    /// `fileInfo` pairs.
-    pub file_info: Vec<(String, String)>,
-    /// Skipped commands and nodes.
-    pub skipped: Vec<Skipped>,
-}
-
-/// Parses a whole file's text into a [`RawScene`]; the only errors are syntax errors.
-pub(crate) fn parse_commands(text: &str) -> Result<RawScene, SyntaxError> {
-    let mut lexer = Lexer::new(text);
-    let mut parser = Parser {
-        scene: RawScene::default(),
-        current: None,
-    };
-    while let Some(statement) = lexer.next_statement()? {
-        parser.statement(statement);
-    }
-    Ok(parser.scene)
-}
-
-/// The short name of a node name or DAG path, leading `:` dropped.
-pub(crate) fn short_name(name: &str) -> &str {
-    let last = name.rsplit('|').next().unwrap_or(name);
-    last.trim_start_matches(':')
-}
-
-/// Splits `node.attr` at the first `.`; `None` without a `.`.
-pub(crate) fn split_plug(plug: &str) -> Option<(&str, &str)> {
-    plug.split_once('.')
-}
-
-/// Attribute names kept on nodes nimbus does not read (transform attributes, in case the node
-/// parents a shape).
-const TRANSFORM_ATTRS: &[&str] = &[
-    "t",
-    "tx",
-    "ty",
-    "tz",
-    "translate",
-    "translateX",
-    "translateY",
-    "translateZ",
-    "r",
-    "rx",
-    "ry",
-    "rz",
-    "rotate",
-    "rotateX",
-    "rotateY",
-    "rotateZ",
-    "s",
-    "sx",
-    "sy",
-    "sz",
-    "scale",
-    "scaleX",
-    "scaleY",
-    "scaleZ",
-    "ro",
-    "rotateOrder",
-    "sh",
-    "shxy",
-    "shxz",
-    "shyz",
-    "shear",
-    "rp",
-    "rpx",
-    "rpy",
-    "rpz",
-    "rotatePivot",
-    "rpt",
-    "rptx",
-    "rpty",
-    "rptz",
-    "rotatePivotTranslate",
-    "sp",
-    "spx",
-    "spy",
-    "spz",
-    "scalePivot",
-    "spt",
-    "sptx",
-    "spty",
-    "sptz",
-    "scalePivotTranslate",
-    "ra",
-    "rax",
-    "ray",
-    "raz",
-    "rotateAxis",
-    "v",
-    "visibility",
-    "it",
-    "inheritsTransform",
-];
-
-fn kind_of(type_name: &str) -> Kind {
-    use nimbus_scene::light::LightKind;
-    match type_name {
-        "transform" | "joint" => Kind::Transform,
-        "fluidShape" => Kind::Fluid,
-        "camera" => Kind::Camera,
-        "directionalLight" => Kind::Light(LightKind::Directional),
-        "pointLight" => Kind::Light(LightKind::Point),
-        "spotLight" => Kind::Light(LightKind::Spot),
-        "ambientLight" => Kind::Light(LightKind::Ambient),
-        "cacheFile" => Kind::CacheFile,
-        "cacheBlend" => Kind::CacheBlend,
-        "animCurveTL" | "animCurveTA" | "animCurveTU" | "animCurveTT" => Kind::AnimCurve,
-        "time" => Kind::Time,
-        _ => Kind::Other,
-    }
-}
-
-/// Why a node type is skipped, for the report.
-fn skip_reason(type_name: &str) -> &'static str {
-    match type_name {
-        "fluidEmitter" | "pointEmitter" => "emitters only act in Maya's simulation",
-        "fluidTexture2D" | "fluidTexture3D" => "fluid textures are not rendered by nimbus",
-        "areaLight" | "volumeLight" => "light type not supported by nimbus",
-        "mesh" | "nurbsSurface" | "nurbsCurve" | "subdiv" | "nParticle" | "particle" => {
-            "geometry is not rendered by nimbus"
-        }
-        "expression" => "expressions are not evaluated",
-        "script" => "script nodes are not run",
-        t if t.starts_with("animCurve") => "animation curve not driven by time: not evaluated",
-        _ => "node type not used by nimbus",
-    }
-}
-
-struct Parser {
-    scene: RawScene,
+pub(super) struct Parser {
+    pub(super) scene: RawScene,
     /// The node `setAttr ".x"` applies to.
-    current: Option<usize>,
+    pub(super) current: Option<usize>,
 }
 
 /// Turns a statement's tokens (after the command word) into arguments: parenthesised string
 /// concatenations become one string, brace lists one `Other`, commas vanish.
-fn arguments(tokens: &[Token]) -> Vec<Arg> {
+pub(super) fn arguments(tokens: &[Token]) -> Vec<Arg> {
     let mut out = Vec::new();
     let mut i = 0;
     while let Some(token) = tokens.get(i) {
@@ -314,7 +41,7 @@ fn arguments(tokens: &[Token]) -> Vec<Arg> {
 }
 
 /// A bracketed group starting at `tokens[0]`: its value and how many tokens it spans.
-fn group(tokens: &[Token]) -> (Value, usize) {
+pub(super) fn group(tokens: &[Token]) -> (Value, usize) {
     let mut depth = 0usize;
     let mut end = tokens.len();
     for (k, t) in tokens.iter().enumerate() {
@@ -382,12 +109,12 @@ pub(crate) fn number(w: &str) -> Option<f64> {
 }
 
 /// Flag `name` (short or long) is in `names`.
-fn is(flag: &str, names: &[&str]) -> bool {
+pub(super) fn is(flag: &str, names: &[&str]) -> bool {
     names.contains(&flag)
 }
 
 impl Parser {
-    fn skip(&mut self, line: usize, what: impl Into<String>, reason: impl Into<String>) {
+    pub(super) fn skip(&mut self, line: usize, what: impl Into<String>, reason: impl Into<String>) {
         self.scene.skipped.push(Skipped {
             line,
             what: what.into(),
@@ -395,7 +122,7 @@ impl Parser {
         });
     }
 
-    fn statement(&mut self, statement: Statement) {
+    pub(super) fn statement(&mut self, statement: Statement) {
         let line = statement.line;
         let Some((first, rest)) = statement.tokens.split_first() else {
             return;
@@ -479,7 +206,7 @@ impl Parser {
         }
     }
 
-    fn requires(&mut self, args: &[Arg]) {
+    pub(super) fn requires(&mut self, args: &[Arg]) {
         let mut rest = args.iter().peekable();
         let mut positional = Vec::new();
         while let Some(arg) = rest.next() {
@@ -500,7 +227,7 @@ impl Parser {
         }
     }
 
-    fn current_unit(&mut self, line: usize, args: &[Arg]) {
+    pub(super) fn current_unit(&mut self, line: usize, args: &[Arg]) {
         let mut it = args.iter();
         while let Some(arg) = it.next() {
             let Arg::Flag(flag) = arg else { continue };
@@ -536,7 +263,13 @@ impl Parser {
         resolve(&self.scene, name)
     }
 
-    fn add_node(&mut self, name: String, type_name: String, line: usize, created: bool) -> usize {
+    pub(super) fn add_node(
+        &mut self,
+        name: String,
+        type_name: String,
+        line: usize,
+        created: bool,
+    ) -> usize {
         let kind = if created {
             kind_of(&type_name)
         } else if name == "time1" {
@@ -562,7 +295,7 @@ impl Parser {
         index
     }
 
-    fn create_node(&mut self, line: usize, args: &[Arg]) {
+    pub(super) fn create_node(&mut self, line: usize, args: &[Arg]) {
         let (mut type_name, mut name, mut parent) = (None, None, None);
         let mut it = args.iter();
         while let Some(arg) = it.next() {
@@ -625,7 +358,7 @@ impl Parser {
     }
 
     /// The node named `name`, made as a default node when the file never creates it.
-    fn node_named(&mut self, name: &str, line: usize) -> usize {
+    pub(super) fn node_named(&mut self, name: &str, line: usize) -> usize {
         match self.resolve(name) {
             Some(index) => index,
             None => self.add_node(
@@ -637,7 +370,7 @@ impl Parser {
         }
     }
 
-    fn select(&mut self, line: usize, args: &[Arg]) {
+    pub(super) fn select(&mut self, line: usize, args: &[Arg]) {
         let name = values(args)
             .filter_map(Value::text)
             .last()
@@ -645,7 +378,7 @@ impl Parser {
         self.current = name.map(|n| self.node_named(&n, line));
     }
 
-    fn set_attr(&mut self, line: usize, args: Vec<Arg>) {
+    pub(super) fn set_attr(&mut self, line: usize, args: Vec<Arg>) {
         let mut ty = None;
         let mut plug: Option<String> = None;
         let mut values = Vec::new();
@@ -743,7 +476,7 @@ impl Parser {
         }
     }
 
-    fn add_attr(&mut self, args: &[Arg]) {
+    pub(super) fn add_attr(&mut self, args: &[Arg]) {
         let Some(node) = self.current else { return };
         let mut names = Vec::new();
         let mut it = args.iter();
@@ -761,7 +494,7 @@ impl Parser {
         }
     }
 
-    fn parent(&mut self, line: usize, args: &[Arg]) {
+    pub(super) fn parent(&mut self, line: usize, args: &[Arg]) {
         let world = args
             .iter()
             .any(|a| matches!(a, Arg::Flag(f) if is(f, &["w", "world"])));
@@ -817,37 +550,9 @@ impl Parser {
 }
 
 /// The values (not flags) of an argument list.
-fn values(args: &[Arg]) -> impl Iterator<Item = &Value> {
+pub(super) fn values(args: &[Arg]) -> impl Iterator<Item = &Value> {
     args.iter().filter_map(|a| match a {
         Arg::Val(v) => Some(v),
         Arg::Flag(_) => None,
     })
-}
-
-/// The node a name or DAG path refers to (see [`Parser::resolve`]).
-pub(crate) fn resolve(scene: &RawScene, name: &str) -> Option<usize> {
-    let parts: Vec<&str> = name
-        .split('|')
-        .filter(|p| !p.is_empty())
-        .map(|p| p.trim_start_matches(':'))
-        .collect();
-    let (short, ancestors) = parts.split_last()?;
-    let candidates = scene.by_name.get(*short)?;
-    candidates
-        .iter()
-        .rev()
-        .copied()
-        .find(|&c| {
-            // walk up the parents, matching the path from its end
-            let mut node = scene.nodes.get(c).and_then(|n| n.parent);
-            for want in ancestors.iter().rev() {
-                match node.and_then(|p| scene.nodes.get(p)) {
-                    Some(p) if short_name(&p.name) == *want => node = p.parent,
-                    _ => return false,
-                }
-            }
-            // an absolute path (leading `|`) must end at the world
-            !(name.starts_with('|') && node.is_some())
-        })
-        .or_else(|| candidates.last().copied())
 }
