@@ -1,321 +1,6 @@
-//! The binary container of nCache data files: big-endian IFF.
-//!
-//! A chunk is a 4-byte tag, a size (u32 in `FOR4` files, `.mc`; in `FOR8` files, `.mcx`, 4 unused
-//! bytes and then a u64) and that many bytes of data, followed by zero padding to a multiple of 4
-//! (`FOR4`) or 8 (`FOR8`) bytes of data; the padding is not counted in the size. A group is a chunk
-//! tagged `FOR4`/`FOR8` whose data is a 4-byte group type and then chunks; groups themselves are not
-//! padded. A data file is a `CACH` group (`VRSN`, `STIM`, `ETIM`) and then one `MYCH` group per time
-//! sample: an optional `TIME` and then, per channel, `CHNM` (NUL-terminated name), `SIZE` (u32
-//! element count) and the data (`FBCA` f32, `FVCA` 3×f32, `DBLA` f64, `DVCA` 3×f64).
-//!
-//! Every size read from a file is checked against the bytes left in the file and in the enclosing
-//! group before anything is read or allocated for it; the parser never indexes past a slice.
+//! The file's structure: the header, the index of its groups, and the channels of one group.
 
-use std::borrow::Cow;
-use std::fs::File;
-use std::io::{Read, Seek, SeekFrom};
-use std::path::Path;
-
-use super::error::{Error, Result};
-use super::{Channel, ChannelData, DataFile, Format, Frame};
-
-impl Format {
-    /// The group tag: `FOR4` or `FOR8`.
-    pub(crate) fn group_tag(self) -> [u8; 4] {
-        match self {
-            Self::Mcc => *b"FOR4",
-            Self::Mcx => *b"FOR8",
-        }
-    }
-
-    /// Chunk data is padded to a multiple of this.
-    fn align(self) -> u64 {
-        match self {
-            Self::Mcc => 4,
-            Self::Mcx => 8,
-        }
-    }
-
-    /// Bytes of a chunk header: tag, (padding,) size.
-    pub(crate) fn chunk_header_len(self) -> u64 {
-        match self {
-            Self::Mcc => 8,
-            Self::Mcx => 16,
-        }
-    }
-
-    /// Zero bytes that follow `size` bytes of chunk data.
-    pub(crate) fn padding(self, size: u64) -> u64 {
-        (self.align() - size % self.align()) % self.align()
-    }
-}
-
-/// A tag as text, bytes outside printable ASCII escaped.
-pub(crate) fn tag_text(tag: &[u8]) -> String {
-    tag.iter()
-        .map(|&b| {
-            if b.is_ascii_graphic() || b == b' ' {
-                char::from(b).to_string()
-            } else {
-                format!("\\x{b:02x}")
-            }
-        })
-        .collect()
-}
-
-// ---------------------------------------------------------------------------------------------
-// Cursor over bytes held in memory.
-
-/// A position in a byte slice that came from offset `base` of the file at `path`.
-struct Cursor<'a> {
-    data: &'a [u8],
-    pos: usize,
-    base: u64,
-    path: &'a Path,
-}
-
-impl<'a> Cursor<'a> {
-    fn new(data: &'a [u8], base: u64, path: &'a Path) -> Self {
-        Self {
-            data,
-            pos: 0,
-            base,
-            path,
-        }
-    }
-
-    /// The current offset in the file.
-    fn offset(&self) -> u64 {
-        self.base + self.pos as u64
-    }
-
-    fn remaining(&self) -> u64 {
-        self.data.len().saturating_sub(self.pos) as u64
-    }
-
-    fn truncated(&self, what: &str, needed: u64) -> Error {
-        Error::Truncated {
-            path: self.path.to_path_buf(),
-            what: what.to_owned(),
-            needed,
-            offset: self.offset(),
-            left: self.remaining(),
-        }
-    }
-
-    fn corrupt(&self, message: String) -> Error {
-        Error::Corrupt {
-            path: self.path.to_path_buf(),
-            message,
-        }
-    }
-
-    /// The next `n` bytes.
-    fn take(&mut self, n: u64, what: &str) -> Result<&'a [u8]> {
-        let bytes = usize::try_from(n)
-            .ok()
-            .and_then(|n| Some((n, self.pos.checked_add(n)?)))
-            .and_then(|(n, end)| Some((n, self.data.get(self.pos..end)?)));
-        match bytes {
-            Some((n, bytes)) => {
-                self.pos += n;
-                Ok(bytes)
-            }
-            None => Err(self.truncated(what, n)),
-        }
-    }
-
-    fn tag(&mut self, what: &str) -> Result<[u8; 4]> {
-        let bytes = self.take(4, what)?;
-        bytes
-            .first_chunk::<4>()
-            .copied()
-            .ok_or_else(|| self.truncated(what, 4))
-    }
-
-    fn peek_tag(&self) -> Option<[u8; 4]> {
-        self.data.get(self.pos..)?.first_chunk::<4>().copied()
-    }
-
-    /// A big-endian unsigned integer of 4 or 8 bytes.
-    fn uint(&mut self, len: u64, what: &str) -> Result<u64> {
-        let bytes = self.take(len, what)?;
-        Ok(be_uint(bytes))
-    }
-}
-
-/// A big-endian unsigned integer from up to 8 bytes.
-fn be_uint(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0u64, |acc, &b| (acc << 8) | u64::from(b))
-}
-
-/// A `TIME`, `STIM` or `ETIM` value: a big-endian i32 (or i64 for 8 bytes).
-fn int_value(data: &[u8], what: &str, c: &Cursor<'_>) -> Result<i64> {
-    if let Some(b) = data.first_chunk::<4>().filter(|_| data.len() == 4) {
-        return Ok(i64::from(i32::from_be_bytes(*b)));
-    }
-    if let Some(b) = data.first_chunk::<8>().filter(|_| data.len() == 8) {
-        return Ok(i64::from_be_bytes(*b));
-    }
-    Err(c.corrupt(format!(
-        "{what} holds {} bytes, expected a 4-byte integer",
-        data.len()
-    )))
-}
-
-/// A chunk header.
-struct ChunkHeader {
-    tag: [u8; 4],
-    size: u64,
-    offset: u64,
-}
-
-fn chunk_header(c: &mut Cursor<'_>, format: Format, what: &str) -> Result<ChunkHeader> {
-    let offset = c.offset();
-    let tag = c.tag(&format!("{what} tag"))?;
-    let size = match format {
-        Format::Mcc => c.uint(4, &format!("{what} size"))?,
-        Format::Mcx => {
-            c.take(4, &format!("{what} header padding"))?;
-            c.uint(8, &format!("{what} size"))?
-        }
-    };
-    Ok(ChunkHeader { tag, size, offset })
-}
-
-fn expect_tag(c: &Cursor<'_>, h: &ChunkHeader, tag: &[u8; 4], expected: &str) -> Result<()> {
-    if &h.tag == tag {
-        Ok(())
-    } else {
-        Err(Error::WrongTag {
-            path: c.path.to_path_buf(),
-            offset: h.offset,
-            found: tag_text(&h.tag),
-            expected: expected.to_owned(),
-        })
-    }
-}
-
-/// The chunk's data, and its padding skipped (padding missing at the end of a group is tolerated).
-fn chunk_data<'a>(
-    c: &mut Cursor<'a>,
-    format: Format,
-    h: &ChunkHeader,
-    what: &str,
-) -> Result<&'a [u8]> {
-    let data = c.take(h.size, what)?;
-    let pad = format.padding(h.size).min(c.remaining());
-    c.take(pad, "chunk padding")?;
-    Ok(data)
-}
-
-// ---------------------------------------------------------------------------------------------
-// Byte sources: a slice in memory or a file read piece by piece.
-
-/// Where the bytes of a data file come from.
-pub(crate) trait Source {
-    /// The length of the file.
-    fn len(&self) -> u64;
-    /// `n` bytes at `offset`, checked against the length first.
-    fn read(&mut self, path: &Path, offset: u64, n: u64, what: &str) -> Result<Cow<'_, [u8]>>;
-}
-
-fn check_range(path: &Path, len: u64, offset: u64, n: u64, what: &str) -> Result<()> {
-    let left = len.saturating_sub(offset);
-    if n > left {
-        return Err(Error::Truncated {
-            path: path.to_path_buf(),
-            what: what.to_owned(),
-            needed: n,
-            offset,
-            left,
-        });
-    }
-    Ok(())
-}
-
-/// A data file held in memory.
-pub(crate) struct SliceSource<'a>(pub &'a [u8]);
-
-impl Source for SliceSource<'_> {
-    fn len(&self) -> u64 {
-        self.0.len() as u64
-    }
-
-    fn read(&mut self, path: &Path, offset: u64, n: u64, what: &str) -> Result<Cow<'_, [u8]>> {
-        check_range(path, self.len(), offset, n, what)?;
-        let start = usize::try_from(offset).unwrap_or(usize::MAX);
-        let end = usize::try_from(offset + n).unwrap_or(usize::MAX);
-        match self.0.get(start..end) {
-            Some(bytes) => Ok(Cow::Borrowed(bytes)),
-            None => Err(Error::Truncated {
-                path: path.to_path_buf(),
-                what: what.to_owned(),
-                needed: n,
-                offset,
-                left: self.len().saturating_sub(offset),
-            }),
-        }
-    }
-}
-
-/// A data file on disk, read one group at a time (a one-file cache may be far larger than one
-/// frame).
-pub(crate) struct FileSource {
-    file: File,
-    len: u64,
-}
-
-impl FileSource {
-    /// Opens `path`.
-    pub(crate) fn open(path: &Path) -> Result<Self> {
-        let io = |source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let file = File::open(path).map_err(io)?;
-        let len = file.metadata().map_err(io)?.len();
-        Ok(Self { file, len })
-    }
-}
-
-impl Source for FileSource {
-    fn len(&self) -> u64 {
-        self.len
-    }
-
-    fn read(&mut self, path: &Path, offset: u64, n: u64, what: &str) -> Result<Cow<'_, [u8]>> {
-        check_range(path, self.len, offset, n, what)?;
-        let io = |source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let mut buf = Vec::new();
-        let wanted = usize::try_from(n).map_err(|_| Error::Corrupt {
-            path: path.to_path_buf(),
-            message: format!("{what} of {n} bytes does not fit in memory"),
-        })?;
-        buf.try_reserve_exact(wanted).map_err(|_| Error::Corrupt {
-            path: path.to_path_buf(),
-            message: format!("cannot allocate {n} bytes for {what}"),
-        })?;
-        self.file.seek(SeekFrom::Start(offset)).map_err(io)?;
-        (&mut self.file).take(n).read_to_end(&mut buf).map_err(io)?;
-        if (buf.len() as u64) < n {
-            return Err(Error::Truncated {
-                path: path.to_path_buf(),
-                what: what.to_owned(),
-                needed: n,
-                offset,
-                left: buf.len() as u64,
-            });
-        }
-        Ok(Cow::Owned(buf))
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// The file's structure.
+use super::*;
 
 /// The `CACH` header group.
 #[derive(Clone, Debug)]
@@ -343,7 +28,7 @@ pub(crate) struct Index {
 
 /// Reads a group header at `pos`: checks its tag and type, and that its body fits the file.
 /// Returns the body's offset and length.
-fn group_header(
+pub(super) fn group_header(
     src: &mut dyn Source,
     path: &Path,
     pos: u64,
@@ -397,7 +82,7 @@ fn group_header(
     Ok((body_offset, body_len))
 }
 
-fn parse_header(mut c: Cursor<'_>, format: Format) -> Result<Header> {
+pub(super) fn parse_header(mut c: Cursor<'_>, format: Format) -> Result<Header> {
     let (mut version, mut start, mut end) = (String::new(), None, None);
     while c.remaining() > 0 {
         let h = chunk_header(&mut c, format, "CACH header chunk")?;
@@ -420,13 +105,13 @@ fn parse_header(mut c: Cursor<'_>, format: Format) -> Result<Header> {
     }
 }
 
-fn nul_terminated(data: &[u8]) -> String {
+pub(super) fn nul_terminated(data: &[u8]) -> String {
     let end = data.iter().position(|&b| b == 0).unwrap_or(data.len());
     String::from_utf8_lossy(data.get(..end).unwrap_or(data)).into_owned()
 }
 
 /// The format, from the first four bytes.
-fn detect(src: &mut dyn Source, path: &Path) -> Result<Format> {
+pub(super) fn detect(src: &mut dyn Source, path: &Path) -> Result<Format> {
     let bytes = src.read(path, 0, 4, "group tag FOR4 or FOR8")?;
     match bytes.as_ref() {
         b"FOR4" => Ok(Format::Mcc),
@@ -441,7 +126,7 @@ fn detect(src: &mut dyn Source, path: &Path) -> Result<Format> {
 }
 
 /// The `TIME` at the start of a `MYCH` body, if there is one.
-fn group_time(
+pub(super) fn group_time(
     src: &mut dyn Source,
     path: &Path,
     format: Format,
@@ -535,7 +220,7 @@ pub(crate) fn read_group(
     })
 }
 
-fn parse_channels(mut c: Cursor<'_>, format: Format) -> Result<Vec<Channel>> {
+pub(super) fn parse_channels(mut c: Cursor<'_>, format: Format) -> Result<Vec<Channel>> {
     if c.peek_tag() == Some(*b"TIME") {
         let h = chunk_header(&mut c, format, "TIME chunk")?;
         chunk_data(&mut c, format, &h, "TIME chunk data")?;
@@ -602,7 +287,7 @@ fn parse_channels(mut c: Cursor<'_>, format: Format) -> Result<Vec<Channel>> {
     Ok(channels)
 }
 
-fn f32s(bytes: &[u8]) -> Vec<f32> {
+pub(super) fn f32s(bytes: &[u8]) -> Vec<f32> {
     bytes
         .as_chunks::<4>()
         .0
@@ -611,7 +296,7 @@ fn f32s(bytes: &[u8]) -> Vec<f32> {
         .collect()
 }
 
-fn f64s(bytes: &[u8]) -> Vec<f64> {
+pub(super) fn f64s(bytes: &[u8]) -> Vec<f64> {
     bytes
         .as_chunks::<8>()
         .0
@@ -620,7 +305,7 @@ fn f64s(bytes: &[u8]) -> Vec<f64> {
         .collect()
 }
 
-fn triples<T: Copy>(flat: Vec<T>) -> Vec<[T; 3]> {
+pub(super) fn triples<T: Copy>(flat: Vec<T>) -> Vec<[T; 3]> {
     flat.as_chunks::<3>().0.to_vec()
 }
 
@@ -659,7 +344,7 @@ impl Encoder {
         }
     }
 
-    fn size_field(&mut self, size: u64) -> Result<(), String> {
+    pub(super) fn size_field(&mut self, size: u64) -> Result<(), String> {
         match self.format {
             Format::Mcc => {
                 let size = u32::try_from(size).map_err(|_| {
@@ -678,7 +363,7 @@ impl Encoder {
         Ok(())
     }
 
-    fn pad(&mut self, size: u64) {
+    pub(super) fn pad(&mut self, size: u64) {
         let pad = self.format.padding(size) as usize;
         self.buf.resize(self.buf.len() + pad, 0);
     }
