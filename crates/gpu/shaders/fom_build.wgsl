@@ -35,7 +35,7 @@ fn build(@builtin(global_invocation_id) id: vec3<u32>) {
                 t += max(1.0, ceil((brick_exit(p, s, u) - t) / delta)) * delta;
                 continue;
             }
-            if alpha(p, k, tx, u, here(p, slot, tx, u)) > 0.0 {
+            if opacity_at(p, slot, k, tx, u) > 0.0 {
                 first = min(first, t);
                 last = t;
             }
@@ -55,7 +55,7 @@ fn build(@builtin(global_invocation_id) id: vec3<u32>) {
                     t += max(1.0, ceil((brick_exit(p, s, u) - t) / delta)) * delta;
                     continue;
                 }
-                let w = 2.0 * thickness * alpha(p, k, tx, u, here(p, slot, tx, u));
+                let w = 2.0 * thickness * opacity_at(p, slot, k, tx, u);
                 // cos and sin of 2πkd by the angle-addition recurrence
                 let angle = TWO_PI * (t - lo) * local_scale;
                 let c1 = cos(angle);

@@ -70,7 +70,7 @@ fn caster_sigma(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: 
         return vec3<f32>(0.0);
     }
     let per_world = length(p.local_per_texture * (p.texture_from_world * vec4<f32>(dir, 0.0)).xyz);
-    return alpha(p, k, tx, u, here(p, slot, tx, u)) * p.sigma_per_alpha * (p.shadow_scale * per_world);
+    return opacity_at(p, slot, k, tx, u) * p.sigma_per_alpha * (p.shadow_scale * per_world);
 }
 
 // Ring slot of vertex (x, y) of slice s (vertices per slice: vb × vc).

@@ -192,18 +192,16 @@ pub fn renders_empty(scene: &Scene) -> bool {
         .all(|c| Occupancy::new(c, c.shading.render_interpolator).holds_nothing())
 }
 
+/// The image of a scene that renders empty: its background, alpha 0.
+pub fn background(scene: &Scene) -> Image {
+    let [r, g, b] = scene.render.background;
+    Image::filled(scene.render.width, scene.render.height, [r, g, b, 0.0])
+}
+
 /// Renders `scene`, averaging `scene.render.spp` jittered frames.
 pub fn render(gpu: &Gpu, scene: &Scene, options: &Options) -> Result<Image, Error> {
     if renders_empty(scene) {
-        let b = scene.render.background;
-        return Ok(Image {
-            width: scene.render.width,
-            height: scene.render.height,
-            pixels: vec![
-                [b[0], b[1], b[2], 0.0];
-                (scene.render.width * scene.render.height) as usize
-            ],
-        });
+        return Ok(background(scene));
     }
     Prepared::new(gpu, scene, options)?.render(scene.render.spp)
 }

@@ -5,7 +5,7 @@
 use nimbus_gpu::{frame, testing};
 use nimbus_reference::Options;
 use nimbus_scene::image::Image;
-use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
+use nimbus_scene::scene::{NoFiles, Scene, SceneFile};
 use std::path::Path;
 
 /// Each scene and its PSNR floor (dB) against the reference, in one table: a few dB under what it
@@ -352,16 +352,6 @@ intensity = 2.0
 type = "ambient"
 intensity = 0.1
 "#;
-
-struct NoFiles;
-impl SourceLoader for NoFiles {
-    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
-        Err(format!(
-            "{}: these scenes need no files",
-            request.path.display()
-        ))
-    }
-}
 
 fn scene(name: &str, text: &str) -> Scene {
     let path = Path::new(name);

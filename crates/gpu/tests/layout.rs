@@ -112,13 +112,7 @@ fn mirrored_records_match_their_rust_layout() {
 /// built-in light, smooth interpolation, constant, gradient and grid inputs).
 #[test]
 fn specialised_shaders_validate() {
-    use nimbus_scene::scene::{LoadedSource, SceneFile, SourceLoader, SourceRequest};
-    struct NoFiles;
-    impl SourceLoader for NoFiles {
-        fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
-            Err(format!("{}: no files here", request.path.display()))
-        }
-    }
+    use nimbus_scene::scene::{NoFiles, SceneFile};
     const SCENE: &str = r#"
 [[container]]
 generator = { kind = "s1_smoke", resolution = 12 }

@@ -99,28 +99,31 @@ impl<'a> Volume<'a> {
         g
     }
 
-    /// Input `which` (colour, incandescence, opacity) at `u`, times the texture's factor for it
-    /// (`tex`: the texture's value here), then biased (docs/shading.md §textures).
-    fn biased_input(&self, which: usize, u: Vec3, tex: f32) -> f32 {
+    /// Input `which` (colour, incandescence, opacity) at `u`, before the texture and the bias.
+    fn input(&self, which: usize, u: Vec3) -> f32 {
         let input = self.inputs[which];
-        let mut x = shading::input_value(input, u, &self.values(input, u));
-        if let Some(t) = &self.texture {
-            x *= texture::gained(tex, t.gains[which]);
-        }
-        shading::input_bias(x, self.params.biases[which])
+        shading::input_value(input, u, &self.values(input, u))
     }
 
-    /// The texture's value at `u` (1 without a texture, or where it cannot change anything: it
-    /// scales the inputs it is on, so where each of them is 0 its value does not matter; the
+    /// Input `which`'s value `x` times the texture's factor for it (`tex`: the texture's value
+    /// here), then biased (docs/shading.md §textures).
+    fn biased(&self, which: usize, x: f32, tex: f32) -> f32 {
+        let gained = match &self.texture {
+            Some(t) => x * texture::gained(tex, t.gains[which]),
+            None => x,
+        };
+        shading::input_bias(gained, self.params.biases[which])
+    }
+
+    /// The texture's value at `u` for the channels whose inputs are `inputs` (`None`: a channel
+    /// that does not count here): 1 without a texture, or where it cannot change anything — it
+    /// scales the inputs it is on, so where each of them is 0 its value does not matter (the
     /// GPU's `touches_texture`).
-    fn texture_at(&self, u: Vec3) -> f32 {
+    fn texture_at(&self, u: Vec3, inputs: [Option<f32>; 3]) -> f32 {
         let Some(t) = &self.texture else {
             return 1.0;
         };
-        let touches = (0..3).any(|w| {
-            let input = self.inputs[w];
-            t.gains[w] != 0.0 && shading::input_value(input, u, &self.values(input, u)) != 0.0
-        });
+        let touches = (0..3).any(|w| t.gains[w] != 0.0 && inputs[w].is_some_and(|x| x != 0.0));
         if !touches {
             return 1.0;
         }
@@ -144,19 +147,23 @@ impl<'a> Volume<'a> {
         self.occupancy.brick_exit(o, d, u)
     }
 
-    /// Extinction per local unit at `u` (all a shadow ray needs).
+    /// Extinction per local unit at `u` (all a shadow ray needs: the texture only where it scales
+    /// a non-zero opacity input).
     pub fn sigma(&self, u: Vec3) -> Vec3 {
         if !self.occupancy.may_hold(u) {
             return Vec3::ZERO;
         }
-        let tex = match &self.texture {
-            Some(t) if t.gains.z != 0.0 => self.texture_at(u),
-            _ => 1.0,
-        };
-        self.sigma_with(u, tex)
+        let drop = self.drop(u);
+        if drop <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let x = self.input(2, u);
+        let tex = self.texture_at(u, [None, None, Some(x)]);
+        self.sigma_of(x, tex, drop)
     }
 
-    fn sigma_with(&self, u: Vec3, tex: f32) -> Vec3 {
+    /// The dropoff at `u`.
+    fn drop(&self, u: Vec3) -> f32 {
         let falloff = match self.dropoff {
             Dropoff::UseFalloffGrid => self
                 .grids
@@ -165,28 +172,38 @@ impl<'a> Volume<'a> {
                 .map_or(1.0, |g| g.sample(u, self.interpolation)),
             _ => 1.0,
         };
-        let drop = shading::dropoff(u, self.dropoff, self.params.biases.w, falloff);
-        if drop <= 0.0 {
-            return Vec3::ZERO;
-        }
-        let alpha = self.opacity.eval(self.biased_input(2, u, tex)).max(0.0) * drop;
+        shading::dropoff(u, self.dropoff, self.params.biases.w, falloff)
+    }
+
+    /// Extinction from the opacity input `x`, the texture's value and the dropoff.
+    fn sigma_of(&self, x: f32, tex: f32, drop: f32) -> Vec3 {
+        let alpha = self.opacity.eval(self.biased(2, x, tex)).max(0.0) * drop;
         alpha * self.params.sigma_per_alpha
     }
 
-    /// Extinction, colour and emission at `u`.
+    /// Extinction, colour and emission at `u`; each input read once.
     pub fn sample(&self, u: Vec3) -> Sample {
         if !self.occupancy.may_hold(u) {
             return Sample::default();
         }
-        let tex = self.texture_at(u);
-        let sigma = self.sigma_with(u, tex);
+        let drop = self.drop(u);
+        if drop <= 0.0 {
+            return Sample::default();
+        }
+        let opacity = self.input(2, u);
+        // the colour and incandescence inputs are read up front where the texture may need them
+        let textured = |w: usize| self.texture.as_ref().is_some_and(|t| t.gains[w] != 0.0);
+        let early = [0, 1].map(|w| textured(w).then(|| self.input(w, u)));
+        let tex = self.texture_at(u, [early[0], early[1], Some(opacity)]);
+        let sigma = self.sigma_of(opacity, tex, drop);
         if sigma == Vec3::ZERO {
             return Sample::default();
         }
+        let x = |w: usize| early[w].unwrap_or_else(|| self.input(w, u));
         Sample {
             sigma,
-            color: self.color.eval(self.biased_input(0, u, tex)),
-            emission: self.incandescence.eval(self.biased_input(1, u, tex)),
+            color: self.color.eval(self.biased(0, x(0), tex)),
+            emission: self.incandescence.eval(self.biased(1, x(1), tex)),
         }
     }
 }

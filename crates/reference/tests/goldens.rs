@@ -5,18 +5,8 @@
 //! change is meant, `NIMBUS_BLESS=1 cargo test -p nimbus-reference --test goldens` rewrites them.
 
 use nimbus_reference::{Options, render};
-use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
+use nimbus_scene::scene::{NoFiles, Scene, SceneFile};
 use std::path::{Path, PathBuf};
-
-struct NoFiles;
-impl SourceLoader for NoFiles {
-    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
-        Err(format!(
-            "{}: the goldens need no files",
-            request.path.display()
-        ))
-    }
-}
 
 /// Largest difference a golden allows per channel: float noise (libm's transcendentals may differ
 /// in their last bit between platforms), nothing a change to the model would stay under.

@@ -278,14 +278,7 @@ impl<'e> Session<'e> {
         }
         let r = &self.scene.render;
         Ok(match &self.state {
-            State::Empty => {
-                let b = r.background;
-                Image {
-                    width: r.width,
-                    height: r.height,
-                    pixels: vec![[b[0], b[1], b[2], 0.0]; r.width as usize * r.height as usize],
-                }
-            }
+            State::Empty => nimbus_gpu::frame::background(&self.scene),
             State::Gpu(p) => p.read(self.samples)?,
             State::Reference(sum) => {
                 let n = self.samples as f32;

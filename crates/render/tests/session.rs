@@ -2,18 +2,8 @@
 //! that add up to the one-shot render, the fallback from the GPU to the reference.
 
 use nimbus_render::{Engine, Error, RenderOptions, Renderer, Session, render};
-use nimbus_scene::scene::{LoadedSource, Scene, SceneFile, SourceLoader, SourceRequest};
+use nimbus_scene::scene::{NoFiles, Scene, SceneFile};
 use std::path::Path;
-
-struct NoFiles;
-impl SourceLoader for NoFiles {
-    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
-        Err(format!(
-            "{}: the test needs no files",
-            request.path.display()
-        ))
-    }
-}
 
 /// A small self-shadowed smoke, jittered, `containers` copies side by side.
 fn smoke(containers: usize) -> Scene {

@@ -134,7 +134,9 @@ struct Here {
     tex: f32,
 }
 
-fn here(p: ContainerParams, slot: Slot, tx: TextureParams, u: vec3<f32>) -> Here {
+// The grids and the texture at u; the texture only where one of the channels `gains` is on for
+// reads a non-zero input (tx.gains for a whole sample, the opacity's alone for a shadow sample).
+fn here(p: ContainerParams, slot: Slot, tx: TextureParams, u: vec3<f32>, gains: vec3<f32>) -> Here {
     let v = reconstruct(grids, p, slot.origin_z, u);
     // e.xyz is the velocity (scaled by the record's velocity_scale here, so an edit of the scale
     // re-uploads nothing), e.w the falloff grid
@@ -146,19 +148,19 @@ fn here(p: ContainerParams, slot: Slot, tx: TextureParams, u: vec3<f32>) -> Here
     let velocity = e.xyz * p.velocity_scale;
     let g = GridValues(v.x * p.scales.x, v.y * p.scales.y, v.z * p.scales.z, v.w * p.scales.w, length(velocity));
     var tex = 1.0;
-    if textured && touches_texture(p, tx, u, g) {
+    if textured && touches_texture(p, gains, u, g) {
         tex = texture_value(tx, texture_point(tx, (u - 0.5) * p.local_per_texture, velocity));
     }
     return Here(g, e.w, tex);
 }
 
-// Whether the texture can change anything at u: it scales the inputs it is on, so where each of
-// them is 0 its value does not matter (mirrors Volume::texture_at). Skipped where a whole SIMD
-// group of invocations agrees: S1b + 4 octaves of Perlin on opacity 633 → 543 ms a frame.
-fn touches_texture(p: ContainerParams, tx: TextureParams, u: vec3<f32>, g: GridValues) -> bool {
-    return (tx.gains.x != 0.0 && input_value(p.inputs.x, u, g) != 0.0)
-        || (tx.gains.y != 0.0 && input_value(p.inputs.y, u, g) != 0.0)
-        || (tx.gains.z != 0.0 && input_value(p.inputs.z, u, g) != 0.0);
+// Whether the texture can change anything at u: it scales the inputs it is on (those of `gains`),
+// so where each of them is 0 its value does not matter (mirrors Volume::texture_at). Skipped where
+// a whole SIMD group of invocations agrees: S1b + 4 octaves of Perlin on opacity 633 → 543 ms.
+fn touches_texture(p: ContainerParams, gains: vec3<f32>, u: vec3<f32>, g: GridValues) -> bool {
+    return (gains.x != 0.0 && input_value(p.inputs.x, u, g) != 0.0)
+        || (gains.y != 0.0 && input_value(p.inputs.y, u, g) != 0.0)
+        || (gains.z != 0.0 && input_value(p.inputs.z, u, g) != 0.0);
 }
 
 // Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input`, times the texture's
@@ -184,8 +186,14 @@ struct Sample {
 }
 
 // mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
+// The opacity alone at u (what shadow rays and opacity maps read): the texture only where it
+// scales a non-zero opacity input.
+fn opacity_at(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, u: vec3<f32>) -> f32 {
+    return alpha(p, k, tx, u, here(p, slot, tx, u, vec3<f32>(0.0, 0.0, tx.gains.z)));
+}
+
 fn sample_container(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, u: vec3<f32>) -> Sample {
-    let h = here(p, slot, tx, u);
+    let h = here(p, slot, tx, u, tx.gains);
     var s: Sample;
     s.sigma = alpha(p, k, tx, u, h) * p.sigma_per_alpha;
     s.color = ramp_at(p, k.color, 0u, p.inputs.x, p.biases.x, tx.gains.x, u, h).xyz;
@@ -252,7 +260,7 @@ fn shadow_march(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, q: 
             t += max(1.0, ceil((brick_exit(p, s, u) - t) / delta)) * delta;
             continue;
         }
-        tau += alpha(p, k, tx, u, here(p, slot, tx, u)) * scale;
+        tau += opacity_at(p, slot, k, tx, u) * scale;
         samples++;
         if min(min(tau.x, tau.y), tau.z) > TAU_CAP {
             break;

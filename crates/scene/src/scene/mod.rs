@@ -151,20 +151,23 @@ pub trait SourceLoader {
     fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String>;
 }
 
+/// The loader of a scene that reads no files (built-in generators only: examples, tests): every
+/// file it is asked for is an error naming the file and the frame.
+pub struct NoFiles;
+
+impl SourceLoader for NoFiles {
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+        Err(format!(
+            "{}: no such file (frame {}; this scene reads no files)",
+            request.path.display(),
+            request.frame
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    struct NoFiles;
-    impl SourceLoader for NoFiles {
-        fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
-            Err(format!(
-                "{}: no such file (frame {})",
-                request.path.display(),
-                request.frame
-            ))
-        }
-    }
 
     #[test]
     fn file_names_and_cache_frames_follow_the_frame() {
