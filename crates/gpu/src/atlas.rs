@@ -195,9 +195,12 @@ impl Layout {
 /// A scene's data on the GPU, shared by the shadow and march passes.
 pub(crate) struct Uploaded {
     pub layout: Layout,
+    /// The scene's values (crate::scene_block::values), rewritten by an edit.
+    pub values: wgpu::Buffer,
     pub bricks: wgpu::Buffer,
     pub grids: wgpu::TextureView,
     pub extras: wgpu::TextureView,
+    ramp_atlas: wgpu::Texture,
     pub ramps: wgpu::TextureView,
     pub sampler: wgpu::Sampler,
 }
@@ -207,6 +210,39 @@ fn texels(data: &[[f32; 4]]) -> Vec<u8> {
         .flat_map(|t| t.map(|v| f16::from_f32(v).to_bits().to_le_bytes()))
         .flatten()
         .collect()
+}
+
+/// The ramp atlas's texels: colour, incandescence and opacity rows of [`RAMP_TEXELS`] per
+/// container.
+fn ramp_texels(scene: &Scene) -> Vec<[f32; 4]> {
+    let containers = &scene.containers;
+    let rows = (3 * containers.len()).max(1) as u32;
+    let mut ramp_texels = vec![[0.0f32; 4]; (RAMP_TEXELS * rows) as usize];
+    for (i, c) in containers.iter().enumerate() {
+        let s = &c.shading;
+        let row = 3 * i as u32;
+        let rgb = |ramp: &nimbus_scene::ramp::Ramp<Vec3>| -> Vec<[f32; 4]> {
+            let baked = ramp.bake(RAMP_TEXELS as usize);
+            baked
+                .into_iter()
+                .map(|v| v.extend(1.0).to_array())
+                .collect()
+        };
+        let rows = [
+            rgb(&s.color),
+            rgb(&s.incandescence),
+            s.opacity
+                .bake(RAMP_TEXELS as usize)
+                .into_iter()
+                .map(|v| [v, 0.0, 0.0, 1.0])
+                .collect(),
+        ];
+        for (k, values) in rows.iter().enumerate() {
+            let start = ((row + k as u32) * RAMP_TEXELS) as usize;
+            ramp_texels[start..start + values.len()].copy_from_slice(values);
+        }
+    }
+    ramp_texels
 }
 
 /// Checks a 3D texture of `size` against the adapter's limits.
@@ -370,34 +406,9 @@ impl Uploaded {
             false,
         ));
 
-        // ramps: colour, incandescence, opacity rows per container
         let rows = (3 * containers.len()).max(1) as u32;
-        let mut ramp_texels = vec![[0.0f32; 4]; (RAMP_TEXELS * rows) as usize];
-        for (i, c) in containers.iter().enumerate() {
-            let s = &c.shading;
-            let row = 3 * i as u32;
-            let rgb = |ramp: &nimbus_scene::ramp::Ramp<Vec3>| -> Vec<[f32; 4]> {
-                let baked = ramp.bake(RAMP_TEXELS as usize);
-                baked
-                    .into_iter()
-                    .map(|v| v.extend(1.0).to_array())
-                    .collect()
-            };
-            let rows = [
-                rgb(&s.color),
-                rgb(&s.incandescence),
-                s.opacity
-                    .bake(RAMP_TEXELS as usize)
-                    .into_iter()
-                    .map(|v| [v, 0.0, 0.0, 1.0])
-                    .collect(),
-            ];
-            for (k, values) in rows.iter().enumerate() {
-                let start = ((row + k as u32) * RAMP_TEXELS) as usize;
-                ramp_texels[start..start + values.len()].copy_from_slice(values);
-            }
-        }
-        let ramps = view(device.create_texture_with_data(
+        let ramp_texels = ramp_texels(scene);
+        let ramp_atlas = device.create_texture_with_data(
             queue,
             &wgpu::TextureDescriptor {
                 label: Some("ramp atlas"),
@@ -415,11 +426,29 @@ impl Uploaded {
             },
             wgpu::util::TextureDataOrder::LayerMajor,
             &texels(&ramp_texels),
-        ));
+        );
+        let ramps = view(ramp_atlas.clone());
+        let values = crate::scene_block::values(&layout);
+        if values.len() as u64 > gpu.limits.max_uniform_buffer_binding_size {
+            return Err(Error::OutOfMemory {
+                what: format!(
+                    "the values of {} containers and {} lights",
+                    containers.len(),
+                    scene.lights.len()
+                ),
+                bytes: values.len() as u64,
+                limit: gpu.limits.max_uniform_buffer_binding_size,
+            });
+        }
+        let values = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene values"),
+            contents: &values,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
         let bricks = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("brick occupancy"),
             contents: bytemuck::cast_slice(&layout.brick_table),
-            usage: wgpu::BufferUsages::STORAGE,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear clamp"),
@@ -429,12 +458,52 @@ impl Uploaded {
         });
         Ok(Self {
             layout,
+            values,
             bricks,
             grids,
             extras,
+            ramp_atlas,
             ramps,
             sampler,
         })
+    }
+
+    /// Takes the values of `scene`, an edit of the scene this was uploaded from with the same
+    /// grids: its records, ramps and brick flags are written over the old ones in place. False
+    /// (and nothing written) where the edit moves the atlas layout (containers, lights, the
+    /// grids a shader reads) and needs a fresh upload.
+    pub(crate) fn rewrite(&mut self, gpu: &Gpu, scene: &Scene) -> bool {
+        let layout = Layout::new(scene);
+        let old = &self.layout;
+        let same_place = layout.atlas == old.atlas
+            && layout.density_only == old.density_only
+            && layout.lights.len() == old.lights.len()
+            && layout.brick_table.len() == old.brick_table.len()
+            && layout.slots.len() == old.slots.len()
+            && layout
+                .slots
+                .iter()
+                .zip(&old.slots)
+                .all(|(a, b)| a.origin_z == b.origin_z);
+        if !same_place {
+            return false;
+        }
+        let queue = &gpu.queue;
+        queue.write_buffer(&self.values, 0, &crate::scene_block::values(&layout));
+        queue.write_buffer(&self.bricks, 0, bytemuck::cast_slice(&layout.brick_table));
+        let size = self.ramp_atlas.size();
+        queue.write_texture(
+            self.ramp_atlas.as_image_copy(),
+            &texels(&ramp_texels(scene)),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(RAMP_TEXELS * 8),
+                rows_per_image: Some(size.height),
+            },
+            size,
+        );
+        self.layout = layout;
+        true
     }
 
     /// A pass's bind group entries: its uniform (bindings::UNIFORM), the volume data, then `extra`.
@@ -452,9 +521,13 @@ impl Uploaded {
         all
     }
 
-    /// The bind group entries of the volume data (bindings::BRICKS … SAMPLER).
-    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 5] {
+    /// The bind group entries of the volume data (bindings::BRICKS … SAMPLER, VALUES).
+    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 6] {
         [
+            wgpu::BindGroupEntry {
+                binding: bindings::VALUES,
+                resource: self.values.as_entire_binding(),
+            },
             wgpu::BindGroupEntry {
                 binding: bindings::BRICKS,
                 resource: self.bricks.as_entire_binding(),
@@ -505,8 +578,8 @@ pub(crate) fn cache_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-/// The bind group layout entries of the volume data (bindings::BRICKS … SAMPLER).
-pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
+/// The bind group layout entries of the volume data (bindings::BRICKS … SAMPLER, VALUES).
+pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
     let texture = |binding, dimension| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -518,6 +591,7 @@ pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
         count: None,
     };
     [
+        uniform_entry(bindings::VALUES),
         storage_entry(bindings::BRICKS, true),
         texture(bindings::GRIDS, wgpu::TextureViewDimension::D3),
         texture(bindings::EXTRAS, wgpu::TextureViewDimension::D3),

@@ -1,7 +1,7 @@
 //! The binding numbers of bind group 0, named once: Rust's layout entries use these constants and
 //! the WGSL reads them from the prelude (`BINDING_*`, shaders::prelude). Every pass that reads the
-//! volume (march, light cache, opacity-map build) shares bindings 0–5; a pass's own resources
-//! start at 6.
+//! volume (march, light cache, opacity-map build) shares bindings 0–5 and 9 (the scene's values); a
+//! pass's own resources start at 6.
 
 /// The pass's own uniform record (FrameParams, CacheLayer, MapParams).
 pub const UNIFORM: u32 = 0;
@@ -15,6 +15,8 @@ pub const EXTRAS: u32 = 3;
 pub const RAMPS: u32 = 4;
 /// The linear clamp sampler.
 pub const SAMPLER: u32 = 5;
+/// The scene's values (scene_block::values): every pass that reads the volume.
+pub const VALUES: u32 = 9;
 /// The light cache: read by the march, written by the light-cache pass.
 pub const LIGHT_CACHE: u32 = 6;
 /// The march's accumulation buffer.
@@ -37,7 +39,8 @@ pub const UPSAMPLE_SOURCE: u32 = 1;
 pub const UPSAMPLE_OUTPUT: u32 = 2;
 
 /// Every binding with its WGSL name, for the prelude.
-pub const ALL: [(&str, u32); 16] = [
+pub const ALL: [(&str, u32); 17] = [
+    ("VALUES", VALUES),
     ("UNIFORM", UNIFORM),
     ("BRICKS", BRICKS),
     ("GRIDS", GRIDS),

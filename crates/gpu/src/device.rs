@@ -2,6 +2,7 @@
 //! adapter such as Mesa's lavapipe is accepted), no window.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Why no device could be made.
@@ -39,6 +40,8 @@ pub struct Gpu {
     lost: Arc<Mutex<Option<String>>>,
     /// The programs compiled so far ([`Gpu::program`]).
     programs: Mutex<HashMap<ProgramKey, Arc<Program>>>,
+    /// Shader modules and pipelines created so far ([`Gpu::compiles`]).
+    compiles: Arc<AtomicUsize>,
 }
 
 /// Programs a [`Gpu`] keeps: a sequence's frames usually compose the same few shaders.
@@ -60,6 +63,7 @@ pub struct Program {
     module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
     pipelines: Mutex<HashMap<PipelineKey, wgpu::ComputePipeline>>,
+    compiles: Arc<AtomicUsize>,
 }
 
 impl Program {
@@ -78,6 +82,7 @@ impl Program {
         pipelines
             .entry(key)
             .or_insert_with(|| {
+                self.compiles.fetch_add(1, Ordering::Relaxed);
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(self.label),
                     layout: Some(&self.pipeline_layout),
@@ -164,6 +169,7 @@ impl Gpu {
             features,
             lost,
             programs: Mutex::default(),
+            compiles: Arc::default(),
         })
     }
 
@@ -221,6 +227,7 @@ impl Gpu {
             label: Some(label),
             entries,
         });
+        self.compiles.fetch_add(1, Ordering::Relaxed);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
             source: wgpu::ShaderSource::Wgsl(key.1.as_str().into()),
@@ -236,12 +243,19 @@ impl Gpu {
             module,
             pipeline_layout,
             pipelines: Mutex::default(),
+            compiles: self.compiles.clone(),
         });
         if programs.len() >= KEPT_PROGRAMS {
             programs.clear();
         }
         programs.insert(key, program.clone());
         program
+    }
+
+    /// How many shader modules and pipelines this device has created: what an edit that changes
+    /// only values must leave as it is.
+    pub fn compiles(&self) -> usize {
+        self.compiles.load(Ordering::Relaxed)
     }
 
     /// One line naming the adapter: name, backend, device type, driver.

@@ -41,8 +41,10 @@ pub struct Prepared<'g> {
     gpu: &'g Gpu,
     /// The output size.
     output: (u32, u32),
-    /// 1. The scene's grids, ramps and bricks on the GPU.
-    _atlas: Uploaded,
+    /// How it renders.
+    options: Options,
+    /// 1. The scene's grids, values, ramps and bricks on the GPU.
+    atlas: Uploaded,
     /// 2. The light cache the march reads its shadows from.
     _cache: LightCache,
     /// 3. The march.
@@ -93,45 +95,44 @@ impl<'g> Prepared<'g> {
         if n > MAX_CONTAINERS {
             return Err(Error::TooManyContainers(n, MAX_CONTAINERS));
         }
-        let device = &gpu.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let clock = std::time::Instant::now();
-        let atlas = Uploaded::new(gpu, scene)?;
-        let mut timings = Timings {
-            upload: clock.elapsed().as_secs_f64(),
-            ..Timings::default()
-        };
-        let start = std::time::Instant::now();
-        let cache = shadow::build(gpu, scene, &atlas, options.shadows, &options.maps)?;
-        timings.cache_compile = cache.compile_seconds;
-        timings.cache_run = start.elapsed().as_secs_f64() - cache.compile_seconds;
-        let output = (scene.render.width, scene.render.height);
-        let scale = options.fluid_scale.clamp(0.05, 1.0);
-        let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
-        let size = (reduce(output.0), reduce(output.1));
-        let (march, compile) = MarchPass::new(gpu, scene, &atlas, &cache, size)?;
-        timings.march_compile = compile;
-        let upsample = if size == output {
-            None
-        } else {
-            Some(Upsample::new(gpu, march.accumulation(), size, output)?)
-        };
-        if let Some(e) = pollster::block_on(validation.pop()) {
-            return Err(Error::Device(e.to_string()));
-        }
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Device(e.to_string()));
-        }
-        Ok(Self {
-            gpu,
-            output,
-            _atlas: atlas,
-            _cache: cache,
-            march,
-            upsample,
-            timings,
+        checked(gpu, || {
+            let clock = std::time::Instant::now();
+            let atlas = Uploaded::new(gpu, scene)?;
+            let upload = clock.elapsed().as_secs_f64();
+            let (cache, march, upsample, mut timings) = passes(gpu, scene, &atlas, options)?;
+            timings.upload = upload;
+            Ok(Self {
+                gpu,
+                output: (scene.render.width, scene.render.height),
+                options: *options,
+                atlas,
+                _cache: cache,
+                march,
+                upsample,
+                timings,
+            })
         })
+    }
+
+    /// Takes `scene`, an edit of the prepared scene with the same grids (what a viewer's slider
+    /// makes: a ramp, a colour, a bias, a light, a texture amplitude, the camera): its values are
+    /// written over the old ones, the light cache is filled again and the samples start over.
+    /// Where the edit changes only values this compiles nothing (the shaders' text is the same
+    /// and [`Gpu::program`] has them). False, and nothing changed, where the edit moves the
+    /// atlas (containers, lights, which grids are read): prepare it anew.
+    pub fn edit_values(&mut self, scene: &Scene) -> Result<bool, Error> {
+        let gpu = self.gpu;
+        let output = (scene.render.width, scene.render.height);
+        if output != self.output || !self.atlas.rewrite(gpu, scene) {
+            return Ok(false);
+        }
+        let (cache, march, upsample, timings) =
+            checked(gpu, || passes(gpu, scene, &self.atlas, &self.options))?;
+        self._cache = cache;
+        self.march = march;
+        self.upsample = upsample;
+        self.timings = timings;
+        Ok(true)
     }
 
     /// Records one march of sample `sample` (added to the accumulation unless it is the first).
@@ -181,6 +182,49 @@ impl<'g> Prepared<'g> {
         }
         self.read(spp)
     }
+}
+
+/// Runs `f` with the device's out-of-memory and validation errors caught and returned.
+fn checked<T>(gpu: &Gpu, f: impl FnOnce() -> Result<T, Error>) -> Result<T, Error> {
+    let device = &gpu.device;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let result = f();
+    if let Some(e) = pollster::block_on(validation.pop()) {
+        return Err(Error::Device(e.to_string()));
+    }
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(Error::Device(e.to_string()));
+    }
+    result
+}
+
+/// The passes after the upload: the light cache filled, the march and the upsample built.
+fn passes(
+    gpu: &Gpu,
+    scene: &Scene,
+    atlas: &Uploaded,
+    options: &Options,
+) -> Result<(LightCache, MarchPass, Option<Upsample>, Timings), Error> {
+    let start = std::time::Instant::now();
+    let cache = shadow::build(gpu, scene, atlas, options.shadows, &options.maps)?;
+    let mut timings = Timings {
+        cache_compile: cache.compile_seconds,
+        cache_run: start.elapsed().as_secs_f64() - cache.compile_seconds,
+        ..Timings::default()
+    };
+    let output = (scene.render.width, scene.render.height);
+    let scale = options.fluid_scale.clamp(0.05, 1.0);
+    let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
+    let size = (reduce(output.0), reduce(output.1));
+    let (march, compile) = MarchPass::new(gpu, scene, atlas, &cache, size)?;
+    timings.march_compile = compile;
+    let upsample = if size == output {
+        None
+    } else {
+        Some(Upsample::new(gpu, march.accumulation(), size, output)?)
+    };
+    Ok((cache, march, upsample, timings))
 }
 
 /// Whether `scene` renders as its background alone: no container, or none that can hold

@@ -31,12 +31,7 @@ pub fn all_shaders() -> Vec<(&'static str, String)> {
     vec![
         (
             "params+shading",
-            [
-                shaders::prelude().as_str(),
-                shaders::PARAMS,
-                shaders::SHADING,
-            ]
-            .concat(),
+            [shaders::prelude().as_str(), shaders::SHADING].concat(),
         ),
         (
             "texture",
@@ -52,7 +47,6 @@ pub fn all_shaders() -> Vec<(&'static str, String)> {
             "eval_shading",
             [
                 shaders::prelude().as_str(),
-                shaders::PARAMS,
                 shaders::SHADING,
                 shaders::EVAL_SHADING,
             ]

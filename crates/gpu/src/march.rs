@@ -24,7 +24,6 @@ pub const MAX_CONTAINERS: usize = 8;
 pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
     [
         shaders::prelude().as_str(),
-        shaders::PARAMS,
         shaders::SHADING,
         &shaders::permutation(),
         shaders::TEXTURE,

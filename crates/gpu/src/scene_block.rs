@@ -1,159 +1,111 @@
-//! The scene block: a scene's records as WGSL constants (`C<i>`, `S<i>`, `K<i>`, `T<i>`, `TS<i>`,
-//! `CELLS<i>`, `L<j>`) and the march's per-container glue, emitted ahead of the passes that read
-//! the volume, so the driver folds every shading branch away (march.wgsl says why).
+//! The scene block: what the passes that read the volume know of a scene. Its structure (what
+//! changes code paths: input kinds, dropoff shape, interpolation, flags, ramp forms, texture type
+//! and octaves, light kinds, the atlas slots, the cache's cells) is compiled in, so the driver
+//! folds every shading branch away (march.wgsl says why); its values (transforms, ramps, colours,
+//! biases, scales, intensities, texture amplitudes) come from the scene's values buffer
+//! (`VALUES`, [`values`]), so an edit rewrites a buffer and compiles nothing.
+//!
+//! The accessors `C<i>()`, `T<i>()`, `TS<i>()`, `K<i>()` and `L<j>()` read a container's record,
+//! texture, shadow texture, ramp forms and a light from the buffer and overwrite its structural
+//! fields with constants; `S<i>` and `CELLS<i>` are constants.
 
-use crate::atlas::{Layout, Segment};
+use crate::atlas::Layout;
 use crate::plan::{Layers, LightRef};
-use glam::{Mat4, UVec3, Vec3, Vec4};
-use nimbus_scene::params::{ContainerParams, LightParams};
-use nimbus_scene::texture::TextureParams;
+use crate::shaders::RampForm;
+use glam::UVec3;
+use nimbus_scene::params::LightParams;
+use nimbus_scene::record::{self, float};
 use std::fmt::Write as _;
 
-/// A WGSL float literal that reads back as exactly `v` (Rust prints the shortest round trip).
-pub(crate) fn float(v: f32) -> String {
-    if v.is_finite() {
-        format!("{v:?}f")
-    } else if v.is_nan() {
-        "0.0f".into()
-    } else {
-        format!("{:?}f", f32::MAX.copysign(v))
+/// Lights in the values buffer: at least one entry (WGSL has no empty arrays).
+fn light_entries(up: &Layout) -> usize {
+    up.lights.len().max(1)
+}
+
+/// The scene's values buffer (`SceneValues` in WGSL): every container's record, texture and three
+/// ramp forms, then every light, in WGSL's uniform layout.
+pub(crate) fn values(up: &Layout) -> Vec<u8> {
+    let mut out = Vec::new();
+    for p in &up.params {
+        record::pack(p, &mut out);
     }
-}
-
-fn vec3f(v: Vec3) -> String {
-    format!("vec3<f32>({}, {}, {})", float(v.x), float(v.y), float(v.z))
-}
-
-fn vec4f(v: Vec4) -> String {
-    format!(
-        "vec4<f32>({}, {}, {}, {})",
-        float(v.x),
-        float(v.y),
-        float(v.z),
-        float(v.w)
-    )
+    for t in &up.textures {
+        record::pack(t, &mut out);
+    }
+    for forms in &up.analytic_ramps {
+        for f in forms {
+            record::pack(&RampForm::new(*f), &mut out);
+        }
+    }
+    for l in &up.lights {
+        record::pack(l, &mut out);
+    }
+    if up.lights.is_empty() {
+        record::pack(&<LightParams as bytemuck::Zeroable>::zeroed(), &mut out);
+    }
+    out
 }
 
 fn vec3u(v: UVec3) -> String {
     format!("vec3<u32>({}u, {}u, {}u)", v.x, v.y, v.z)
 }
 
-fn mat4f(m: Mat4) -> String {
-    let cols: Vec<String> = m.to_cols_array().iter().map(|&v| float(v)).collect();
-    format!("mat4x4<f32>({})", cols.join(", "))
-}
-
-/// `p` as a WGSL `ContainerParams(...)` constructor, field for field.
-pub(crate) fn container_literal(p: &ContainerParams) -> String {
-    format!(
-        "ContainerParams({}, {}, {}, {}, {}, {}, {}u, vec4<u32>({}u, {}u, {}u, {}u), {}, {}, {}, {}u, {}, {}, {}, 0.0f, {}, 0.0f)",
-        mat4f(p.texture_from_world),
-        vec3f(p.local_per_texture),
-        float(p.step_local),
-        vec3f(p.sigma_per_alpha),
-        float(p.shadow_scale),
-        vec3u(p.resolution),
-        p.flags,
-        p.inputs.x,
-        p.inputs.y,
-        p.inputs.z,
-        p.inputs.w,
-        vec4f(p.biases),
-        vec4f(p.scales),
-        vec3f(p.velocity_scale),
-        p.ramp_row,
-        vec3f(p.builtin_light_dir),
-        float(p.shadow_step_local),
-        vec3f(p.builtin_light),
-        vec3f(p.ambient),
-    )
-}
-
-/// `t` as a WGSL `TextureParams(...)` constructor, field for field.
-pub fn texture_literal(t: &TextureParams) -> String {
-    let m = t.lookup.to_cols_array();
-    format!(
-        "TextureParams({}u, {}u, {}u, {}u, mat3x3<f32>({}), {}, {}, {}, {}, {}, {}, {}, {}u, {}u, {}u, {}, {})",
-        t.kind,
-        t.octaves,
-        t.inflection,
-        t.invert,
-        m.iter().map(|&v| float(v)).collect::<Vec<_>>().join(", "),
-        vec3f(t.origin),
-        float(t.implode),
-        vec3f(t.implode_center),
-        vec4f(t.shape),
-        float(t.frequency_ratio),
-        float(t.time),
-        vec4f(t.billow),
-        t.falloff,
-        t.waves,
-        t.grid_coordinates,
-        float(t.coordinate_speed),
-        vec3f(t.gains),
-    )
-}
-
-/// `l` as a WGSL `LightParams(...)` constructor.
-pub(crate) fn light_literal(l: &LightParams) -> String {
-    format!(
-        "LightParams({}, {}u, {}, {}u, {}, {}u, {}, {}, {}, 0.0f)",
-        vec3f(l.color),
-        l.kind,
-        vec3f(l.position),
-        l.decay,
-        vec3f(l.direction),
-        l.shadows,
-        float(l.cone_angle),
-        float(l.penumbra_angle),
-        float(l.dropoff),
-    )
-}
-
-/// The scene's constants, emitted ahead of the passes that read the volume: every container's
-/// record `C<i>` and slot `S<i>` and every light `L<j>`.
+/// The scene's structure and its values binding, emitted ahead of the passes that read the
+/// volume: the `SceneValues` record, the accessors `C<i>()`, `T<i>()`, `TS<i>()`, `K<i>()`,
+/// `L<j>()` (values from the buffer, structure as constants), and the constants `S<i>`, `CELLS<i>`.
 pub(crate) fn constants(up: &Layout) -> String {
     let n = up.params.len();
     let mut s = String::from("// generated by nimbus_gpu::scene_block::constants for this scene\n");
     let _ = writeln!(s, "const CONTAINER_COUNT: u32 = {n}u;");
+    let _ = writeln!(
+        s,
+        "struct SceneValues {{\n    containers: array<ContainerParams, {n}>,\n    textures: array<TextureParams, {n}>,\n    ramps: array<RampForm, {}>,\n    lights: array<LightParams, {}>,\n}}",
+        3 * n,
+        light_entries(up)
+    );
+    s.push_str("@group(0) @binding(BINDING_VALUES) var<uniform> VALUES: SceneValues;\n");
     for (i, (p, slot)) in up.params.iter().zip(&up.slots).enumerate() {
-        let _ = writeln!(s, "const C{i}: ContainerParams = {};", container_literal(p));
-        let form = |f: Option<Segment>| match f {
-            Some((p0, v0, p1, v1)) => format!(
-                "RampForm(1u, {}, {}, {}, {})",
-                float(p0),
-                float(p1),
-                vec4f(v0),
-                vec4f(v1)
-            ),
-            None => "RampForm(0u, 0.0f, 0.0f, vec4<f32>(), vec4<f32>())".into(),
-        };
         let _ = writeln!(
             s,
-            "const T{i}: TextureParams = {};",
-            texture_literal(&up.textures[i])
+            "fn C{i}() -> ContainerParams {{\n    var p = VALUES.containers[{i}];\n    p.resolution = {};\n    p.flags = {}u;\n    p.inputs = {};\n    p.ramp_row = {}u;\n    return p;\n}}",
+            vec3u(p.resolution),
+            p.flags,
+            record::Value::from(p.inputs).literal(),
+            p.ramp_row,
         );
+        let t = &up.textures[i];
+        let _ = write!(
+            s,
+            "fn T{i}() -> TextureParams {{\n    var t = VALUES.textures[{i}];\n    t.kind = {}u;\n    t.octaves = {}u;\n    t.inflection = {}u;\n    t.invert = {}u;\n    t.falloff = {}u;\n    t.waves = {}u;\n    t.grid_coordinates = {}u;\n",
+            t.kind, t.octaves, t.inflection, t.invert, t.falloff, t.waves, t.grid_coordinates
+        );
+        // a gain that is off is structure: the texture is not evaluated for that channel
+        for (c, gain) in ["x", "y", "z"].iter().zip(t.gains.to_array()) {
+            if gain == 0.0 {
+                let _ = writeln!(s, "    t.gains.{c} = 0.0f;");
+            }
+        }
+        s.push_str("    return t;\n}\n");
         // what a shadow ray reads: only opacity, so a texture on colour alone costs it nothing
-        let mut opacity_only = up.textures[i];
-        opacity_only.gains.x = 0.0;
-        opacity_only.gains.y = 0.0;
         let _ = writeln!(
             s,
-            "const TS{i}: TextureParams = {};",
-            texture_literal(&opacity_only)
+            "fn TS{i}() -> TextureParams {{\n    var t = T{i}();\n    t.gains.x = 0.0f;\n    t.gains.y = 0.0f;\n    return t;\n}}"
         );
-        let [color, incandescence, opacity] = up.analytic_ramps[i];
+        let [color, incandescence, opacity] = up.analytic_ramps[i].map(|f| u32::from(f.is_some()));
         let _ = writeln!(
             s,
-            "const K{i}: Ramps = Ramps({}, {}, {});",
-            form(color),
-            form(incandescence),
-            form(opacity)
+            "fn K{i}() -> Ramps {{\n    var k = Ramps(VALUES.ramps[{}], VALUES.ramps[{}], VALUES.ramps[{}]);\n    k.color.analytic = {color}u;\n    k.incandescence.analytic = {incandescence}u;\n    k.opacity.analytic = {opacity}u;\n    return k;\n}}",
+            3 * i,
+            3 * i + 1,
+            3 * i + 2
         );
+        let cells = up.cache_cells[i].as_vec3();
         let _ = writeln!(
             s,
-            "const CELLS{i}: vec3<f32> = {};",
-            vec3f(up.cache_cells[i].as_vec3())
+            "const CELLS{i}: vec3<f32> = vec3<f32>({}, {}, {});",
+            float(cells.x),
+            float(cells.y),
+            float(cells.z)
         );
         let _ = writeln!(
             s,
@@ -164,7 +116,11 @@ pub(crate) fn constants(up: &Layout) -> String {
         );
     }
     for (j, l) in up.lights.iter().enumerate() {
-        let _ = writeln!(s, "const L{j}: LightParams = {};", light_literal(l));
+        let _ = writeln!(
+            s,
+            "fn L{j}() -> LightParams {{\n    var l = VALUES.lights[{j}];\n    l.kind = {}u;\n    l.decay = {}u;\n    l.shadows = {}u;\n    return l;\n}}",
+            l.kind, l.decay, l.shadows
+        );
     }
     s
 }
@@ -183,7 +139,7 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
     for i in 0..n {
         let _ = writeln!(
             s,
-            "    r.s[{i}] = span(C{i}, origin, dir, t_far);\n    r.step[{i}] = span_step(C{i}, r.s[{i}]);"
+            "    r.s[{i}] = span(C{i}(), origin, dir, t_far);\n    r.step[{i}] = span_step(C{i}(), r.s[{i}]);"
         );
     }
     s.push_str("    return r;\n}\n");
@@ -198,18 +154,18 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
     for (i, seen) in layers.iter().enumerate() {
         let _ = writeln!(
             s,
-            "fn lighting_{i}(q: vec3<f32>, u: vec3<f32>) -> vec3<f32> {{\n    var total = C{i}.ambient;"
+            "fn lighting_{i}(q: vec3<f32>, u: vec3<f32>) -> vec3<f32> {{\n    var total = C{i}().ambient;"
         );
         for &(light, origin_z) in seen {
             let incident = match light {
-                LightRef::Builtin => format!("C{i}.builtin_light"),
-                LightRef::Scene(j) => format!("radiance(L{j}, q)"),
+                LightRef::Builtin => format!("C{i}().builtin_light"),
+                LightRef::Scene(j) => format!("radiance(L{j}(), q)"),
             };
             match origin_z {
                 Some(z) if up.near_steps[i] > 0 => {
                     let _ = writeln!(
                         s,
-                        "    total += {incident} * near_transmittance(C{i}, S{i}, K{i}, TS{i}, CELLS{i}, {}, {}u, q, u, {});",
+                        "    total += {incident} * near_transmittance(C{i}(), S{i}, K{i}(), TS{i}(), CELLS{i}, {}, {}u, q, u, {});",
                         float(z as f32),
                         up.near_steps[i],
                         toward(i, light)
@@ -218,9 +174,8 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
                 Some(z) if up.diffusion[i] > 0.0 => {
                     let _ = writeln!(
                         s,
-                        "    total += {incident} * diffused_transmittance(CELLS{i}, {}, u, {});",
+                        "    total += {incident} * diffused_transmittance(CELLS{i}, {}, u, C{i}().shadow_diffusion);",
                         float(z as f32),
-                        float(up.diffusion[i])
                     );
                 }
                 Some(z) => {
@@ -241,7 +196,7 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
     for i in 0..n {
         let _ = writeln!(
             s,
-            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        if reaches(C{i}, S{i}, s, t, u, g) {{\n            gather(C{i}, S{i}, K{i}, T{i}, s, u, lighting_{i}(q, u), g);\n        }}\n    }}"
+            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        if reaches(C{i}(), S{i}, s, t, u, g) {{\n            gather(C{i}(), S{i}, K{i}(), T{i}(), s, u, lighting_{i}(q, u), g);\n        }}\n    }}"
         );
     }
     s.push_str("}\n");
@@ -251,22 +206,7 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
 /// The WGSL `ToLight` from world point `q` of container `receiver` towards `light`.
 pub(crate) fn toward(receiver: usize, light: LightRef) -> String {
     match light {
-        LightRef::Builtin => format!("ToLight(C{receiver}.builtin_light_dir, FAR)"),
-        LightRef::Scene(j) => format!("toward(L{j}, q)"),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn float_literals_round_trip() {
-        for v in [0.1f32, 1.0, -2.5e-7, 3.4e38, 1.0 / 3.0] {
-            let s = float(v);
-            let back: f32 = s.trim_end_matches('f').parse().unwrap();
-            assert_eq!(back, v, "{s}");
-        }
-        assert_eq!(float(f32::INFINITY), format!("{:?}f", f32::MAX));
+        LightRef::Builtin => format!("ToLight(C{receiver}().builtin_light_dir, FAR)"),
+        LightRef::Scene(j) => format!("toward(L{j}(), q)"),
     }
 }

@@ -199,25 +199,24 @@ fn constants(o: &MapOptions) -> String {
 /// The map build shader for a scene (the caster chosen by the `CASTER` override).
 pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
     let mut glue = String::from("override CASTER: u32 = 0u;\n");
-    for (name, ty, prefix) in [
-        ("caster", "ContainerParams", "C"),
-        ("caster_slot", "Slot", "S"),
-        ("caster_ramps", "Ramps", "K"),
-        ("caster_texture", "TextureParams", "T"),
+    for (name, ty, prefix, call) in [
+        ("caster", "ContainerParams", "C", "()"),
+        ("caster_slot", "Slot", "S", ""),
+        ("caster_ramps", "Ramps", "K", "()"),
+        ("caster_texture", "TextureParams", "T", "()"),
     ] {
         let _ = write!(glue, "fn {name}() -> {ty} {{\n    switch CASTER {{\n");
         for i in 0..up.params.len() {
-            let _ = writeln!(glue, "        case {i}u: {{ return {prefix}{i}; }}");
+            let _ = writeln!(glue, "        case {i}u: {{ return {prefix}{i}{call}; }}");
         }
         let _ = write!(
             glue,
-            "        default: {{ return {prefix}0; }}\n    }}\n}}\n"
+            "        default: {{ return {prefix}0{call}; }}\n    }}\n}}\n"
         );
     }
     [
         shaders::prelude().as_str(),
         &constants(o),
-        shaders::PARAMS,
         shaders::SHADING,
         &shaders::permutation(),
         shaders::TEXTURE,

@@ -90,7 +90,6 @@ fn shading_functions_agree_at_ten_thousand_points() {
     };
     let source = [
         shaders::prelude().as_str(),
-        shaders::PARAMS,
         shaders::SHADING,
         shaders::EVAL_SHADING,
     ]
@@ -165,7 +164,7 @@ fn gpu_texture(
         shaders::TEXTURE,
         &format!(
             "const TX: TextureParams = {};\n",
-            nimbus_gpu::scene_block::texture_literal(texture)
+            nimbus_scene::record::literal(texture)
         ),
         shaders::EVAL_TEXTURE,
     ]

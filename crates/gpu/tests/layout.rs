@@ -3,6 +3,8 @@
 //! a layout drift fails here without an adapter.
 
 use nimbus_scene::params::{ContainerParams, FrameParams, LightParams};
+use nimbus_scene::record::{self, Record};
+use nimbus_scene::texture::TextureParams;
 use std::mem::{offset_of, size_of};
 use wgpu::naga;
 
@@ -51,60 +53,53 @@ fn every_shader_validates() {
     }
 }
 
+/// A record's WGSL struct, generated from its description, has the offsets and size the
+/// description packs to.
+fn assert_record<R: Record>(module: &naga::Module, r: &R) {
+    let (at, size) = record::offsets(r);
+    let ty = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(R::NAME))
+        .unwrap_or_else(|| panic!("WGSL has no struct {}", R::NAME))
+        .1;
+    let naga::TypeInner::Struct { members, span } = &ty.inner else {
+        panic!("{}: not a struct", R::NAME)
+    };
+    let wgsl: Vec<_> = members
+        .iter()
+        .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
+        .collect();
+    assert_eq!(
+        (wgsl.as_slice(), *span as usize),
+        (at.as_slice(), size),
+        "{}: the description and WGSL differ",
+        R::NAME
+    );
+}
+
+/// A `#[repr(C)]` record uploaded as its own bytes: its Rust layout is its WGSL layout.
+fn assert_pod_record<R: Record + bytemuck::Pod>(module: &naga::Module) {
+    let r: R = bytemuck::Zeroable::zeroed();
+    assert_record(module, &r);
+    let (at, size) = record::offsets(&r);
+    assert_eq!(
+        (R::rust_offsets(), size_of::<R>()),
+        (at, size),
+        "{}: Rust and WGSL differ",
+        R::NAME
+    );
+}
+
 #[test]
 fn mirrored_records_match_their_rust_layout() {
     let all = nimbus_gpu::all_shaders();
     let m = module(all[0].0, &all[0].1);
-    assert_layout::<ContainerParams>(
-        &m,
-        "ContainerParams",
-        &fields!(ContainerParams {
-            texture_from_world,
-            local_per_texture,
-            step_local,
-            sigma_per_alpha,
-            shadow_scale,
-            resolution,
-            flags,
-            inputs,
-            biases,
-            scales,
-            velocity_scale,
-            ramp_row,
-            builtin_light_dir,
-            shadow_step_local,
-            builtin_light,
-            _pad1,
-            ambient,
-            _pad2
-        }),
-    );
-    assert_layout::<LightParams>(
-        &m,
-        "LightParams",
-        &fields!(LightParams {
-            color,
-            kind,
-            position,
-            decay,
-            direction,
-            shadows,
-            cone_angle,
-            penumbra_angle,
-            dropoff,
-            _pad0
-        }),
-    );
-    assert_layout::<FrameParams>(
-        &m,
-        "FrameParams",
-        &fields!(FrameParams {
-            world_from_clip,
-            resolution_frame_sample,
-            background,
-            sample
-        }),
-    );
+    assert_pod_record::<ContainerParams>(&m);
+    assert_pod_record::<LightParams>(&m);
+    assert_pod_record::<FrameParams>(&m);
+    assert_record(&m, &TextureParams::default());
+    assert_record(&m, &nimbus_gpu::shaders::RampForm::default());
 }
 
 /// The march and map-build shaders are generated per scene: validate them for a scene that

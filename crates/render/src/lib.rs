@@ -291,9 +291,25 @@ impl<'e> Session<'e> {
         })
     }
 
-    /// Swaps in an edited scene and starts its samples again.
+    /// Swaps in an edited scene and starts its samples again. On the GPU, an edit that keeps the
+    /// grids (a ramp, a colour, a light, the camera) rewrites the prepared scene's values in place
+    /// and compiles nothing where only values changed; any other edit prepares it anew.
     pub fn set_scene(&mut self, scene: Scene) -> Result<(), Error> {
+        let same_grids = self.scene.containers.len() == scene.containers.len()
+            && self
+                .scene
+                .containers
+                .iter()
+                .zip(&scene.containers)
+                .all(|(a, b)| a.resolution == b.resolution && a.grids == b.grids);
         self.scene = scene;
+        if let State::Gpu(p) = &mut self.state
+            && same_grids
+            && p.edit_values(&self.scene)?
+        {
+            self.samples = 0;
+            return Ok(());
+        }
         self.notice = None;
         self.prepare()
     }

@@ -129,3 +129,125 @@ fn a_progressive_gpu_session_adds_up_and_auto_falls_back_where_the_gpu_refuses()
         Err(Error::Gpu(_))
     ));
 }
+
+/// A textured, lit smoke with a three-entry colour ramp (a ramp the atlas holds) and an opacity
+/// ramp of one segment (one the shader evaluates from its values).
+fn textured_smoke() -> Scene {
+    const TEXT: &str = r#"
+[render]
+resolution = [24, 16]
+spp = 2
+[[container]]
+generator = { kind = "s1_smoke", resolution = 12 }
+[container.shading]
+self_shadowing = true
+color_input = "y_gradient"
+color = [{ position = 0.0, value = [0.2, 0.4, 1.0] }, { position = 0.5, value = [1.0, 0.6, 0.3] }, { position = 1.0, value = [1.0, 1.0, 1.0] }]
+opacity = [{ position = 0.1, value = 0.0 }, { position = 0.9, value = 1.0 }]
+[container.shading.texture]
+texture_type = "perlin"
+opacity_texture = true
+opacity_tex_gain = 0.5
+[[light]]
+type = "directional"
+direction = [-1, -1, -0.5]
+[[light]]
+type = "point"
+position = [0.6, 0.8, 0.4]
+"#;
+    let path = Path::new("textured.toml");
+    SceneFile::parse(TEXT, path)
+        .unwrap()
+        .resolve(path, &NoFiles)
+        .unwrap()
+}
+
+#[test]
+fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
+    let engine = match Engine::new(Renderer::Gpu) {
+        Ok((engine, _)) => engine,
+        Err(_) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but there is no GPU adapter")
+        }
+        Err(_) => {
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "NO GPU ADAPTER: skipped the GPU edit test"
+            );
+            return;
+        }
+    };
+    let gpu = engine.gpu().unwrap();
+    let options = RenderOptions::default();
+    let scene = textured_smoke();
+    let mut session = Session::new(&engine, scene.clone(), &options).unwrap();
+    session.add_samples(2, &|_| {}).unwrap();
+    let before = session.image().unwrap();
+    let compiles = gpu.compiles();
+
+    // edits of values only: a ramp entry, a light's intensity, a texture amplitude, a bias, the
+    // ambient light, a transparency, the camera
+    type Edit = fn(&mut Scene);
+    let edits: [(&str, Edit); 7] = [
+        ("colour ramp", |s| {
+            let c = &mut s.containers[0].shading.color;
+            *c = nimbus_scene::ramp::Ramp::new(
+                Vec::from(c.clone())
+                    .into_iter()
+                    .map(|mut e| {
+                        e.value *= glam::Vec3::new(1.0, 0.5, 0.2);
+                        e
+                    })
+                    .collect(),
+            );
+        }),
+        ("light intensity", |s| s.lights[1].intensity = 3.0),
+        ("texture amplitude", |s| {
+            s.containers[0].shading.texture.amplitude = 0.3
+        }),
+        ("opacity bias", |s| {
+            s.containers[0].shading.opacity_input_bias = 0.4
+        }),
+        ("ambient", |s| {
+            s.containers[0].shading.ambient_brightness = 0.5
+        }),
+        ("transparency", |s| {
+            s.containers[0].shading.transparency = [0.3, 0.5, 0.7]
+        }),
+        ("camera", |s| {
+            s.camera.world_from_view =
+                glam::DMat4::from_translation(glam::DVec3::new(0.2, 0.1, 0.0))
+                    * s.camera.world_from_view
+        }),
+    ];
+    let mut edited = scene;
+    let mut last = before;
+    for (what, edit) in edits {
+        edit(&mut edited);
+        session.set_scene(edited.clone()).unwrap();
+        assert_eq!(session.samples(), 0, "{what}");
+        session.add_samples(2, &|_| {}).unwrap();
+        let image = session.image().unwrap();
+        assert_eq!(gpu.compiles(), compiles, "{what} compiled something");
+        assert!(
+            max_difference(&image, &last) > 1e-3,
+            "{what} changed nothing"
+        );
+        // what a session prepared afresh draws
+        let fresh = render(&engine, &edited, &options).unwrap();
+        assert!(
+            max_difference(&image, &fresh.image) < 1e-6,
+            "{what}: the edited session and a fresh one differ"
+        );
+        last = image;
+    }
+
+    // a structural edit (another input for the colour ramp) compiles, and still draws right
+    edited.containers[0].shading.color_input = nimbus_scene::shading::Input::Density;
+    session.set_scene(edited.clone()).unwrap();
+    session.add_samples(2, &|_| {}).unwrap();
+    assert!(gpu.compiles() > compiles, "a new input compiled nothing");
+    let fresh = render(&engine, &edited, &options).unwrap();
+    assert!(max_difference(&session.image().unwrap(), &fresh.image) < 1e-6);
+}

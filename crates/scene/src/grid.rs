@@ -244,7 +244,7 @@ pub fn bspline_weights(t: f32) -> [f32; 4] {
 }
 
 /// The grids one container holds; each is optional.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Grids {
     /// Density (Maya `density`).
     pub density: Option<ScalarGrid>,

@@ -11,6 +11,7 @@ pub mod light;
 pub mod occupancy;
 pub mod params;
 pub mod ramp;
+pub mod record;
 pub mod scene;
 pub mod shading;
 pub mod texture;

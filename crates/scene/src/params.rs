@@ -1,5 +1,6 @@
 //! The resolved parameter records both renderers read (STYLE §2): plain `#[repr(C)]` structs in
-//! 16-byte rows, mirrored field for field by `crates/gpu/shaders/lib/params.inc.wgsl`.
+//! 16-byte rows, each described once for WGSL by [`record!`](crate::record!) (the GPU's struct
+//! text and its buffers' bytes come from that).
 //!
 //! Every default, unit conversion and derived value is computed here once, so the CPU reference and
 //! the GPU never derive a value in two different ways.
@@ -38,7 +39,7 @@ pub mod flags {
 /// 144  scales   (density, temperature, fuel, pressure)          vec4
 /// 160  velocity_scale       vec3                 172 ramp_row
 /// 176  builtin_light_dir    vec3 (to the light)  188 shadow_step_local
-/// 192  builtin_light        vec3 (colour·brightness) 204 _pad1
+/// 192  builtin_light        vec3 (colour·brightness) 204 shadow_diffusion
 /// 208  ambient              vec3 (colour·brightness) 220 _pad2
 /// 224
 /// ```
@@ -76,7 +77,8 @@ pub struct ContainerParams {
     /// Colour · brightness of the built-in light.
     pub builtin_light: Vec3,
     /// Padding.
-    pub _pad1: f32,
+    /// `shadow_diffusion` in [0, 1]: how far the light cache blurs its shadows.
+    pub shadow_diffusion: f32,
     /// Colour · brightness of the built-in ambient light.
     pub ambient: Vec3,
     /// Padding.
@@ -139,7 +141,7 @@ impl ContainerParams {
             },
             shadow_step_local: container.shadow_step_local() as f32,
             builtin_light: Vec3::from(s.light_color) * s.light_brightness,
-            _pad1: 0.0,
+            shadow_diffusion: s.shadow_diffusion.clamp(0.0, 1.0),
             ambient: Vec3::from(s.ambient_color) * s.ambient_brightness,
             _pad2: 0.0,
         }
@@ -288,3 +290,40 @@ impl FrameParams {
         }
     }
 }
+
+crate::record!(ContainerParams {
+    texture_from_world,
+    local_per_texture,
+    step_local,
+    sigma_per_alpha,
+    shadow_scale,
+    resolution,
+    flags,
+    inputs,
+    biases,
+    scales,
+    velocity_scale,
+    ramp_row,
+    builtin_light_dir,
+    shadow_step_local,
+    builtin_light,
+    shadow_diffusion,
+    ambient,
+});
+crate::record!(LightParams {
+    color,
+    kind,
+    position,
+    decay,
+    direction,
+    shadows,
+    cone_angle,
+    penumbra_angle,
+    dropoff,
+});
+crate::record!(FrameParams {
+    world_from_clip,
+    resolution_frame_sample,
+    background,
+    sample,
+});

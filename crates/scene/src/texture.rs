@@ -287,8 +287,8 @@ impl Texture {
     }
 }
 
-/// A texture resolved for rendering (both renderers read this; the GPU gets it as a constant).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A texture resolved for rendering (both renderers read this; the GPU gets it in a buffer).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TextureParams {
     /// [`TextureType`] index.
     pub kind: u32,
@@ -594,6 +594,26 @@ pub fn evaluate(t: &TextureParams, p: Vec3) -> f32 {
 pub fn gained(value: f32, gain: f32) -> f32 {
     1.0 + gain * (value - 1.0)
 }
+
+crate::record!(TextureParams {
+    kind,
+    octaves,
+    inflection,
+    invert,
+    lookup,
+    origin,
+    implode,
+    implode_center,
+    shape,
+    frequency_ratio,
+    time,
+    billow,
+    falloff,
+    waves,
+    grid_coordinates,
+    coordinate_speed,
+    gains,
+});
 
 #[cfg(test)]
 mod tests {

@@ -3,32 +3,8 @@
 // and WISPY_* come from the prelude Rust emits, perm and perm2 (the noise table) from
 // shaders::permutation. No entry points.
 
-// mirrors nimbus_scene::texture::TextureParams (emitted per container as a constant)
-struct TextureParams {
-    kind: u32,
-    octaves: u32,
-    inflection: u32,
-    invert: u32,
-    lookup: mat3x3<f32>,
-    origin: vec3<f32>,
-    implode: f32,
-    implode_center: vec3<f32>,
-    shape: vec4<f32>,
-    frequency_ratio: f32,
-    time: f32,
-    billow: vec4<f32>,
-    falloff: u32,
-    waves: u32,
-    grid_coordinates: u32,
-    coordinate_speed: f32,
-    gains: vec3<f32>,
-}
-
-const TEXTURE_PERLIN: u32 = 0u;
-const TEXTURE_BILLOW: u32 = 1u;
-const TEXTURE_VOLUME_WAVE: u32 = 2u;
-const TEXTURE_WISPY: u32 = 3u;
-const TEXTURE_SPACE_TIME: u32 = 4u;
+// TextureParams is generated from nimbus_scene::texture::TextureParams (scene_block::records);
+// TEXTURE_* come from the prelude.
 
 fn fade(t: f32) -> f32 {
     return t * t * t * (t * (t * 6.0 - 15.0) + 10.0);

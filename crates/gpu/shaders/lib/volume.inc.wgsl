@@ -97,15 +97,8 @@ fn reconstruct(atlas: texture_3d<f32>, p: ContainerParams, origin_z: f32, u: vec
     return acc;
 }
 
-// A ramp the shader evaluates without a fetch (analytic = 1): v0 below p0, v1 above p1, linear
-// between (Ramp::segment; a constant input gives p0 = p1 and its value). Emitted per container.
-struct RampForm {
-    analytic: u32,
-    p0: f32,
-    p1: f32,
-    v0: vec4<f32>,
-    v1: vec4<f32>,
-}
+// RampForm (a ramp the shader evaluates without a fetch: analytic = 1, v0 below p0, v1 above p1,
+// linear between; Ramp::segment) is generated with the records (scene_block::records).
 
 // A container's colour, incandescence and opacity ramp forms.
 struct Ramps {
