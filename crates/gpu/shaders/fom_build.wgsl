@@ -7,6 +7,7 @@
 
 @compute @workgroup_size(8, 8)
 fn build(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_values();
     if id.x >= MAP_SIZE || id.y >= MAP_SIZE {
         return;
     }

@@ -128,6 +128,7 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
 // independent), which spreads the invocation's own costs over several vertices.
 @compute @workgroup_size(8, 8, 1)
 fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_values();
     let a = layer.axis;
     let n = layer.resolution;
     if id.x > n[(a + 1u) % 3u] || id.y > n[(a + 2u) % 3u] {
@@ -140,6 +141,7 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(4, 4, 4)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_values();
     if any(id > layer.resolution) {
         return;
     }

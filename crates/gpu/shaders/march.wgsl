@@ -125,6 +125,7 @@ fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_values();
     let size = frame.resolution_frame_sample.xy;
     if id.x >= size.x || id.y >= size.y {
         return;

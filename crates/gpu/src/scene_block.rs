@@ -2,12 +2,20 @@
 //! changes code paths: input kinds, dropoff shape, interpolation, flags, ramp forms, texture type
 //! and octaves, light kinds, the atlas slots, the cache's cells) is compiled in, so the driver
 //! folds every shading branch away (march.wgsl says why); its values (transforms, ramps, colours,
-//! biases, scales, intensities, texture amplitudes) come from the scene's values buffer
+//! biases, scales, intensities, texture amplitudes and time) come from the scene's values buffer
 //! (`VALUES`, [`values`]), so an edit rewrites a buffer and compiles nothing.
 //!
+//! Three values count as structure where they are zero, because zero removes work a CPU adapter
+//! feels (lavapipe, S1a: 172 ms a frame with all three in the buffer, 141 ms as structure, 135 ms
+//! with every value compiled in): a bias of 0 (no power per sample), a texture gain of 0 (no
+//! texture for that channel), and a ramp that is black whatever its input (RampForm
+//! `RAMP_ZERO`: an emission-only fluid computes no lighting). Moving one of them off zero
+//! compiles once; every later edit of it is a value.
+//!
 //! The accessors `C<i>()`, `T<i>()`, `TS<i>()`, `K<i>()` and `L<j>()` read a container's record,
-//! texture, shadow texture, ramp forms and a light from the buffer and overwrite its structural
-//! fields with constants; `S<i>` and `CELLS<i>` are constants.
+//! texture, shadow texture, ramp forms and a light from a private copy of the buffer (`V`, which
+//! every entry point fills first with `load_values()`) and overwrite its structural fields with
+//! constants; `S<i>` and `CELLS<i>` are constants.
 
 use crate::atlas::Layout;
 use crate::plan::{Layers, LightRef};
@@ -46,6 +54,56 @@ pub(crate) fn values(up: &Layout) -> Vec<u8> {
     out
 }
 
+/// The fields of a container's record that change code paths, compiled in.
+const CONTAINER_STRUCTURE: [&str; 4] = ["resolution", "flags", "inputs", "ramp_row"];
+/// The fields of a texture that change code paths (and, in the accessor, the gains that are off).
+/// `time` is a value: an animated texture's frames share one program.
+const TEXTURE_STRUCTURE: [&str; 7] = [
+    "kind",
+    "octaves",
+    "inflection",
+    "invert",
+    "falloff",
+    "waves",
+    "grid_coordinates",
+];
+/// The fields of a light that change code paths.
+const LIGHT_STRUCTURE: [&str; 3] = ["kind", "decay", "shadows"];
+
+/// `fn <name>() -> <R>`: the record read from `source` in the values buffer, with the fields
+/// `structure` names overwritten by their values as constants, then the `zeros` (vector
+/// components, `biases.x`) whose value is 0 set to a constant 0.
+fn accessor<R: record::Record>(
+    name: &str,
+    source: &str,
+    r: &R,
+    structure: impl Fn(&str) -> bool,
+    zeros: impl IntoIterator<Item = (String, f32)>,
+) -> String {
+    let mut s = format!("fn {name}() -> {} {{\n    var r = {source};\n", R::NAME);
+    for (field, v) in r.fields() {
+        if structure(field) {
+            let _ = writeln!(s, "    r.{field} = {};", v.literal());
+        }
+    }
+    for (component, v) in zeros {
+        if v == 0.0 {
+            let _ = writeln!(s, "    r.{component} = 0.0f;");
+        }
+    }
+    s.push_str("    return r;\n}\n");
+    s
+}
+
+/// `(field.x, v.x)`, … for each component of `v`.
+fn components(field: &str, v: &[f32]) -> Vec<(String, f32)> {
+    ["x", "y", "z", "w"]
+        .iter()
+        .zip(v)
+        .map(|(c, &v)| (format!("{field}.{c}"), v))
+        .collect()
+}
+
 fn vec3u(v: UVec3) -> String {
     format!("vec3<u32>({}u, {}u, {}u)", v.x, v.y, v.z)
 }
@@ -64,41 +122,50 @@ pub(crate) fn constants(up: &Layout) -> String {
         light_entries(up)
     );
     s.push_str("@group(0) @binding(BINDING_VALUES) var<uniform> VALUES: SceneValues;\n");
+    // every entry point copies the values first: the driver keeps a private copy in registers,
+    // where it would reload the buffer after every texture fetch
+    s.push_str("var<private> V: SceneValues;\nfn load_values() {\n    V = VALUES;\n}\n");
     for (i, (p, slot)) in up.params.iter().zip(&up.slots).enumerate() {
-        let _ = writeln!(
-            s,
-            "fn C{i}() -> ContainerParams {{\n    var p = VALUES.containers[{i}];\n    p.resolution = {};\n    p.flags = {}u;\n    p.inputs = {};\n    p.ramp_row = {}u;\n    return p;\n}}",
-            vec3u(p.resolution),
-            p.flags,
-            record::Value::from(p.inputs).literal(),
-            p.ramp_row,
-        );
+        // a bias of 0 is structure (the input is read as it is, with no power), and so is a gain
+        // that is off (the texture is not evaluated for that channel)
+        s.push_str(&accessor(
+            &format!("C{i}"),
+            &format!("V.containers[{i}]"),
+            p,
+            |f| CONTAINER_STRUCTURE.contains(&f),
+            components("biases", &p.biases.to_array()),
+        ));
         let t = &up.textures[i];
-        let _ = write!(
-            s,
-            "fn T{i}() -> TextureParams {{\n    var t = VALUES.textures[{i}];\n    t.kind = {}u;\n    t.octaves = {}u;\n    t.inflection = {}u;\n    t.invert = {}u;\n    t.falloff = {}u;\n    t.waves = {}u;\n    t.grid_coordinates = {}u;\n",
-            t.kind, t.octaves, t.inflection, t.invert, t.falloff, t.waves, t.grid_coordinates
-        );
-        // a gain that is off is structure: the texture is not evaluated for that channel
-        for (c, gain) in ["x", "y", "z"].iter().zip(t.gains.to_array()) {
-            if gain == 0.0 {
-                let _ = writeln!(s, "    t.gains.{c} = 0.0f;");
-            }
-        }
-        s.push_str("    return t;\n}\n");
+        s.push_str(&accessor(
+            &format!("T{i}"),
+            &format!("V.textures[{i}]"),
+            t,
+            |f| TEXTURE_STRUCTURE.contains(&f),
+            components("gains", &t.gains.to_array()),
+        ));
         // what a shadow ray reads: only opacity, so a texture on colour alone costs it nothing
         let _ = writeln!(
             s,
             "fn TS{i}() -> TextureParams {{\n    var t = T{i}();\n    t.gains.x = 0.0f;\n    t.gains.y = 0.0f;\n    return t;\n}}"
         );
-        let [color, incandescence, opacity] = up.analytic_ramps[i].map(|f| u32::from(f.is_some()));
         let _ = writeln!(
             s,
-            "fn K{i}() -> Ramps {{\n    var k = Ramps(VALUES.ramps[{}], VALUES.ramps[{}], VALUES.ramps[{}]);\n    k.color.analytic = {color}u;\n    k.incandescence.analytic = {incandescence}u;\n    k.opacity.analytic = {opacity}u;\n    return k;\n}}",
+            "fn K{i}() -> Ramps {{\n    var k = Ramps(V.ramps[{}], V.ramps[{}], V.ramps[{}]);",
             3 * i,
             3 * i + 1,
             3 * i + 2
         );
+        for (name, form) in ["color", "incandescence", "opacity"]
+            .iter()
+            .zip(up.analytic_ramps[i])
+        {
+            let _ = writeln!(
+                s,
+                "    k.{name}.analytic = {}u;",
+                RampForm::new(form).analytic
+            );
+        }
+        s.push_str("    return k;\n}\n");
         let cells = up.cache_cells[i].as_vec3();
         let _ = writeln!(
             s,
@@ -116,11 +183,13 @@ pub(crate) fn constants(up: &Layout) -> String {
         );
     }
     for (j, l) in up.lights.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "fn L{j}() -> LightParams {{\n    var l = VALUES.lights[{j}];\n    l.kind = {}u;\n    l.decay = {}u;\n    l.shadows = {}u;\n    return l;\n}}",
-            l.kind, l.decay, l.shadows
-        );
+        s.push_str(&accessor(
+            &format!("L{j}"),
+            &format!("V.lights[{j}]"),
+            l,
+            |f| LIGHT_STRUCTURE.contains(&f),
+            [],
+        ));
     }
     s
 }

@@ -111,20 +111,41 @@ pub fn prelude() -> String {
             kind as u32,
         );
     }
+    for (name, form) in [
+        ("ATLAS", RAMP_ATLAS),
+        ("SEGMENT", RAMP_SEGMENT),
+        ("CONSTANT", RAMP_CONSTANT),
+        ("ZERO", RAMP_ZERO),
+    ] {
+        uint(format!("RAMP_{name}"), form);
+    }
     out.push_str(&records());
     out
 }
 
-/// A ramp the shader evaluates without a fetch (mirrors `RampForm` in the WGSL: analytic = 1 for
-/// one linear segment (p0, v0)–(p1, v1), 0 for a lookup in the ramp atlas).
+/// `RampForm::analytic`: the ramp is fetched from the ramp atlas.
+pub const RAMP_ATLAS: u32 = 0;
+/// `RampForm::analytic`: one linear segment, v0 at and below p0, v1 at and above p1 (where
+/// (x − p0) · inv_width reaches 1).
+pub const RAMP_SEGMENT: u32 = 1;
+/// `RampForm::analytic`: v0 whatever the input (a one-entry ramp, or a constant input without a
+/// texture): the input is not even read.
+pub const RAMP_CONSTANT: u32 = 2;
+/// `RampForm::analytic`: black (or transparent) whatever the input: what it scales (a colour's
+/// lighting) is not computed.
+pub const RAMP_ZERO: u32 = 3;
+
+/// A ramp the shader evaluates without a fetch (`RampForm` in the WGSL); `analytic` is
+/// structure (compiled in), the rest values.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RampForm {
-    /// 1: evaluated from the segment; 0: fetched from the ramp atlas.
+    /// [`RAMP_ATLAS`], [`RAMP_SEGMENT`], [`RAMP_CONSTANT`] or [`RAMP_ZERO`].
     pub analytic: u32,
     /// Where the segment starts.
     pub p0: f32,
-    /// Where it ends.
-    pub p1: f32,
+    /// 1 / (p1 − p0), the segment's slope on the input (0 for a constant): the shader
+    /// multiplies, where a division per sample would cost a CPU adapter 5 % of a frame.
+    pub inv_width: f32,
     /// Its value at and below `p0`.
     pub v0: Vec4,
     /// Its value at and above `p1`.
@@ -133,7 +154,7 @@ pub struct RampForm {
 nimbus_scene::record!(RampForm {
     analytic,
     p0,
-    p1,
+    inv_width,
     v0,
     v1
 });
@@ -141,10 +162,21 @@ nimbus_scene::record!(RampForm {
 impl RampForm {
     pub(crate) fn new(segment: Option<crate::atlas::Segment>) -> Self {
         match segment {
-            Some((p0, v0, p1, v1)) => Self {
-                analytic: 1,
+            Some((p0, v0, p1, v1)) if p1 > p0 => Self {
+                analytic: RAMP_SEGMENT,
                 p0,
-                p1,
+                inv_width: 1.0 / (p1 - p0),
+                v0,
+                v1,
+            },
+            Some((p0, v0, _, v1)) => Self {
+                analytic: if v0.truncate() == glam::Vec3::ZERO {
+                    RAMP_ZERO
+                } else {
+                    RAMP_CONSTANT
+                },
+                p0,
+                inv_width: 0.0,
                 v0,
                 v1,
             },

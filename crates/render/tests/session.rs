@@ -144,6 +144,7 @@ self_shadowing = true
 color_input = "y_gradient"
 color = [{ position = 0.0, value = [0.2, 0.4, 1.0] }, { position = 0.5, value = [1.0, 0.6, 0.3] }, { position = 1.0, value = [1.0, 1.0, 1.0] }]
 opacity = [{ position = 0.1, value = 0.0 }, { position = 0.9, value = 1.0 }]
+opacity_input_bias = 0.2
 [container.shading.texture]
 texture_type = "perlin"
 opacity_texture = true
@@ -186,8 +187,8 @@ fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
     let before = session.image().unwrap();
     let compiles = gpu.compiles();
 
-    // edits of values only: a ramp entry, a light's intensity, a texture amplitude, a bias, the
-    // ambient light, a transparency, the camera
+    // edits of values only: a ramp entry, a light's intensity, a texture amplitude, a bias (off
+    // zero: a bias of 0 is structure), the ambient light, a transparency, the camera
     type Edit = fn(&mut Scene);
     let edits: [(&str, Edit); 7] = [
         ("colour ramp", |s| {

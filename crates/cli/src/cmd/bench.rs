@@ -120,10 +120,10 @@ pub fn run(args: Args) -> Result<()> {
             .map_or(String::new(), |g| format!("; GPU: {}", g.describe()))
     );
     println!(
-        "| scene | renderer | spp / fluid scale | frame (median) | GPU time | prepare | speed-up vs reference 1 spp | PSNR vs reference {} spp | RMSE vs Mitsuba |",
+        "| scene | renderer | spp / fluid scale | frame (median) | GPU time | prepare | edit → frame | speed-up vs reference 1 spp | PSNR vs reference {} spp | RMSE vs Mitsuba |",
         args.ground_truth_spp
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let textured = format!("{}{PERLIN4}", SCENES[1].1);
     let scenes = SCENES
         .iter()
@@ -164,7 +164,7 @@ pub fn run(args: Args) -> Result<()> {
                     reference_1spp = Some(seconds);
                 }
                 println!(
-                    "| {name} | reference | {spp} spp | {seconds:.3} s | – | – | – | {} | {} |",
+                    "| {name} | reference | {spp} spp | {seconds:.3} s | – | – | – | – | {} | {} |",
                     psnr(&image),
                     mitsuba_rmse(&image)
                 );
@@ -196,9 +196,10 @@ pub fn run(args: Args) -> Result<()> {
             }
             let wall = median(&mut walls);
             let gpu_time = (!gpus.is_empty()).then(|| median(&mut gpus));
+            let edit = edit_to_frame(gpu, &mut prepared, &scene)?;
             let speed_up = reference_1spp.map_or("–".into(), |r| format!("{:.0}×", r / wall));
             println!(
-                "| {name} | gpu | 1 spp, scale {fluid_scale} | {:.1} ms | {} | {:.2} s (shadows {:.2} s) | {speed_up} | {} | {} |",
+                "| {name} | gpu | 1 spp, scale {fluid_scale} | {:.1} ms | {} | {:.2} s (shadows {:.2} s) | {edit} | {speed_up} | {} | {} |",
                 wall * 1e3,
                 gpu_time.map_or("–".into(), |t| format!("{:.1} ms", t * 1e3)),
                 prepare,
@@ -215,6 +216,48 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// What a viewer's slider costs: the colour and incandescence ramps and every light made 10 %
+/// brighter, written into the prepared scene, one sample marched and read back; with the
+/// shader modules and pipelines that compiled (0 for a change of values).
+fn edit_to_frame(
+    gpu: &nimbus_gpu::Gpu,
+    prepared: &mut nimbus_gpu::frame::Prepared,
+    scene: &nimbus_scene::scene::Scene,
+) -> Result<String> {
+    use nimbus_scene::ramp::Ramp;
+    fn brighter(r: &Ramp<glam::Vec3>) -> Ramp<glam::Vec3> {
+        let entries: Vec<_> = Vec::from(r.clone())
+            .into_iter()
+            .map(|mut e| {
+                e.value *= 1.1;
+                e
+            })
+            .collect();
+        Ramp::new(entries)
+    }
+    let mut edited = scene.clone();
+    for c in &mut edited.containers {
+        c.shading.color = brighter(&c.shading.color);
+        c.shading.incandescence = brighter(&c.shading.incandescence);
+    }
+    for l in &mut edited.lights {
+        l.intensity *= 1.1;
+    }
+    let compiles = gpu.compiles();
+    let start = Instant::now();
+    if !prepared.edit_values(&edited)? {
+        return Ok("re-prepared".into());
+    }
+    prepared.march(0)?;
+    prepared.read(1)?;
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(format!(
+        "{:.1} ms ({} compiles)",
+        seconds * 1e3,
+        gpu.compiles() - compiles
+    ))
 }
 
 /// The reference at the ground-truth sample count: read from the cache or rendered (and cached).

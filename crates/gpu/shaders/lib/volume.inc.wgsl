@@ -97,8 +97,9 @@ fn reconstruct(atlas: texture_3d<f32>, p: ContainerParams, origin_z: f32, u: vec
     return acc;
 }
 
-// RampForm (a ramp the shader evaluates without a fetch: analytic = 1, v0 below p0, v1 above p1,
-// linear between; Ramp::segment) is generated with the records (scene_block::records).
+// RampForm (a ramp the shader evaluates without a fetch: RAMP_SEGMENT v0 below p0, v1 above p1,
+// linear between, Ramp::segment; RAMP_CONSTANT v0 whatever the input; RAMP_ZERO black) is
+// generated with the records (scene_block::records).
 
 // A container's colour, incandescence and opacity ramp forms.
 struct Ramps {
@@ -159,9 +160,15 @@ fn touches_texture(p: ContainerParams, gains: vec3<f32>, u: vec3<f32>, g: GridVa
 // Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input`, times the texture's
 // factor `gain` makes of `h.tex`, with bias `bias` (mirrors Volume::biased_input).
 fn ramp_at(p: ContainerParams, f: RampForm, which: u32, input: u32, bias: f32, gain: f32, u: vec3<f32>, h: Here) -> vec4<f32> {
+    if f.analytic == RAMP_ZERO {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    if f.analytic == RAMP_CONSTANT {
+        return f.v0;
+    }
     let x = input_bias(input_value(input, u, h.g) * gained(h.tex, gain), bias);
-    if f.analytic != 0u {
-        return mix(f.v0, f.v1, select(0.0, clamp((x - f.p0) / (f.p1 - f.p0), 0.0, 1.0), f.p1 > f.p0));
+    if f.analytic == RAMP_SEGMENT {
+        return mix(f.v0, f.v1, clamp((x - f.p0) * f.inv_width, 0.0, 1.0));
     }
     return ramp(p, which, x);
 }
