@@ -7,18 +7,17 @@
 use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
+use crate::shaders::RampForm;
 use glam::{UVec3, Vec3, Vec4};
 use half::f16;
 use nimbus_scene::occupancy::Occupancy;
 use nimbus_scene::params::{ContainerParams, LightParams};
+use nimbus_scene::record;
 use nimbus_scene::scene::Scene;
 use nimbus_scene::texture::TextureParams;
 use wgpu::util::DeviceExt;
 
-/// Texels per baked ramp row.
-pub const RAMP_TEXELS: u32 = 1024;
-/// `Slot::brick_offset` of a container without a brick table.
-const EVERYWHERE: u32 = u32::MAX;
+pub use crate::shaders::{EVERYWHERE, RAMP_TEXELS, Segment};
 
 /// Where one container sits in the atlases (mirrors `Slot` in march.wgsl).
 #[derive(Clone, Copy, Debug)]
@@ -30,9 +29,6 @@ pub(crate) struct Slot {
     /// Bricks per axis.
     pub bricks: UVec3,
 }
-
-/// A ramp as one linear segment (p0, v0, p1, v1), values widened to vec4.
-pub(crate) type Segment = (f32, Vec4, f32, Vec4);
 
 /// Where a scene's containers go in the atlases, and their records: what the shaders are
 /// specialised from (no GPU needed).
@@ -190,6 +186,69 @@ impl Layout {
             brick_table,
         }
     }
+}
+
+/// Lights in the values buffer: at least one entry (WGSL has no empty arrays).
+pub(crate) fn light_entries(up: &Layout) -> usize {
+    up.lights.len().max(1)
+}
+
+/// The scene's values buffer (`SceneValues` in WGSL): every container's record, texture and three
+/// ramp forms, then every light, in WGSL's uniform layout.
+pub(crate) fn values(up: &Layout) -> Vec<u8> {
+    let mut out = Vec::new();
+    for p in &up.params {
+        record::pack(p, &mut out);
+    }
+    for t in &up.textures {
+        record::pack(t, &mut out);
+    }
+    for forms in &up.analytic_ramps {
+        for f in forms {
+            record::pack(&RampForm::new(*f), &mut out);
+        }
+    }
+    for l in &up.lights {
+        record::pack(l, &mut out);
+    }
+    if up.lights.is_empty() {
+        record::pack(&<LightParams as bytemuck::Zeroable>::zeroed(), &mut out);
+    }
+    out
+}
+
+/// Everything the light cache is made from besides the grids and the shaders: the values with
+/// the colours zeroed (a shadow is an optical depth; colours, light colours and the ambient
+/// light scale it later), and the opacity ramps. An edit that leaves these as they are keeps the
+/// cache.
+pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
+    let mut out = Vec::new();
+    for p in &up.params {
+        let mut p = *p;
+        p.builtin_light = Vec3::ZERO;
+        p.ambient = Vec3::ZERO;
+        record::pack(&p, &mut out);
+    }
+    for t in &up.textures {
+        let mut t = *t;
+        t.gains.x = 0.0;
+        t.gains.y = 0.0;
+        record::pack(&t, &mut out);
+    }
+    for forms in &up.analytic_ramps {
+        record::pack(&RampForm::new(forms[2]), &mut out);
+    }
+    for l in &up.lights {
+        let mut l = *l;
+        l.color = Vec3::ZERO;
+        record::pack(&l, &mut out);
+    }
+    for c in &scene.containers {
+        for v in c.shading.opacity.bake(RAMP_TEXELS as usize) {
+            out.extend(v.to_le_bytes());
+        }
+    }
+    out
 }
 
 /// A scene's data on the GPU, shared by the shadow and march passes.
@@ -428,7 +487,7 @@ impl Uploaded {
             &texels(&ramp_texels),
         );
         let ramps = view(ramp_atlas.clone());
-        let values = crate::scene_block::values(&layout);
+        let values = values(&layout);
         if values.len() as u64 > gpu.limits.max_uniform_buffer_binding_size {
             return Err(Error::OutOfMemory {
                 what: format!(
@@ -468,12 +527,12 @@ impl Uploaded {
         })
     }
 
-    /// Takes the values of `scene`, an edit of the scene this was uploaded from with the same
-    /// grids: its records, ramps and brick flags are written over the old ones in place. False
+    /// Takes the values of `scene` (laid out as `layout`), an edit of the scene this was uploaded
+    /// from with the same grids: its records, ramps and brick flags are written over the old ones
+    /// in place. False
     /// (and nothing written) where the edit moves the atlas layout (containers, lights, the
     /// grids a shader reads) and needs a fresh upload.
-    pub(crate) fn rewrite(&mut self, gpu: &Gpu, scene: &Scene) -> bool {
-        let layout = Layout::new(scene);
+    pub(crate) fn rewrite(&mut self, gpu: &Gpu, scene: &Scene, layout: Layout) -> bool {
         let old = &self.layout;
         let same_place = layout.atlas == old.atlas
             && layout.density_only == old.density_only
@@ -489,7 +548,7 @@ impl Uploaded {
             return false;
         }
         let queue = &gpu.queue;
-        queue.write_buffer(&self.values, 0, &crate::scene_block::values(&layout));
+        queue.write_buffer(&self.values, 0, &values(&layout));
         queue.write_buffer(&self.bricks, 0, bytemuck::cast_slice(&layout.brick_table));
         let size = self.ramp_atlas.size();
         queue.write_texture(

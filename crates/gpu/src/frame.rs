@@ -46,7 +46,9 @@ pub struct Prepared<'g> {
     /// 1. The scene's grids, values, ramps and bricks on the GPU.
     atlas: Uploaded,
     /// 2. The light cache the march reads its shadows from.
-    _cache: LightCache,
+    cache: LightCache,
+    /// What the cache was made from ([`crate::atlas::shadow_inputs`]).
+    shadow_inputs: Vec<u8>,
     /// 3. The march.
     march: MarchPass,
     /// 4. The pass to the output size, where the march runs smaller.
@@ -99,14 +101,23 @@ impl<'g> Prepared<'g> {
             let clock = std::time::Instant::now();
             let atlas = Uploaded::new(gpu, scene)?;
             let upload = clock.elapsed().as_secs_f64();
-            let (cache, march, upsample, mut timings) = passes(gpu, scene, &atlas, options)?;
-            timings.upload = upload;
+            let start = std::time::Instant::now();
+            let cache = shadow::build(gpu, scene, &atlas, options.shadows, &options.maps)?;
+            let mut timings = Timings {
+                upload,
+                cache_compile: cache.compile_seconds,
+                cache_run: start.elapsed().as_secs_f64() - cache.compile_seconds,
+                ..Timings::default()
+            };
+            let (march, upsample, compile) = passes(gpu, scene, &atlas, &cache, options)?;
+            timings.march_compile = compile;
             Ok(Self {
                 gpu,
                 output: (scene.render.width, scene.render.height),
                 options: *options,
+                shadow_inputs: crate::atlas::shadow_inputs(&atlas.layout, scene),
                 atlas,
-                _cache: cache,
+                cache,
                 march,
                 upsample,
                 timings,
@@ -116,23 +127,42 @@ impl<'g> Prepared<'g> {
 
     /// Takes `scene`, an edit of the prepared scene with the same grids (what a viewer's slider
     /// makes: a ramp, a colour, a bias, a light, a texture amplitude, the camera): its values are
-    /// written over the old ones, the light cache is filled again and the samples start over.
-    /// Where the edit changes only values this compiles nothing (the shaders' text is the same
-    /// and [`Gpu::program`] has them). False, and nothing changed, where the edit moves the
+    /// written over the old ones, the light cache is filled again where the edit changes what it
+    /// is made from (not for a colour, a light's colour or the camera), and the samples start
+    /// over. Where the edit changes only values this compiles nothing (the shaders' text is the
+    /// same and [`Gpu::program`] has them). False, and nothing changed, where the edit moves the
     /// atlas (containers, lights, which grids are read): prepare it anew.
     pub fn edit_values(&mut self, scene: &Scene) -> Result<bool, Error> {
         let gpu = self.gpu;
         let output = (scene.render.width, scene.render.height);
-        if output != self.output || !self.atlas.rewrite(gpu, scene) {
+        let layout = crate::atlas::Layout::new(scene);
+        let shadow_inputs = crate::atlas::shadow_inputs(&layout, scene);
+        if output != self.output || !self.atlas.rewrite(gpu, scene, layout) {
             return Ok(false);
         }
-        let (cache, march, upsample, timings) =
-            checked(gpu, || passes(gpu, scene, &self.atlas, &self.options))?;
-        self._cache = cache;
-        self.march = march;
-        self.upsample = upsample;
-        self.timings = timings;
-        Ok(true)
+        checked(gpu, || {
+            let mut timings = Timings::default();
+            if shadow_inputs != self.shadow_inputs {
+                let start = std::time::Instant::now();
+                self.cache = shadow::build(
+                    gpu,
+                    scene,
+                    &self.atlas,
+                    self.options.shadows,
+                    &self.options.maps,
+                )?;
+                self.shadow_inputs = shadow_inputs;
+                timings.cache_compile = self.cache.compile_seconds;
+                timings.cache_run = start.elapsed().as_secs_f64() - self.cache.compile_seconds;
+            }
+            let (march, upsample, compile) =
+                passes(gpu, scene, &self.atlas, &self.cache, &self.options)?;
+            timings.march_compile = compile;
+            self.march = march;
+            self.upsample = upsample;
+            self.timings = timings;
+            Ok(true)
+        })
     }
 
     /// Records one march of sample `sample` (added to the accumulation unless it is the first).
@@ -199,32 +229,26 @@ fn checked<T>(gpu: &Gpu, f: impl FnOnce() -> Result<T, Error>) -> Result<T, Erro
     result
 }
 
-/// The passes after the upload: the light cache filled, the march and the upsample built.
+/// The passes after the light cache: the march and the upsample, with the march's compile
+/// seconds.
 fn passes(
     gpu: &Gpu,
     scene: &Scene,
     atlas: &Uploaded,
+    cache: &LightCache,
     options: &Options,
-) -> Result<(LightCache, MarchPass, Option<Upsample>, Timings), Error> {
-    let start = std::time::Instant::now();
-    let cache = shadow::build(gpu, scene, atlas, options.shadows, &options.maps)?;
-    let mut timings = Timings {
-        cache_compile: cache.compile_seconds,
-        cache_run: start.elapsed().as_secs_f64() - cache.compile_seconds,
-        ..Timings::default()
-    };
+) -> Result<(MarchPass, Option<Upsample>, f64), Error> {
     let output = (scene.render.width, scene.render.height);
     let scale = options.fluid_scale.clamp(0.05, 1.0);
     let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
     let size = (reduce(output.0), reduce(output.1));
-    let (march, compile) = MarchPass::new(gpu, scene, atlas, &cache, size)?;
-    timings.march_compile = compile;
+    let (march, compile) = MarchPass::new(gpu, scene, atlas, cache, size)?;
     let upsample = if size == output {
         None
     } else {
         Some(Upsample::new(gpu, march.accumulation(), size, output)?)
     };
-    Ok((cache, march, upsample, timings))
+    Ok((march, upsample, compile))
 }
 
 /// Whether `scene` renders as its background alone: no container, or none that can hold

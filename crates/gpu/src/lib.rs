@@ -43,15 +43,7 @@ pub fn all_shaders() -> Vec<(&'static str, String)> {
             ]
             .concat(),
         ),
-        (
-            "eval_shading",
-            [
-                shaders::prelude().as_str(),
-                shaders::SHADING,
-                shaders::EVAL_SHADING,
-            ]
-            .concat(),
-        ),
+        ("eval_shading", testing::Composition::default().kernel()),
         ("upsample", upsample::shader()),
         (
             "fom_bake",

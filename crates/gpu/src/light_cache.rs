@@ -186,6 +186,7 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
         &shaders::permutation(),
         shaders::TEXTURE,
         shaders::VOLUME,
+        shaders::SAMPLE,
         &scene_block::constants(up),
         &glue(plan),
         shaders::LIGHT_CACHE,

@@ -28,6 +28,7 @@ pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
         &shaders::permutation(),
         shaders::TEXTURE,
         shaders::VOLUME,
+        shaders::SAMPLE,
         &scene_block::constants(up),
         &scene_block::glue(up, layers),
         shaders::MARCH,

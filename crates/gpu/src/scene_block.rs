@@ -3,14 +3,14 @@
 //! and octaves, light kinds, the atlas slots, the cache's cells) is compiled in, so the driver
 //! folds every shading branch away (march.wgsl says why); its values (transforms, ramps, colours,
 //! biases, scales, intensities, texture amplitudes and time) come from the scene's values buffer
-//! (`VALUES`, [`values`]), so an edit rewrites a buffer and compiles nothing.
+//! (`VALUES`, [`crate::atlas::values`]), so an edit rewrites a buffer and compiles nothing.
 //!
-//! Three values count as structure where they are zero, because zero removes work a CPU adapter
-//! feels (lavapipe, S1a: 172 ms a frame with all three in the buffer, 141 ms as structure, 135 ms
-//! with every value compiled in): a bias of 0 (no power per sample), a texture gain of 0 (no
-//! texture for that channel), and a ramp that is black whatever its input (RampForm
-//! `RAMP_ZERO`: an emission-only fluid computes no lighting). Moving one of them off zero
-//! compiles once; every later edit of it is a value.
+//! A few values count as structure where they are zero, because zero removes work a CPU adapter
+//! feels (lavapipe, S1a: 172 ms a frame with them in the buffer, 141 ms as structure, 135 ms with
+//! every value compiled in): a bias of 0 (no power per sample), a texture gain of 0 (no texture
+//! for that channel), an implode of 0 (no warp of the texture's point), and a ramp that is black
+//! whatever its input (RampForm `RAMP_ZERO`: an emission-only fluid computes no lighting).
+//! Moving one of them off zero compiles once; every later edit of it is a value.
 //!
 //! The accessors `C<i>()`, `T<i>()`, `TS<i>()`, `K<i>()` and `L<j>()` read a container's record,
 //! texture, shadow texture, ramp forms and a light from a private copy of the buffer (`V`, which
@@ -21,38 +21,8 @@ use crate::atlas::Layout;
 use crate::plan::{Layers, LightRef};
 use crate::shaders::RampForm;
 use glam::UVec3;
-use nimbus_scene::params::LightParams;
 use nimbus_scene::record::{self, float};
 use std::fmt::Write as _;
-
-/// Lights in the values buffer: at least one entry (WGSL has no empty arrays).
-fn light_entries(up: &Layout) -> usize {
-    up.lights.len().max(1)
-}
-
-/// The scene's values buffer (`SceneValues` in WGSL): every container's record, texture and three
-/// ramp forms, then every light, in WGSL's uniform layout.
-pub(crate) fn values(up: &Layout) -> Vec<u8> {
-    let mut out = Vec::new();
-    for p in &up.params {
-        record::pack(p, &mut out);
-    }
-    for t in &up.textures {
-        record::pack(t, &mut out);
-    }
-    for forms in &up.analytic_ramps {
-        for f in forms {
-            record::pack(&RampForm::new(*f), &mut out);
-        }
-    }
-    for l in &up.lights {
-        record::pack(l, &mut out);
-    }
-    if up.lights.is_empty() {
-        record::pack(&<LightParams as bytemuck::Zeroable>::zeroed(), &mut out);
-    }
-    out
-}
 
 /// The fields of a container's record that change code paths, compiled in.
 const CONTAINER_STRUCTURE: [&str; 4] = ["resolution", "flags", "inputs", "ramp_row"];
@@ -119,7 +89,7 @@ pub(crate) fn constants(up: &Layout) -> String {
         s,
         "struct SceneValues {{\n    containers: array<ContainerParams, {n}>,\n    textures: array<TextureParams, {n}>,\n    ramps: array<RampForm, {}>,\n    lights: array<LightParams, {}>,\n}}",
         3 * n,
-        light_entries(up)
+        crate::atlas::light_entries(up)
     );
     s.push_str("@group(0) @binding(BINDING_VALUES) var<uniform> VALUES: SceneValues;\n");
     // every entry point copies the values first: the driver keeps a private copy in registers,
@@ -141,7 +111,9 @@ pub(crate) fn constants(up: &Layout) -> String {
             &format!("V.textures[{i}]"),
             t,
             |f| TEXTURE_STRUCTURE.contains(&f),
-            components("gains", &t.gains.to_array()),
+            components("gains", &t.gains.to_array())
+                .into_iter()
+                .chain([("implode".into(), t.implode)]),
         ));
         // what a shadow ray reads: only opacity, so a texture on colour alone costs it nothing
         let _ = writeln!(

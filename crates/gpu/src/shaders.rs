@@ -15,6 +15,9 @@ use nimbus_scene::texture::{self, TextureParams, TextureType};
 pub const SHADING: &str = include_str!("../shaders/lib/shading.inc.wgsl");
 /// Maya's built-in textures (`lib/texture.inc.wgsl`).
 pub const TEXTURE: &str = include_str!("../shaders/lib/texture.inc.wgsl");
+/// The per-sample composition (`lib/sample.inc.wgsl`; reads ramps with the includer's
+/// `ramp_value`).
+pub const SAMPLE: &str = include_str!("../shaders/lib/sample.inc.wgsl");
 /// The volume as every pass reads it (`lib/volume.inc.wgsl`).
 pub const VOLUME: &str = include_str!("../shaders/lib/volume.inc.wgsl");
 /// The volume pass (`march.wgsl`), after the scene block.
@@ -48,6 +51,7 @@ pub fn prelude() -> String {
     float("SQRT_2", std::f32::consts::SQRT_2);
     float("TAU", std::f32::consts::TAU);
     float("WISPY_WARP", texture::WISPY_WARP);
+    float("RAMP_TEXELS", RAMP_TEXELS as f32);
     let vec3 = |v: glam::Vec3| format!("vec3<f32>({:?}, {:?}, {:?})", v.x, v.y, v.z);
     out.push_str(&format!(
         "const TIME_DIRECTION: vec3<f32> = {};\n",
@@ -60,6 +64,8 @@ pub fn prelude() -> String {
         ));
     }
     let mut uint = |name: String, v: u32| out.push_str(&format!("const {name}: u32 = {v}u;\n"));
+    uint("BRICK".into(), nimbus_scene::occupancy::BRICK);
+    uint("EVERYWHERE".into(), EVERYWHERE);
     for (name, binding) in crate::bindings::ALL {
         uint(format!("BINDING_{name}"), binding);
     }
@@ -123,6 +129,14 @@ pub fn prelude() -> String {
     out
 }
 
+/// Texels per baked ramp row of the ramp atlas.
+pub const RAMP_TEXELS: u32 = 1024;
+/// `Slot::brick_offset` of a container without a brick table: every brick may hold extinction.
+pub const EVERYWHERE: u32 = u32::MAX;
+
+/// A ramp as one linear segment (p0, v0, p1, v1), values widened to vec4.
+pub type Segment = (f32, Vec4, f32, Vec4);
+
 /// `RampForm::analytic`: the ramp is fetched from the ramp atlas.
 pub const RAMP_ATLAS: u32 = 0;
 /// `RampForm::analytic`: one linear segment, v0 at and below p0, v1 at and above p1 (where
@@ -160,7 +174,7 @@ nimbus_scene::record!(RampForm {
 });
 
 impl RampForm {
-    pub(crate) fn new(segment: Option<crate::atlas::Segment>) -> Self {
+    pub(crate) fn new(segment: Option<Segment>) -> Self {
         match segment {
             Some((p0, v0, p1, v1)) if p1 > p0 => Self {
                 analytic: RAMP_SEGMENT,

@@ -221,6 +221,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         &shaders::permutation(),
         shaders::TEXTURE,
         shaders::VOLUME,
+        shaders::SAMPLE,
         &scene_block::constants(up),
         &glue,
         shaders::SHADOW,

@@ -14,7 +14,7 @@ const TOLERANCE: f32 = 1e-4;
 /// and the penumbra ramp divides that by the 10° penumbra width: 1e-3.
 const SPOT_TOLERANCE: f32 = 1e-3;
 const POINTS: usize = 10_000;
-const OUT_STRIDE: usize = 26;
+const OUT_STRIDE: usize = 35;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -80,6 +80,24 @@ fn expected(p: &Point) -> [f32; OUT_STRIDE] {
     let (weight, behind) = shading::integration_step(u, sigma, 0.3);
     out[20..23].copy_from_slice(&weight.to_array());
     out[23..26].copy_from_slice(&behind.to_array());
+    let c = testing::Composition::default();
+    let mut params = c.params;
+    params.biases = glam::Vec4::new(p.bias, -0.5 * p.bias, 0.7 * p.bias, 0.0);
+    let s = nimbus_scene::sample::compose(
+        &params,
+        glam::Vec3::new(p.falloff, 0.0, 2.0 * p.edge),
+        p.cos_theta,
+        p.falloff,
+        |w| [p.x, p.u[0], p.u[1]][w],
+        |w, x| match w {
+            0 => c.color.eval(x),
+            1 => c.incandescence.eval(x),
+            _ => glam::Vec3::splat(c.opacity.eval(x)),
+        },
+    );
+    out[26..29].copy_from_slice(&s.sigma.to_array());
+    out[29..32].copy_from_slice(&s.color.to_array());
+    out[32..35].copy_from_slice(&s.emission.to_array());
     out
 }
 
@@ -88,12 +106,7 @@ fn shading_functions_agree_at_ten_thousand_points() {
     let Some(gpu) = testing::device("shading_functions_agree_at_ten_thousand_points") else {
         return;
     };
-    let source = [
-        shaders::prelude().as_str(),
-        shaders::SHADING,
-        shaders::EVAL_SHADING,
-    ]
-    .concat();
+    let source = testing::Composition::default().kernel();
     let points = points();
     let results = run_kernel(
         &gpu,
@@ -110,7 +123,15 @@ fn shading_functions_agree_at_ten_thousand_points() {
         .chain(["spot_factor".to_string()])
         .chain((0..5).map(|i| format!("input_value {:?}", Input::from_maya(i).unwrap())))
         .chain(["decay_factor".to_string()])
+        .chain((0..3).map(|c| format!("integration_step weight {c}")))
+        .chain((0..3).map(|c| format!("integration_step behind {c}")))
+        .chain(
+            ["σ", "colour", "emission"]
+                .iter()
+                .flat_map(|what| (0..3).map(move |c| format!("sample::compose {what} {c}"))),
+        )
         .collect::<Vec<_>>();
+    assert_eq!(names.len(), OUT_STRIDE);
     let mut worst = vec![0.0f32; OUT_STRIDE];
     for (i, p) in points.iter().enumerate() {
         let want = expected(p);

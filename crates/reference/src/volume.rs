@@ -9,19 +9,11 @@ use nimbus_scene::grid::{Grids, Interpolation};
 use nimbus_scene::occupancy::{Occupancy, needs};
 use nimbus_scene::params::{ContainerParams, flags};
 use nimbus_scene::ramp::Ramp;
+use nimbus_scene::sample;
 use nimbus_scene::shading::{self, Dropoff, GridValues, Input};
 use nimbus_scene::texture::{self, TextureParams};
 
-/// What one container holds at one point.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Sample {
-    /// Extinction per local unit, per channel.
-    pub sigma: Vec3,
-    /// The colour ramp's value (the albedo lights multiply).
-    pub color: Vec3,
-    /// The incandescence (emission) ramp's value.
-    pub emission: Vec3,
-}
+pub use nimbus_scene::sample::Sample;
 
 /// One container prepared for marching.
 #[derive(Debug)]
@@ -105,16 +97,6 @@ impl<'a> Volume<'a> {
         shading::input_value(input, u, &self.values(input, u))
     }
 
-    /// Input `which`'s value `x` times the texture's factor for it (`tex`: the texture's value
-    /// here), then biased (docs/shading.md §textures).
-    fn biased(&self, which: usize, x: f32, tex: f32) -> f32 {
-        let gained = match &self.texture {
-            Some(t) => x * texture::gained(tex, t.gains[which]),
-            None => x,
-        };
-        shading::input_bias(gained, self.params.biases[which])
-    }
-
     /// The texture's value at `u` for the channels whose inputs are `inputs` (`None`: a channel
     /// that does not count here): 1 without a texture, or where it cannot change anything — it
     /// scales the inputs it is on, so where each of them is 0 its value does not matter (the
@@ -177,11 +159,18 @@ impl<'a> Volume<'a> {
 
     /// Extinction from the opacity input `x`, the texture's value and the dropoff.
     fn sigma_of(&self, x: f32, tex: f32, drop: f32) -> Vec3 {
-        let alpha = self.opacity.eval(self.biased(2, x, tex)).max(0.0) * drop;
-        alpha * self.params.sigma_per_alpha
+        let gain = self.gain(2);
+        sample::alpha(&self.params, gain, tex, drop, x, |b| self.opacity.eval(b))
+            * self.params.sigma_per_alpha
     }
 
-    /// Extinction, colour and emission at `u`; each input read once.
+    /// The texture's gain on channel `which` (0 without a texture).
+    fn gain(&self, which: usize) -> f32 {
+        self.texture.as_ref().map_or(0.0, |t| t.gains[which])
+    }
+
+    /// Extinction, colour and emission at `u` (nimbus_scene::sample::compose); each input read
+    /// once, colour and incandescence only where σ is not 0.
     pub fn sample(&self, u: Vec3) -> Sample {
         if !self.occupancy.may_hold(u) {
             return Sample::default();
@@ -192,19 +181,24 @@ impl<'a> Volume<'a> {
         }
         let opacity = self.input(2, u);
         // the colour and incandescence inputs are read up front where the texture may need them
-        let textured = |w: usize| self.texture.as_ref().is_some_and(|t| t.gains[w] != 0.0);
-        let early = [0, 1].map(|w| textured(w).then(|| self.input(w, u)));
+        let early = [0, 1].map(|w| (self.gain(w) != 0.0).then(|| self.input(w, u)));
         let tex = self.texture_at(u, [early[0], early[1], Some(opacity)]);
-        let sigma = self.sigma_of(opacity, tex, drop);
-        if sigma == Vec3::ZERO {
-            return Sample::default();
-        }
-        let x = |w: usize| early[w].unwrap_or_else(|| self.input(w, u));
-        Sample {
-            sigma,
-            color: self.color.eval(self.biased(0, x(0), tex)),
-            emission: self.incandescence.eval(self.biased(1, x(1), tex)),
-        }
+        let gains = Vec3::new(self.gain(0), self.gain(1), self.gain(2));
+        sample::compose(
+            &self.params,
+            gains,
+            tex,
+            drop,
+            |w| match w {
+                2 => opacity,
+                _ => early[w].unwrap_or_else(|| self.input(w, u)),
+            },
+            |w, b| match w {
+                0 => self.color.eval(b),
+                1 => self.incandescence.eval(b),
+                _ => Vec3::splat(self.opacity.eval(b)),
+            },
+        )
     }
 }
 

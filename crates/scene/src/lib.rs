@@ -12,6 +12,7 @@ pub mod occupancy;
 pub mod params;
 pub mod ramp;
 pub mod record;
+pub mod sample;
 pub mod scene;
 pub mod shading;
 pub mod texture;

@@ -203,8 +203,3 @@ fn texture_value(t: TextureParams, p: vec3<f32>) -> f32 {
     v = clamp(v, 0.0, 1.0);
     return select(v, 1.0 - v, t.invert != 0u);
 }
-
-// mirrors texture::gained
-fn gained(value: f32, gain: f32) -> f32 {
-    return 1.0 + gain * (value - 1.0);
-}

@@ -1,8 +1,9 @@
 // The volume as every pass reads it: the grid and extras atlases, the ramp atlas and the brick
-// occupancy (bindings 1–5, the same in march.wgsl and shadow.wgsl), and the functions that answer
-// "what is here?" at a texture position of one container (mirroring nimbus_reference::volume).
-// The container's ContainerParams and Slot are constants of the scene block
-// (nimbus_gpu::march::constants_block), so every branch on a shading choice folds away.
+// occupancy (bindings 1–5, the same in every pass that reads the volume), and the functions that
+// answer "what is here?" at a texture position of one container (mirroring
+// nimbus_reference::volume). A container's records come from the scene block's accessors
+// (nimbus_gpu::scene_block), whose structural fields are constants, so every branch on a shading
+// choice folds away. RAMP_TEXELS, BRICK and EVERYWHERE come from the prelude.
 
 @group(0) @binding(BINDING_BRICKS) var<storage, read> bricks: array<u32>;
 @group(0) @binding(BINDING_GRIDS) var grids: texture_3d<f32>;
@@ -10,10 +11,6 @@
 @group(0) @binding(BINDING_RAMPS) var ramps: texture_2d<f32>;
 @group(0) @binding(BINDING_SAMPLER) var linear_clamp: sampler;
 
-const RAMP_TEXELS: f32 = 1024.0;
-const BRICK: u32 = 8u;
-// no brick table: every brick may hold extinction
-const EVERYWHERE: u32 = 0xffffffffu;
 const FAR: f32 = 1e30;
 
 // Where a container's data sits in the atlases (emitted as constants).
@@ -101,13 +98,6 @@ fn reconstruct(atlas: texture_3d<f32>, p: ContainerParams, origin_z: f32, u: vec
 // linear between, Ramp::segment; RAMP_CONSTANT v0 whatever the input; RAMP_ZERO black) is
 // generated with the records (scene_block::records).
 
-// A container's colour, incandescence and opacity ramp forms.
-struct Ramps {
-    color: RampForm,
-    incandescence: RampForm,
-    opacity: RampForm,
-}
-
 fn ramp(p: ContainerParams, which: u32, x: f32) -> vec4<f32> {
     let rows = f32(textureDimensions(ramps).y);
     let row = p.ramp_row + which;
@@ -157,48 +147,34 @@ fn touches_texture(p: ContainerParams, gains: vec3<f32>, u: vec3<f32>, g: GridVa
         || (gains.z != 0.0 && input_value(p.inputs.z, u, g) != 0.0);
 }
 
-// Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its input `input`, times the texture's
-// factor `gain` makes of `h.tex`, with bias `bias` (mirrors Volume::biased_input).
-fn ramp_at(p: ContainerParams, f: RampForm, which: u32, input: u32, bias: f32, gain: f32, u: vec3<f32>, h: Here) -> vec4<f32> {
-    if f.analytic == RAMP_ZERO {
-        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    }
-    if f.analytic == RAMP_CONSTANT {
-        return f.v0;
-    }
-    let x = input_bias(input_value(input, u, h.g) * gained(h.tex, gain), bias);
-    if f.analytic == RAMP_SEGMENT {
-        return mix(f.v0, f.v1, clamp((x - f.p0) * f.inv_width, 0.0, 1.0));
+// Ramp `which` (0 colour, 1 incandescence, 2 opacity) at its biased input x: from its form
+// where it has one (RampForm), else from its row of the ramp atlas (what lib/sample.inc.wgsl
+// reads ramps with).
+fn ramp_value(p: ContainerParams, f: RampForm, which: u32, x: f32) -> vec4<f32> {
+    if f.analytic != RAMP_ATLAS {
+        return ramp_form(f, x);
     }
     return ramp(p, which, x);
 }
 
-// The opacity α at u (mirrors the first half of Volume::sigma): σ = α · sigma_per_alpha.
-fn alpha(p: ContainerParams, k: Ramps, tx: TextureParams, u: vec3<f32>, h: Here) -> f32 {
-    let drop = dropoff(u, p.inputs.w, p.biases.w, h.falloff);
-    return max(0.0, max(0.0, ramp_at(p, k.opacity, 2u, p.inputs.z, p.biases.z, tx.gains.z, u, h).x) * drop);
+// The raw colour, incandescence and opacity inputs at u.
+fn inputs_at(p: ContainerParams, u: vec3<f32>, g: GridValues) -> vec3<f32> {
+    return vec3<f32>(input_value(p.inputs.x, u, g), input_value(p.inputs.y, u, g), input_value(p.inputs.z, u, g));
 }
 
-struct Sample {
-    sigma: vec3<f32>,
-    color: vec3<f32>,
-    emission: vec3<f32>,
-}
-
-// mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
 // The opacity alone at u (what shadow rays and opacity maps read): the texture only where it
 // scales a non-zero opacity input.
 fn opacity_at(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, u: vec3<f32>) -> f32 {
-    return alpha(p, k, tx, u, here(p, slot, tx, u, vec3<f32>(0.0, 0.0, tx.gains.z)));
+    let h = here(p, slot, tx, u, vec3<f32>(0.0, 0.0, tx.gains.z));
+    let drop = dropoff(u, p.inputs.w, p.biases.w, h.falloff);
+    return alpha(p, k.opacity, tx.gains.z, h.tex, drop, input_value(p.inputs.z, u, h.g));
 }
 
+// mirrors nimbus_reference::volume::Volume::sample (docs/shading.md §per-sample)
 fn sample_container(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, u: vec3<f32>) -> Sample {
     let h = here(p, slot, tx, u, tx.gains);
-    var s: Sample;
-    s.sigma = alpha(p, k, tx, u, h) * p.sigma_per_alpha;
-    s.color = ramp_at(p, k.color, 0u, p.inputs.x, p.biases.x, tx.gains.x, u, h).xyz;
-    s.emission = ramp_at(p, k.incandescence, 1u, p.inputs.y, p.biases.y, tx.gains.y, u, h).xyz;
-    return s;
+    let drop = dropoff(u, p.inputs.w, p.biases.w, h.falloff);
+    return compose(p, k, tx.gains, h.tex, drop, inputs_at(p, u, h.g));
 }
 
 // The ray parameter where the ray of span s leaves the brick holding texture position u.

@@ -1,6 +1,7 @@
-// Agreement kernel: evaluates the lib/shading.inc.wgsl functions at many points so that
-// crates/gpu/tests/agreement.rs can compare each result with its Rust twin.
-// Input: one Point per invocation. Output: OUT_STRIDE floats per point, in the order below.
+// Agreement kernel: evaluates the lib/shading.inc.wgsl and lib/sample.inc.wgsl functions at many
+// points so that crates/gpu/tests/agreement.rs can compare each result with its Rust twin.
+// Input: one Point per invocation. Output: OUT_STRIDE floats per point, in the order below. The
+// test puts the constants KP (a ContainerParams) and KR (Ramps of three segments) ahead of it.
 
 struct Point {
     u: vec3<f32>,
@@ -11,7 +12,12 @@ struct Point {
     cos_theta: f32,
 }
 
-const OUT_STRIDE: u32 = 26u;
+const OUT_STRIDE: u32 = 35u;
+
+// the kernel has no ramp atlas: every ramp has a form
+fn ramp_value(p: ContainerParams, f: RampForm, which: u32, x: f32) -> vec4<f32> {
+    return ramp_form(f, x);
+}
 
 @group(0) @binding(0) var<storage, read> points: array<Point>;
 @group(0) @binding(1) var<storage, read_write> results: array<f32>;
@@ -44,5 +50,16 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < 3u; k++) {
         results[base + 20u + k] = step.weight[k];
         results[base + 23u + k] = step.behind[k];
+    }
+    // 26..=34: the composition (σ, colour, emission) with biases from the point, gains
+    // (falloff, 0, 2·edge), the texture's value cos θ, the dropoff falloff, raw inputs (x, u.x, u.y)
+    var params = KP;
+    params.biases = vec4<f32>(p.bias, -0.5 * p.bias, 0.7 * p.bias, 0.0);
+    let gains = vec3<f32>(p.falloff, 0.0, 2.0 * p.edge);
+    let s = compose(params, KR, gains, p.cos_theta, p.falloff, vec3<f32>(p.x, p.u.x, p.u.y));
+    for (var k = 0u; k < 3u; k++) {
+        results[base + 26u + k] = s.sigma[k];
+        results[base + 29u + k] = s.color[k];
+        results[base + 32u + k] = s.emission[k];
     }
 }
