@@ -22,36 +22,7 @@
 // `caster_tau` (a whole shadow ray) or `caster_sigma` (extinction at a point) over the layer's
 // casters with constant records, so every shading branch folds away per pipeline.
 
-struct CacheLayer {
-    world_from_texture: mat4x4<f32>,
-    // the layer's cells per axis (vertices: one more; the receiver's voxels, or fewer for a big
-    // receiver: nimbus_gpu::cache_rules::cells)
-    resolution: vec3<u32>,
-    // first z texel of this layer in the cache
-    origin_z: u32,
-    // sweep: the vertex offset of the upstream point, in voxels (±K along `axis`)
-    jump: vec3<f32>,
-    // sweep: the axis the slices are perpendicular to (0, 1, 2)
-    axis: u32,
-    // sweep: the world direction towards the light
-    to_light: vec3<f32>,
-    // sweep: slices the ring holds (2K: K being filled, K read)
-    ring: u32,
-    // sweep: the world length of one jump, and the samples it takes
-    segment: f32,
-    samples: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-// The slices a sweep dispatch fills: `count` of them from `first`, `step` (±1) apart. They are
-// independent: each reads only slices K or more upstream, filled by earlier dispatches.
-struct SweepSlice {
-    first: u32,
-    count: u32,
-    step: i32,
-    _pad0: u32,
-}
+// CacheLayer and SweepSlice come from their Rust descriptions (light_cache.rs), ahead of this file.
 
 @group(0) @binding(BINDING_UNIFORM) var<uniform> layer: CacheLayer;
 @group(0) @binding(BINDING_LIGHT_CACHE) var light_cache: texture_storage_3d<rgba16float, write>;

@@ -14,48 +14,8 @@
 // (σₖ Lanczos factors against ringing; τ clamped to [0, a₀/2]) times the caster's colour, and
 // stores exp(−τ) per channel in the light cache that the volume pass reads.
 
-struct MapParams {
-    // light-space frame: u and v span the map, axis points away from the light
-    u_axis: vec3<f32>,
-    // MAP_ORTHOGRAPHIC or MAP_PERSPECTIVE
-    kind: u32,
-    v_axis: vec3<f32>,
-    // the cube face this map is (0–5), or SINGLE_FACE
-    face: u32,
-    axis: vec3<f32>,
-    // orthographic: the footprint's half width; perspective: tan of the half angle
-    extent: f32,
-    // orthographic: the footprint's centre on the near plane; perspective: the light's position
-    origin: vec3<f32>,
-    // depth of d = 0 (orthographic: 0, measured from the near plane; perspective: distance)
-    near: f32,
-    // the caster's extinction per unit opacity (its colour), applied at lookup
-    sigma: vec3<f32>,
-    // depth of d = 1
-    far: f32,
-    // first float of this map's coefficients in `coefficients`
-    offset: u32,
-    // the casting container
-    caster: u32,
-    _pad0: f32,
-    _pad1: f32,
-}
-
-struct BakeParams {
-    world_from_texture: mat4x4<f32>,
-    resolution: vec3<u32>,
-    // first z texel of this layer in the light cache
-    origin_z: u32,
-    // the maps to sum: maps[first_map .. first_map + map_count]
-    first_map: u32,
-    map_count: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-const MAP_ORTHOGRAPHIC: u32 = 0u;
-const MAP_PERSPECTIVE: u32 = 1u;
-const SINGLE_FACE: u32 = 6u;
+// MapParams, BakeParams and the map kinds come from their Rust definitions (shadow.rs), ahead
+// of this file.
 const TWO_PI: f32 = 6.283185307179586;
 // per texel: the depth range of its series, then a₀, a₁…aₙ, b₁…bₙ
 const COEFFICIENTS: u32 = 2u * HARMONICS + 3u;

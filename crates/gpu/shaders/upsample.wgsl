@@ -3,15 +3,7 @@
 // centres aligned and edges clamped — nimbus_scene::image::Image::upsample operation for
 // operation (crates/gpu/tests/images.rs holds the two together). After the prelude.
 
-struct Params {
-    // source width, height; output width, height
-    sizes: vec4<u32>,
-    // 1 / samples accumulated
-    scale: f32,
-    _pad0: f32,
-    _pad1: f32,
-    _pad2: f32,
-}
+// Params comes from its Rust definition (upsample.rs), ahead of this file.
 
 @group(0) @binding(BINDING_UNIFORM) var<uniform> params: Params;
 @group(0) @binding(BINDING_UPSAMPLE_SOURCE) var<storage, read> source: array<vec4<f32>>;

@@ -21,6 +21,7 @@ use crate::plan::{Bake, LightRef, Plan};
 use crate::scene_block;
 use crate::shaders;
 use glam::{Mat4, UVec3, Vec3};
+use nimbus_scene::record;
 use nimbus_scene::scene::Scene;
 use std::fmt::Write as _;
 use wgpu::util::DeviceExt;
@@ -29,7 +30,7 @@ use wgpu::util::DeviceExt;
 /// upstream slice once, so fewer, longer jumps blur the shadow less and cost more samples.
 const SWEEP_JUMP: u32 = 4;
 
-/// One layer of the cache as the bake reads it (mirrors `CacheLayer` in light_cache.wgsl).
+/// One layer of the cache as the bake reads it (its WGSL struct comes from this: [`record!`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct CacheLayer {
@@ -56,8 +57,21 @@ pub struct CacheLayer {
     /// Padding.
     pub _pad1: u32,
 }
+nimbus_scene::record!(CacheLayer {
+    world_from_texture,
+    resolution,
+    origin_z,
+    jump,
+    axis,
+    to_light,
+    ring,
+    segment,
+    samples,
+});
 
-/// The slices one sweep dispatch fills (mirrors `SweepSlice`), at a 256-byte stride.
+/// The slices one sweep dispatch fills, at a 256-byte stride (the dynamic offset's alignment):
+/// `count` of them from `first`, `step` (±1) apart. They are independent: each reads only slices
+/// K or more upstream, filled by earlier dispatches.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct SweepSlice {
@@ -65,6 +79,22 @@ struct SweepSlice {
     count: u32,
     step: i32,
     _pad: [u32; 61],
+}
+nimbus_scene::record!(SweepSlice { first, count, step });
+
+/// The layout test's view of this pass's records (SweepSlice by its WGSL size: the Rust one is a
+/// 256-byte stride).
+pub(crate) fn mirrored_records() -> Vec<crate::testing::MirroredRecord> {
+    use crate::testing::mirrored_pod;
+    let shader = || {
+        record::wgsl(&<CacheLayer as bytemuck::Zeroable>::zeroed())
+            + &record::wgsl(&SweepSlice::new(0, 0, 0))
+    };
+    let slice_size = record::offsets(&SweepSlice::new(0, 0, 0)).1;
+    vec![
+        mirrored_pod::<CacheLayer>(shader(), std::mem::size_of::<CacheLayer>()),
+        mirrored_pod::<SweepSlice>(shader(), slice_size),
+    ]
 }
 
 impl SweepSlice {
@@ -189,6 +219,8 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
         shaders::SAMPLE,
         &scene_block::constants(up),
         &glue(plan),
+        &record::wgsl(&<CacheLayer as bytemuck::Zeroable>::zeroed()),
+        &record::wgsl(&SweepSlice::new(0, 0, 0)),
         shaders::LIGHT_CACHE,
     ]
     .concat()

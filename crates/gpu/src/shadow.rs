@@ -21,6 +21,7 @@ use crate::scene_block;
 use crate::shaders;
 use glam::{Mat4, UVec3, Vec3};
 use nimbus_scene::params::LightParams;
+use nimbus_scene::record;
 use nimbus_scene::scene::Scene;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -52,33 +53,78 @@ impl MapOptions {
     }
 }
 
+/// One opacity map (`MapParams` in WGSL, generated from this).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct MapParams {
+    /// Light-space frame: `u_axis` and `v_axis` span the map, `axis` points away from the light.
     u_axis: Vec3,
+    /// [`ORTHOGRAPHIC`] or [`PERSPECTIVE`].
     kind: u32,
     v_axis: Vec3,
+    /// The cube face this map is (0–5), or [`SINGLE_FACE`].
     face: u32,
     axis: Vec3,
+    /// Orthographic: the footprint's half width; perspective: tan of the half angle.
     extent: f32,
+    /// Orthographic: the footprint's centre on the near plane; perspective: the light's position.
     origin: Vec3,
+    /// Depth of d = 0 (orthographic: 0, measured from the near plane; perspective: distance).
     near: f32,
+    /// The caster's extinction per unit opacity, applied at lookup.
     sigma: Vec3,
+    /// Depth of d = 1.
     far: f32,
+    /// First float of this map's coefficients in `coefficients`.
     offset: u32,
+    /// The casting container.
     caster: u32,
     _pad: [f32; 2],
 }
+nimbus_scene::record!(MapParams {
+    u_axis,
+    kind,
+    v_axis,
+    face,
+    axis,
+    extent,
+    origin,
+    near,
+    sigma,
+    far,
+    offset,
+    caster,
+});
 
+/// One layer of the cache baked from maps (`BakeParams` in WGSL, generated from this).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct BakeParams {
     world_from_texture: Mat4,
     resolution: UVec3,
+    /// First z texel of this layer in the light cache.
     origin_z: u32,
+    /// The maps to sum: `maps[first_map .. first_map + map_count]`.
     first_map: u32,
     map_count: u32,
     _pad: [u32; 2],
+}
+nimbus_scene::record!(BakeParams {
+    world_from_texture,
+    resolution,
+    origin_z,
+    first_map,
+    map_count,
+});
+
+/// The layout test's view of the map records.
+pub(crate) fn mirrored_records() -> Vec<crate::testing::MirroredRecord> {
+    use crate::testing::mirrored_pod;
+    let shader = constants(&MapOptions::default());
+    vec![
+        mirrored_pod::<MapParams>(shader.clone(), std::mem::size_of::<MapParams>()),
+        mirrored_pod::<BakeParams>(shader, std::mem::size_of::<BakeParams>()),
+    ]
 }
 
 const ORTHOGRAPHIC: u32 = 0;
@@ -188,11 +234,15 @@ fn corners(c: &nimbus_scene::fluid::Container) -> [Vec3; 8] {
     })
 }
 
-/// `const` lines for the map size and harmonic count.
+/// `const` lines for the map size, harmonic count and map kinds, and the map records.
 fn constants(o: &MapOptions) -> String {
+    use bytemuck::Zeroable;
     format!(
-        "const MAP_SIZE: u32 = {}u;\nconst HARMONICS: u32 = {}u;\n",
-        o.size, o.harmonics
+        "const MAP_SIZE: u32 = {}u;\nconst HARMONICS: u32 = {}u;\nconst MAP_ORTHOGRAPHIC: u32 = {ORTHOGRAPHIC}u;\nconst MAP_PERSPECTIVE: u32 = {PERSPECTIVE}u;\nconst SINGLE_FACE: u32 = {SINGLE_FACE}u;\n{}{}",
+        o.size,
+        o.harmonics,
+        record::wgsl(&MapParams::zeroed()),
+        record::wgsl(&BakeParams::zeroed()),
     )
 }
 

@@ -9,22 +9,31 @@ use crate::error::Error;
 use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
-/// The upsample pass's record (mirrors `Params` in upsample.wgsl).
+/// The upsample pass's record (`Params` in WGSL, generated from this).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    sizes: [u32; 4],
+    /// Source width, height; output width, height.
+    sizes: glam::UVec4,
+    /// 1 / samples accumulated.
     scale: f32,
     _pad: [f32; 3],
 }
+nimbus_scene::record!(Params { sizes, scale });
 
-/// The pass's shader: the prelude (its binding numbers), then upsample.wgsl.
+/// The pass's shader: the prelude (its binding numbers), its record, then upsample.wgsl.
 pub(crate) fn shader() -> String {
     [
         crate::shaders::prelude().as_str(),
+        &nimbus_scene::record::wgsl(&<Params as bytemuck::Zeroable>::zeroed()),
         include_str!("../shaders/upsample.wgsl"),
     ]
     .concat()
+}
+
+/// The layout test's view of the pass's record.
+pub(crate) fn mirrored_record() -> crate::testing::MirroredRecord {
+    crate::testing::mirrored_pod::<Params>(shader(), std::mem::size_of::<Params>())
 }
 
 /// The pass, bound to one accumulation buffer.
@@ -88,7 +97,7 @@ impl Upsample {
     pub fn read(&self, gpu: &Gpu, spp: u32) -> Result<Vec<[f32; 4]>, Error> {
         let device = &gpu.device;
         let params = Params {
-            sizes: self.sizes,
+            sizes: glam::UVec4::from_array(self.sizes),
             scale: 1.0 / spp.max(1) as f32,
             _pad: [0.0; 3],
         };

@@ -1,11 +1,8 @@
-//! CPU-only: every shader parses and validates with naga, and every WGSL mirror of a Rust
-//! `#[repr(C)]` record agrees with it in size and in each field's name and offset. A WGSL error or
+//! CPU-only: every shader parses and validates with naga, and every record that crosses to WGSL
+//! (its struct generated from its description, nimbus_scene::record) has the layout its
+//! description packs, in WGSL and, where it is uploaded as its own bytes, in Rust. A WGSL error or
 //! a layout drift fails here without an adapter.
 
-use nimbus_scene::params::{ContainerParams, FrameParams, LightParams};
-use nimbus_scene::record::{self, Record};
-use nimbus_scene::texture::TextureParams;
-use std::mem::{offset_of, size_of};
 use wgpu::naga;
 
 fn module(name: &str, source: &str) -> naga::Module {
@@ -20,32 +17,6 @@ fn module(name: &str, source: &str) -> naga::Module {
     module
 }
 
-fn assert_layout<T>(module: &naga::Module, name: &str, rust: &[(&str, usize)]) {
-    let ty = module
-        .types
-        .iter()
-        .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("WGSL has no struct {name}"))
-        .1;
-    let naga::TypeInner::Struct { members, span } = &ty.inner else {
-        panic!("{name}: not a struct")
-    };
-    let wgsl: Vec<_> = members
-        .iter()
-        .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
-        .collect();
-    assert_eq!(
-        (wgsl.as_slice(), *span as usize),
-        (rust, size_of::<T>()),
-        "{name}: Rust and WGSL differ"
-    );
-}
-
-/// `fields!(T { a, b })` → `[("a", offset_of!(T, a)), ("b", offset_of!(T, b))]`.
-macro_rules! fields {
-    ($t:ty { $($f:ident),* $(,)? }) => { [$((stringify!($f), offset_of!($t, $f))),*] };
-}
-
 #[test]
 fn every_shader_validates() {
     for (name, source) in nimbus_gpu::all_shaders() {
@@ -53,53 +24,38 @@ fn every_shader_validates() {
     }
 }
 
-/// A record's WGSL struct, generated from its description, has the offsets and size the
-/// description packs to.
-fn assert_record<R: Record>(module: &naga::Module, r: &R) {
-    let (at, size) = record::offsets(r);
-    let ty = module
-        .types
-        .iter()
-        .find(|(_, t)| t.name.as_deref() == Some(R::NAME))
-        .unwrap_or_else(|| panic!("WGSL has no struct {}", R::NAME))
-        .1;
-    let naga::TypeInner::Struct { members, span } = &ty.inner else {
-        panic!("{}: not a struct", R::NAME)
-    };
-    let wgsl: Vec<_> = members
-        .iter()
-        .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
-        .collect();
-    assert_eq!(
-        (wgsl.as_slice(), *span as usize),
-        (at.as_slice(), size),
-        "{}: the description and WGSL differ",
-        R::NAME
-    );
-}
-
-/// A `#[repr(C)]` record uploaded as its own bytes: its Rust layout is its WGSL layout.
-fn assert_pod_record<R: Record + bytemuck::Pod>(module: &naga::Module) {
-    let r: R = bytemuck::Zeroable::zeroed();
-    assert_record(module, &r);
-    let (at, size) = record::offsets(&r);
-    assert_eq!(
-        (R::rust_offsets(), size_of::<R>()),
-        (at, size),
-        "{}: Rust and WGSL differ",
-        R::NAME
-    );
-}
-
+/// Every record that crosses to WGSL: naga reads its generated struct with the offsets and size
+/// its description packs to, and a record uploaded as its own Rust bytes has them in Rust too.
 #[test]
 fn mirrored_records_match_their_rust_layout() {
-    let all = nimbus_gpu::all_shaders();
-    let m = module(all[0].0, &all[0].1);
-    assert_pod_record::<ContainerParams>(&m);
-    assert_pod_record::<LightParams>(&m);
-    assert_pod_record::<FrameParams>(&m);
-    assert_record(&m, &TextureParams::default());
-    assert_record(&m, &nimbus_gpu::shaders::RampForm::default());
+    let all = nimbus_gpu::testing::mirrored_records();
+    assert!(all.len() >= 10, "{}", all.len());
+    for r in all {
+        let module = naga::front::wgsl::parse_str(&r.shader)
+            .unwrap_or_else(|e| panic!("{}: {}", r.name, e.emit_to_string(&r.shader)));
+        let ty = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(r.name))
+            .unwrap_or_else(|| panic!("WGSL has no struct {}", r.name))
+            .1;
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{}: not a struct", r.name)
+        };
+        let wgsl: Vec<_> = members
+            .iter()
+            .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
+            .collect();
+        assert_eq!(
+            (wgsl, *span as usize),
+            r.offsets,
+            "{}: the description and WGSL differ",
+            r.name
+        );
+        if let Some(rust) = r.rust {
+            assert_eq!(rust, r.offsets, "{}: Rust and WGSL differ", r.name);
+        }
+    }
 }
 
 /// The march and map-build shaders are generated per scene: validate them for a scene that
@@ -146,26 +102,6 @@ intensity = 0.2
         .resolve(path, &NoFiles)
         .unwrap();
     for (name, source) in nimbus_gpu::march::sources(&scene) {
-        let m = module(&name, &source);
-        if name == "light cache" {
-            use nimbus_gpu::light_cache::CacheLayer;
-            assert_layout::<CacheLayer>(
-                &m,
-                "CacheLayer",
-                &fields!(CacheLayer {
-                    world_from_texture,
-                    resolution,
-                    origin_z,
-                    jump,
-                    axis,
-                    to_light,
-                    ring,
-                    segment,
-                    samples,
-                    _pad0,
-                    _pad1
-                }),
-            );
-        }
+        module(&name, &source);
     }
 }

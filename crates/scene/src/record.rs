@@ -12,6 +12,8 @@ pub enum Value {
     F32(f32),
     /// `u32`.
     U32(u32),
+    /// `i32`.
+    I32(i32),
     /// `vec3<f32>`.
     Vec3(Vec3),
     /// `vec4<f32>`.
@@ -32,6 +34,7 @@ impl Value {
         match self {
             Value::F32(_) => "f32",
             Value::U32(_) => "u32",
+            Value::I32(_) => "i32",
             Value::Vec3(_) => "vec3<f32>",
             Value::Vec4(_) => "vec4<f32>",
             Value::UVec3(_) => "vec3<u32>",
@@ -44,7 +47,7 @@ impl Value {
     /// WGSL's alignment and size of the type, in bytes.
     pub fn align_size(&self) -> (usize, usize) {
         match self {
-            Value::F32(_) | Value::U32(_) => (4, 4),
+            Value::F32(_) | Value::U32(_) | Value::I32(_) => (4, 4),
             Value::Vec3(_) | Value::UVec3(_) => (16, 12),
             Value::Vec4(_) | Value::UVec4(_) => (16, 16),
             Value::Mat3(_) => (16, 48),
@@ -58,6 +61,7 @@ impl Value {
         match self {
             Value::F32(v) => vec![v.to_bits()],
             Value::U32(v) => vec![*v],
+            Value::I32(v) => vec![*v as u32],
             Value::Vec3(v) => f(&v.to_array()),
             Value::Vec4(v) => f(&v.to_array()),
             Value::UVec3(v) => v.to_array().to_vec(),
@@ -84,6 +88,7 @@ impl Value {
         match self {
             Value::F32(v) => float(*v),
             Value::U32(v) => format!("{v}u"),
+            Value::I32(v) => format!("{v}i"),
             Value::Vec3(v) => format!("vec3<f32>({})", list(&v.to_array())),
             Value::Vec4(v) => format!("vec4<f32>({})", list(&v.to_array())),
             Value::UVec3(v) => format!("vec3<u32>({})", ulist(&v.to_array())),
@@ -115,7 +120,7 @@ macro_rules! value_from {
         })*
     };
 }
-value_from!(f32 => F32, u32 => U32, Vec3 => Vec3, Vec4 => Vec4, UVec3 => UVec3, UVec4 => UVec4, Mat3 => Mat3, Mat4 => Mat4);
+value_from!(f32 => F32, u32 => U32, i32 => I32, Vec3 => Vec3, Vec4 => Vec4, UVec3 => UVec3, UVec4 => UVec4, Mat3 => Mat3, Mat4 => Mat4);
 
 /// A record that crosses to WGSL: its name and its fields in order (write it with
 /// [`record!`](crate::record!)).
