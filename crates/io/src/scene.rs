@@ -7,7 +7,7 @@ use glam::{DMat4, DVec3};
 use nimbus_scene::fluid::Container;
 use nimbus_scene::scene::{
     ContainerSpec, GridNames, LoadedSource, RenderSettings, Scene, SceneError, SceneFile,
-    SourceLoader, SourceRequest,
+    SourceError, SourceLoader, SourceRequest,
 };
 use std::path::{Path, PathBuf};
 
@@ -200,7 +200,7 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
         let fail = |message: String| SceneError::Source {
             path: path.clone(),
             container: fluid.name.clone(),
-            message,
+            source: message.into(),
         };
         let mut world_from_local = fluid.world_from_local;
         let grids = match &fluid.contents {
@@ -304,17 +304,16 @@ impl Default for FileLoader {
 }
 
 impl SourceLoader for FileLoader {
-    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, SourceError> {
         let path = request.path;
         match extension(path).as_deref() {
-            Some("vdb") => {
-                load_vdb(path, request.names, self.max_dense_voxels).map_err(|e| e.to_string())
-            }
-            Some("xml") => load_ncache(request).map_err(|e| e.to_string()),
+            Some("vdb") => Ok(load_vdb(path, request.names, self.max_dense_voxels)?),
+            Some("xml") => Ok(load_ncache(request)?),
             _ => Err(format!(
                 "{}: unknown grid file kind (nimbus reads .vdb and Maya nCache .xml)",
                 path.display()
-            )),
+            )
+            .into()),
         }
     }
 }
@@ -441,6 +440,45 @@ mod tests {
             "{}",
             s.world_from_local
         );
+    }
+
+    /// A grid file that fails to load reaches the caller as the format's own error (typed across
+    /// the crate boundary), and the message names each file once.
+    #[test]
+    fn a_broken_grid_file_is_a_typed_error_naming_each_file_once() {
+        let dir = std::env::temp_dir().join(format!("nimbus-typed-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("smoke.vdb"), b"not a vdb at all").unwrap();
+        let scene = dir.join("scene.toml");
+        std::fs::write(
+            &scene,
+            "[[container]]\nname = \"plume\"\nfile = \"smoke.vdb\"\n",
+        )
+        .unwrap();
+        let file = SceneFile::parse(&std::fs::read_to_string(&scene).unwrap(), &scene).unwrap();
+        let e = file.resolve(&scene, &FileLoader::default()).unwrap_err();
+        let SceneError::Source { source, .. } = &e else {
+            panic!("{e}")
+        };
+        let vdb = source
+            .downcast_ref::<crate::vdb::Error>()
+            .unwrap_or_else(|| panic!("not a vdb::Error: {source}"));
+        assert!(vdb.path.ends_with("smoke.vdb"));
+        let text = e.to_string();
+        assert_eq!(text.matches("smoke.vdb").count(), 1, "{text}");
+        assert_eq!(text.matches("scene.toml").count(), 1, "{text}");
+        assert!(text.contains("container `plume`"), "{text}");
+        // a .vdb rendered directly is its own scene file: named once too
+        let e = open(&dir.join("smoke.vdb"))
+            .and_then(|input| {
+                input
+                    .resolve(1, &Overrides::default(), &FileLoader::default())
+                    .map(|_| ())
+            })
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e.matches("smoke.vdb").count(), 1, "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -94,14 +94,15 @@ pub enum SceneError {
         message: String,
     },
     /// A grid source failed to load.
-    #[error("{}", source_text(path, container, message))]
+    #[error("{}", source_text(path, container, &source.to_string()))]
     Source {
         /// The scene file.
         path: PathBuf,
         /// Which container.
         container: String,
-        /// The loader's error, with its own file path.
-        message: String,
+        /// Why: the loader's own error (naming its grid file; `downcast_ref` gives the format's
+        /// error type), or what is wrong with the container's entry.
+        source: SourceError,
     },
 }
 
@@ -145,10 +146,13 @@ pub struct SourceRequest<'a> {
     pub shape: Option<&'a str>,
 }
 
+/// Why a grid source could not be loaded: the loader's own error, which names its file.
+pub type SourceError = Box<dyn std::error::Error + Send + Sync>;
+
 /// Loads grid files; nimbus-io implements it for the formats it reads.
 pub trait SourceLoader {
     /// Loads what `request` names.
-    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String>;
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, SourceError>;
 }
 
 /// The loader of a scene that reads no files (built-in generators only: examples, tests): every
@@ -156,12 +160,13 @@ pub trait SourceLoader {
 pub struct NoFiles;
 
 impl SourceLoader for NoFiles {
-    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, String> {
+    fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, SourceError> {
         Err(format!(
             "{}: no such file (frame {}; this scene reads no files)",
             request.path.display(),
             request.frame
-        ))
+        )
+        .into())
     }
 }
 

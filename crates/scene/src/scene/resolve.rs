@@ -105,11 +105,12 @@ impl ContainerSpec {
             .name
             .clone()
             .unwrap_or_else(|| format!("container {}", index + 1));
-        let fail = |message: String| SceneError::Source {
+        let failed = |source: crate::scene::SourceError| SceneError::Source {
             path: path.to_owned(),
             container: name.clone(),
-            message,
+            source,
         };
+        let fail = |message: String| failed(message.into());
         let source = match (&self.file, &self.generator) {
             (Some(_), Some(_)) => {
                 return Err(fail("give either `file` or `generator`, not both".into()));
@@ -130,7 +131,7 @@ impl ContainerSpec {
                     frame: cache_frame,
                     shape: self.shape.as_deref(),
                 };
-                loader.load(&request).map_err(fail)?
+                loader.load(&request).map_err(failed)?
             }
             (None, Some(g)) => {
                 let default = if g.kind == GeneratorKind::S1Smoke {
