@@ -254,7 +254,7 @@ pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
 /// A scene's data on the GPU, shared by the shadow and march passes.
 pub(crate) struct Uploaded {
     pub layout: Layout,
-    /// The scene's values (crate::scene_block::values), rewritten by an edit.
+    /// The scene's values ([`values`]), rewritten by an edit.
     pub values: wgpu::Buffer,
     pub bricks: wgpu::Buffer,
     pub grids: wgpu::TextureView,

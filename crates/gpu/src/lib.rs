@@ -1,11 +1,14 @@
 //! The nimbus GPU renderer on wgpu. Its modules in dependency order (none imports a later one):
-//! bindings (group 0's binding numbers), error (the crate's error type), device (the adapter, waits, compiled programs), cache_rules
-//! (how fine each light cache is, near samples), shaders (the WGSL sources and the prelude Rust
-//! emits), atlas (the scene's data on the GPU), plan (who shadows whom), scene_block (the scene's
-//! records as WGSL constants and its glue), light_cache (the exact cache fill), shadow (the fill
-//! dispatch and the Fourier opacity maps), march (the volume pass), upsample (the reduced volume
-//! pass to the output size), frame (the passes of a frame in order: `frame::Prepared`). The tests hold
-//! the WGSL to the Rust definitions and the images to the CPU reference.
+//! bindings (group 0's binding numbers), error (the crate's error type), device (the adapter,
+//! waits, compiled programs and how many), cache_rules (how fine each light cache is, near
+//! samples), shaders (the WGSL sources; the prelude of constants, enum values and shared records
+//! Rust emits), atlas (the scene's data on the GPU: grids, ramps, bricks, the values buffer),
+//! plan (who shadows whom), scene_block (the scene's structure as constants, accessors into the
+//! values buffer, the glue), light_cache (the exact cache fill), shadow (the fill dispatch and the
+//! Fourier opacity maps), march (the volume pass), upsample (the reduced volume pass to the
+//! output size), frame (the passes of a frame in order, and edits: `frame::Prepared`), testing
+//! (what the tests share). The tests hold the WGSL to the Rust definitions and the images to the
+//! CPU reference.
 
 pub mod atlas;
 pub mod bindings;

@@ -84,8 +84,8 @@ nimbus_scene::record!(SweepSlice { first, count, step });
 
 /// The layout test's view of this pass's records (SweepSlice by its WGSL size: the Rust one is a
 /// 256-byte stride).
-pub(crate) fn mirrored_records() -> Vec<crate::testing::MirroredRecord> {
-    use crate::testing::mirrored_pod;
+pub(crate) fn mirrored_records() -> Vec<crate::shaders::MirroredRecord> {
+    use crate::shaders::mirrored_pod;
     let shader = || {
         record::wgsl(&<CacheLayer as bytemuck::Zeroable>::zeroed())
             + &record::wgsl(&SweepSlice::new(0, 0, 0))

@@ -216,6 +216,41 @@ fn records() -> String {
     .concat()
 }
 
+/// One record that crosses to WGSL, as the layout test checks it: its WGSL struct is generated
+/// from its description, so naga's offsets must be the description's; a `#[repr(C)]` record
+/// uploaded as its own bytes must also have them in Rust.
+pub struct MirroredRecord {
+    /// The WGSL struct's name.
+    pub name: &'static str,
+    /// A shader that declares it.
+    pub shader: String,
+    /// Each field's offset by the description, and the size.
+    pub offsets: (Vec<(&'static str, usize)>, usize),
+    /// Each field's offset in the Rust struct, and its size (None: not uploaded as its bytes).
+    pub rust: Option<(Vec<(&'static str, usize)>, usize)>,
+}
+
+pub(crate) fn mirrored<R: nimbus_scene::record::Record>(
+    r: &R,
+    shader: String,
+    rust_size: Option<usize>,
+) -> MirroredRecord {
+    MirroredRecord {
+        name: R::NAME,
+        shader,
+        offsets: nimbus_scene::record::offsets(r),
+        rust: rust_size.map(|size| (R::rust_offsets(), size)),
+    }
+}
+
+/// [`mirrored`] for the passes' own records.
+pub(crate) fn mirrored_pod<R: nimbus_scene::record::Record + bytemuck::Pod>(
+    shader: String,
+    rust_size: usize,
+) -> MirroredRecord {
+    mirrored(&R::zeroed(), shader, Some(rust_size))
+}
+
 /// The noise table (texture::PERMUTATION) as lib/texture.inc.wgsl reads it: `perm2(i)` =
 /// (p[i], p[i + 1]) and `perm(i)` = p[i], from a `var<private>` array of 128 words, entry i
 /// holding p[i] and p[i + 1] in 16 bits, two entries a word. On lavapipe this beat every other

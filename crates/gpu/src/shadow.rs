@@ -118,8 +118,8 @@ nimbus_scene::record!(BakeParams {
 });
 
 /// The layout test's view of the map records.
-pub(crate) fn mirrored_records() -> Vec<crate::testing::MirroredRecord> {
-    use crate::testing::mirrored_pod;
+pub(crate) fn mirrored_records() -> Vec<crate::shaders::MirroredRecord> {
+    use crate::shaders::mirrored_pod;
     let shader = constants(&MapOptions::default());
     vec![
         mirrored_pod::<MapParams>(shader.clone(), std::mem::size_of::<MapParams>()),

@@ -92,72 +92,37 @@ impl Composition {
     }
 }
 
-/// One record that crosses to WGSL, as the layout test checks it: its WGSL struct is generated
-/// from its description, so naga's offsets must be the description's; a `#[repr(C)]` record
-/// uploaded as its own bytes must also have them in Rust.
-pub struct MirroredRecord {
-    /// The WGSL struct's name.
-    pub name: &'static str,
-    /// A shader that declares it.
-    pub shader: String,
-    /// Each field's offset by the description, and the size.
-    pub offsets: (Vec<(&'static str, usize)>, usize),
-    /// Each field's offset in the Rust struct, and its size (None: not uploaded as its bytes).
-    pub rust: Option<(Vec<(&'static str, usize)>, usize)>,
-}
-
-fn mirrored<R: nimbus_scene::record::Record>(
-    r: &R,
-    shader: String,
-    rust_size: Option<usize>,
-) -> MirroredRecord {
-    MirroredRecord {
-        name: R::NAME,
-        shader,
-        offsets: nimbus_scene::record::offsets(r),
-        rust: rust_size.map(|size| (R::rust_offsets(), size)),
-    }
-}
-
 /// Every record that crosses to WGSL.
-pub fn mirrored_records() -> Vec<MirroredRecord> {
+pub fn mirrored_records() -> Vec<crate::shaders::MirroredRecord> {
     use nimbus_scene::params::{ContainerParams, FrameParams, LightParams};
     use std::mem::size_of;
     let zeroed = <ContainerParams as bytemuck::Zeroable>::zeroed;
     let prelude = crate::shaders::prelude();
     let mut all = vec![
-        mirrored(
+        crate::shaders::mirrored(
             &zeroed(),
             prelude.clone(),
             Some(size_of::<ContainerParams>()),
         ),
-        mirrored(
+        crate::shaders::mirrored(
             &<LightParams as bytemuck::Zeroable>::zeroed(),
             prelude.clone(),
             Some(size_of::<LightParams>()),
         ),
-        mirrored(
+        crate::shaders::mirrored(
             &<FrameParams as bytemuck::Zeroable>::zeroed(),
             prelude.clone(),
             Some(size_of::<FrameParams>()),
         ),
-        mirrored(
+        crate::shaders::mirrored(
             &nimbus_scene::texture::TextureParams::default(),
             prelude.clone(),
             None,
         ),
-        mirrored(&crate::shaders::RampForm::default(), prelude, None),
+        crate::shaders::mirrored(&crate::shaders::RampForm::default(), prelude, None),
     ];
     all.extend(crate::light_cache::mirrored_records());
     all.extend(crate::shadow::mirrored_records());
     all.push(crate::upsample::mirrored_record());
     all
-}
-
-/// [`mirrored`] for the passes' own records.
-pub(crate) fn mirrored_pod<R: nimbus_scene::record::Record + bytemuck::Pod>(
-    shader: String,
-    rust_size: usize,
-) -> MirroredRecord {
-    mirrored(&R::zeroed(), shader, Some(rust_size))
 }

@@ -32,8 +32,8 @@ pub(crate) fn shader() -> String {
 }
 
 /// The layout test's view of the pass's record.
-pub(crate) fn mirrored_record() -> crate::testing::MirroredRecord {
-    crate::testing::mirrored_pod::<Params>(shader(), std::mem::size_of::<Params>())
+pub(crate) fn mirrored_record() -> crate::shaders::MirroredRecord {
+    crate::shaders::mirrored_pod::<Params>(shader(), std::mem::size_of::<Params>())
 }
 
 /// The pass, bound to one accumulation buffer.
