@@ -47,7 +47,7 @@ pub struct Prepared<'g> {
     atlas: Uploaded,
     /// 2. The light cache the march reads its shadows from.
     cache: LightCache,
-    /// What the cache was made from ([`crate::atlas::shadow_inputs`]).
+    /// What the cache was made from ([`crate::layout::shadow_inputs`]).
     shadow_inputs: Vec<u8>,
     /// 3. The march.
     march: MarchPass,
@@ -115,7 +115,7 @@ impl<'g> Prepared<'g> {
                 gpu,
                 output: (scene.render.width, scene.render.height),
                 options: *options,
-                shadow_inputs: crate::atlas::shadow_inputs(&atlas.layout, scene),
+                shadow_inputs: crate::layout::shadow_inputs(&atlas.layout, scene),
                 atlas,
                 cache,
                 march,
@@ -135,8 +135,8 @@ impl<'g> Prepared<'g> {
     pub fn edit_values(&mut self, scene: &Scene) -> Result<bool, Error> {
         let gpu = self.gpu;
         let output = (scene.render.width, scene.render.height);
-        let layout = crate::atlas::Layout::new(scene);
-        let shadow_inputs = crate::atlas::shadow_inputs(&layout, scene);
+        let layout = crate::layout::Layout::new(scene);
+        let shadow_inputs = crate::layout::shadow_inputs(&layout, scene);
         if output != self.output || !self.atlas.rewrite(gpu, scene, layout) {
             return Ok(false);
         }

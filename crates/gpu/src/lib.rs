@@ -2,7 +2,8 @@
 //! bindings (group 0's binding numbers), error (the crate's error type), device (the adapter,
 //! waits, compiled programs and how many), cache_rules (how fine each light cache is, near
 //! samples), shaders (the WGSL sources; the prelude of constants, enum values and shared records
-//! Rust emits), atlas (the scene's data on the GPU: grids, ramps, bricks, the values buffer),
+//! Rust emits), layout (where containers go and what shaders are specialised from, no GPU: the
+//! values buffer's bytes), atlas (the scene's data on the GPU: grids, ramps, bricks, values),
 //! plan (who shadows whom), scene_block (the scene's structure as constants, accessors into the
 //! values buffer, the glue), light_cache (the exact cache fill), shadow (the fill dispatch and the
 //! Fourier opacity maps), march (the volume pass), upsample (the reduced volume pass to the
@@ -16,6 +17,7 @@ pub mod cache_rules;
 pub mod device;
 pub mod error;
 pub mod frame;
+pub mod layout;
 pub mod light_cache;
 pub mod march;
 pub mod plan;

@@ -13,10 +13,11 @@
 //! cache: their truncated series spreads a steep rise of optical depth over the depths in front
 //! of it, which darkened dense media (docs/performance.md §shadows has the measurements).
 
-use crate::atlas::{self, Layout, Uploaded};
+use crate::atlas::{self, Uploaded};
 use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
+use crate::layout::Layout;
 use crate::plan::{Bake, LightRef, Plan};
 use crate::scene_block;
 use crate::shaders;

@@ -2,10 +2,11 @@
 //! every container at once, front to back, reading the light cache, and adds its sample to an
 //! accumulation buffer. Its pipeline is specialised for the scene ([`crate::scene_block`]).
 
-use crate::atlas::{Layout, Uploaded, pass_layout_entries, storage_entry};
+use crate::atlas::{Uploaded, pass_layout_entries, storage_entry};
 use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
+use crate::layout::Layout;
 use crate::plan::LightCache;
 use crate::scene_block;
 use crate::shaders;

@@ -3,7 +3,7 @@
 //! Both ways of filling the cache (exact rays, Fourier opacity maps) and the glue that reads it
 //! follow this plan.
 
-use crate::atlas::Layout;
+use crate::layout::Layout;
 use glam::UVec3;
 use nimbus_scene::params::{self, flags};
 

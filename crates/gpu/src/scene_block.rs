@@ -3,7 +3,7 @@
 //! and octaves, light kinds, the atlas slots, the cache's cells) is compiled in, so the driver
 //! folds every shading branch away (march.wgsl says why); its values (transforms, ramps, colours,
 //! biases, scales, intensities, texture amplitudes and time) come from the scene's values buffer
-//! (`VALUES`, [`crate::atlas::values`]), so an edit rewrites a buffer and compiles nothing.
+//! (`VALUES`, [`crate::layout::values`]), so an edit rewrites a buffer and compiles nothing.
 //!
 //! A few values count as structure where they are zero, because zero removes work a CPU adapter
 //! feels (lavapipe, S1a: 172 ms a frame with them in the buffer, 141 ms as structure, 135 ms with
@@ -17,7 +17,7 @@
 //! every entry point fills first with `load_values()`) and overwrite its structural fields with
 //! constants; `S<i>` and `CELLS<i>` are constants.
 
-use crate::atlas::Layout;
+use crate::layout::Layout;
 use crate::plan::{Layers, LightRef};
 use crate::shaders::RampForm;
 use glam::UVec3;
@@ -89,7 +89,7 @@ pub(crate) fn constants(up: &Layout) -> String {
         s,
         "struct SceneValues {{\n    containers: array<ContainerParams, {n}>,\n    textures: array<TextureParams, {n}>,\n    ramps: array<RampForm, {}>,\n    lights: array<LightParams, {}>,\n}}",
         3 * n,
-        crate::atlas::light_entries(up)
+        crate::layout::light_entries(up)
     );
     s.push_str("@group(0) @binding(BINDING_VALUES) var<uniform> VALUES: SceneValues;\n");
     // every entry point copies the values first: the driver keeps a private copy in registers,

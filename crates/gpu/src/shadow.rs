@@ -11,10 +11,11 @@
 //! shadow flag: [`nimbus_scene::params::shadows`]) is decided per receiver when the cache sums
 //! them, and each caster keeps its own colour (sigma_per_alpha) and shadow_opacity exactly.
 
-use crate::atlas::{self, Layout, Uploaded, storage_entry, uniform_entry};
+use crate::atlas::{self, Uploaded, storage_entry, uniform_entry};
 use crate::bindings;
 use crate::device::Gpu;
 use crate::error::Error;
+use crate::layout::Layout;
 use crate::light_cache;
 use crate::plan::{LightCache, LightRef, Plan};
 use crate::scene_block;

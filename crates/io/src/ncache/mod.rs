@@ -25,13 +25,15 @@
 mod error;
 mod fluid;
 mod iff;
+mod write;
 mod xml;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 pub use error::{Error, Result};
-pub use fluid::{FluidFrame, write_fluid};
+pub use fluid::FluidFrame;
+pub use write::write_fluid;
 
 /// How the time samples are spread over data files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

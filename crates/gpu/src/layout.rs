@@ -1,0 +1,276 @@
+//! Where a scene's containers go in the atlases and what the shaders are specialised from, with
+//! no GPU: the layout (records, slots, brick table, ramp forms, cache rules per container), the
+//! values buffer's bytes, the ramp atlas's texels, and what the light cache is made from.
+
+use crate::shaders::{EVERYWHERE, RAMP_TEXELS, RampForm, Segment};
+use glam::{UVec3, Vec3, Vec4};
+use nimbus_scene::occupancy::Occupancy;
+use nimbus_scene::params::{ContainerParams, LightParams};
+use nimbus_scene::record;
+use nimbus_scene::scene::Scene;
+use nimbus_scene::texture::TextureParams;
+
+/// Where one container sits in the atlases (mirrors `Slot` in march.wgsl).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Slot {
+    /// First z texel of its grids in the atlases.
+    pub origin_z: u32,
+    /// First entry of its bricks in the brick table, or [`EVERYWHERE`].
+    pub brick_offset: u32,
+    /// Bricks per axis.
+    pub bricks: UVec3,
+}
+
+/// Where a scene's containers go in the atlases, and their records: what the shaders are
+/// specialised from (no GPU needed).
+pub(crate) struct Layout {
+    pub params: Vec<ContainerParams>,
+    pub lights: Vec<LightParams>,
+    pub slots: Vec<Slot>,
+    /// Width, height and depth of the grid atlases.
+    pub atlas: UVec3,
+    /// Every container's brick flags, one u32 each.
+    pub brick_table: Vec<u32>,
+    /// Per container, its colour, incandescence and opacity ramps where the shader evaluates them
+    /// without a fetch: (p0, v0, p1, v1) of a one-segment ramp, or its value at a constant input.
+    pub analytic_ramps: Vec<[Option<Segment>; 3]>,
+    /// Whether no container reads temperature, fuel or pressure: the grid atlas then holds only
+    /// density (r16float), a cheaper fetch.
+    pub density_only: bool,
+    /// Per container, its built-in texture (gains 0 where a toggle is off).
+    pub textures: Vec<TextureParams>,
+    /// Per container, the shadow samples the march takes exactly before it reads the light cache
+    /// ([`crate::cache_rules::near_steps`]).
+    pub near_steps: Vec<u32>,
+    /// Whether each container is dense ([`crate::cache_rules::dense`]).
+    pub dense: Vec<bool>,
+    /// Per container, its shadow_diffusion in [0, 1].
+    pub diffusion: Vec<f32>,
+    /// Per container, the cells of its light cache layers ([`crate::cache_rules::cells`]).
+    pub cache_cells: Vec<UVec3>,
+}
+
+impl Layout {
+    pub fn new(scene: &Scene) -> Self {
+        let containers = &scene.containers;
+        let atlas_xy = containers
+            .iter()
+            .fold(UVec3::ONE, |m, c| m.max(c.resolution.with_z(1)));
+        let mut depth = 0u32;
+        let mut slots = Vec::with_capacity(containers.len());
+        let mut brick_table = Vec::new();
+        let mut params = Vec::with_capacity(containers.len());
+        for (i, c) in containers.iter().enumerate() {
+            let p = ContainerParams::new(c, 3 * i as u32);
+            let occupancy = Occupancy::new(c, c.shading.render_interpolator);
+            let brick_offset = match occupancy.occupied() {
+                Some(flags) => {
+                    let start = brick_table.len() as u32;
+                    brick_table.extend(flags.iter().map(|&f| u32::from(f)));
+                    start
+                }
+                None => EVERYWHERE,
+            };
+            slots.push(Slot {
+                origin_z: depth,
+                brick_offset,
+                bricks: occupancy.bricks(),
+            });
+            params.push(p);
+            depth = depth.saturating_add(c.resolution.z);
+        }
+        if brick_table.is_empty() {
+            brick_table.push(0);
+        }
+        let analytic_ramps = containers
+            .iter()
+            .map(|c| {
+                let s = &c.shading;
+                let t = &s.texture;
+                let textured = [
+                    t.color_texture && t.color_tex_gain != 0.0,
+                    t.incand_texture && t.incand_tex_gain != 0.0,
+                    t.opacity_texture && t.opacity_tex_gain != 0.0,
+                ];
+                let form = |which: usize,
+                            input: nimbus_scene::shading::Input,
+                            at_one: Vec4,
+                            segment: Option<Segment>| {
+                    // a constant input is 1 whatever its bias (1^x = 1), unless a texture scales it
+                    if input == nimbus_scene::shading::Input::Constant && !textured[which] {
+                        Some((0.0, at_one, 0.0, at_one))
+                    } else {
+                        segment
+                    }
+                };
+                let rgb = |r: &nimbus_scene::ramp::Ramp<Vec3>| {
+                    r.segment()
+                        .map(|(p0, v0, p1, v1)| (p0, v0.extend(1.0), p1, v1.extend(1.0)))
+                };
+                let grey = |v: f32| Vec4::new(v, 0.0, 0.0, 1.0);
+                [
+                    form(
+                        0,
+                        s.color_input,
+                        s.color.eval(1.0).extend(1.0),
+                        rgb(&s.color),
+                    ),
+                    form(
+                        1,
+                        s.incandescence_input,
+                        s.incandescence.eval(1.0).extend(1.0),
+                        rgb(&s.incandescence),
+                    ),
+                    form(
+                        2,
+                        s.opacity_input,
+                        grey(s.opacity.eval(1.0)),
+                        s.opacity
+                            .segment()
+                            .map(|(p0, v0, p1, v1)| (p0, grey(v0), p1, grey(v1))),
+                    ),
+                ]
+            })
+            .collect();
+        let density_only = containers.iter().all(|c| {
+            let s = &c.shading;
+            [s.color_input, s.incandescence_input, s.opacity_input]
+                .into_iter()
+                .all(|input| {
+                    let (_, t, f, p, _) = nimbus_scene::occupancy::needs(input);
+                    !(t || f || p)
+                })
+        });
+        let textures: Vec<TextureParams> = containers
+            .iter()
+            .map(|c| c.shading.texture.params())
+            .collect();
+        let near_steps = containers
+            .iter()
+            .zip(&params)
+            .zip(&textures)
+            .map(|((c, p), t)| crate::cache_rules::near_steps(c, p, t))
+            .collect();
+        let dense = containers
+            .iter()
+            .zip(&params)
+            .map(|(c, p)| crate::cache_rules::dense(c, p))
+            .collect();
+        Self {
+            dense,
+            cache_cells: containers
+                .iter()
+                .map(|c| crate::cache_rules::cells(c.resolution))
+                .collect(),
+            diffusion: containers
+                .iter()
+                .map(|c| c.shading.shadow_diffusion.clamp(0.0, 1.0))
+                .collect(),
+            near_steps,
+            textures,
+            analytic_ramps,
+            density_only,
+            params,
+            lights: scene.lights.iter().map(LightParams::new).collect(),
+            slots,
+            atlas: atlas_xy.with_z(depth.max(1)),
+            brick_table,
+        }
+    }
+}
+
+/// Lights in the values buffer: at least one entry (WGSL has no empty arrays).
+pub(crate) fn light_entries(up: &Layout) -> usize {
+    up.lights.len().max(1)
+}
+
+/// The scene's values buffer (`SceneValues` in WGSL): every container's record, texture and three
+/// ramp forms, then every light, in WGSL's uniform layout.
+pub(crate) fn values(up: &Layout) -> Vec<u8> {
+    let mut out = Vec::new();
+    for p in &up.params {
+        record::pack(p, &mut out);
+    }
+    for t in &up.textures {
+        record::pack(t, &mut out);
+    }
+    for forms in &up.analytic_ramps {
+        for f in forms {
+            record::pack(&RampForm::new(*f), &mut out);
+        }
+    }
+    for l in &up.lights {
+        record::pack(l, &mut out);
+    }
+    if up.lights.is_empty() {
+        record::pack(&<LightParams as bytemuck::Zeroable>::zeroed(), &mut out);
+    }
+    out
+}
+
+/// Everything the light cache is made from besides the grids and the shaders: the values with
+/// the colours zeroed (a shadow is an optical depth; colours, light colours and the ambient
+/// light scale it later), and the opacity ramps. An edit that leaves these as they are keeps the
+/// cache.
+pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
+    let mut out = Vec::new();
+    for p in &up.params {
+        let mut p = *p;
+        p.builtin_light = Vec3::ZERO;
+        p.ambient = Vec3::ZERO;
+        record::pack(&p, &mut out);
+    }
+    for t in &up.textures {
+        let mut t = *t;
+        t.gains.x = 0.0;
+        t.gains.y = 0.0;
+        record::pack(&t, &mut out);
+    }
+    for forms in &up.analytic_ramps {
+        record::pack(&RampForm::new(forms[2]), &mut out);
+    }
+    for l in &up.lights {
+        let mut l = *l;
+        l.color = Vec3::ZERO;
+        record::pack(&l, &mut out);
+    }
+    for c in &scene.containers {
+        for v in c.shading.opacity.bake(RAMP_TEXELS as usize) {
+            out.extend(v.to_le_bytes());
+        }
+    }
+    out
+}
+
+/// The ramp atlas's texels: colour, incandescence and opacity rows of [`RAMP_TEXELS`] per
+/// container.
+pub(crate) fn ramp_texels(scene: &Scene) -> Vec<[f32; 4]> {
+    let containers = &scene.containers;
+    let rows = (3 * containers.len()).max(1) as u32;
+    let mut ramp_texels = vec![[0.0f32; 4]; (RAMP_TEXELS * rows) as usize];
+    for (i, c) in containers.iter().enumerate() {
+        let s = &c.shading;
+        let row = 3 * i as u32;
+        let rgb = |ramp: &nimbus_scene::ramp::Ramp<Vec3>| -> Vec<[f32; 4]> {
+            let baked = ramp.bake(RAMP_TEXELS as usize);
+            baked
+                .into_iter()
+                .map(|v| v.extend(1.0).to_array())
+                .collect()
+        };
+        let rows = [
+            rgb(&s.color),
+            rgb(&s.incandescence),
+            s.opacity
+                .bake(RAMP_TEXELS as usize)
+                .into_iter()
+                .map(|v| [v, 0.0, 0.0, 1.0])
+                .collect(),
+        ];
+        for (k, values) in rows.iter().enumerate() {
+            let start = ((row + k as u32) * RAMP_TEXELS) as usize;
+            ramp_texels[start..start + values.len()].copy_from_slice(values);
+        }
+    }
+    ramp_texels
+}
