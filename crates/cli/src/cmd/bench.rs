@@ -196,6 +196,7 @@ pub fn run(args: Args) -> Result<()> {
             }
             let wall = median(&mut walls);
             let gpu_time = (!gpus.is_empty()).then(|| median(&mut gpus));
+            let shadows = prepared.timings.light_cache();
             let edit = edit_to_frame(gpu, &mut prepared, &scene)?;
             let speed_up = reference_1spp.map_or("–".into(), |r| format!("{:.0}×", r / wall));
             println!(
@@ -203,7 +204,7 @@ pub fn run(args: Args) -> Result<()> {
                 wall * 1e3,
                 gpu_time.map_or("–".into(), |t| format!("{:.1} ms", t * 1e3)),
                 prepare,
-                prepared.timings.light_cache(),
+                shadows,
                 psnr(&image),
                 mitsuba_rmse(&image)
             );
