@@ -25,6 +25,23 @@ pub enum Renderer {
     Reference,
 }
 
+impl Renderer {
+    /// Its name on the command line and in a render's settings: `auto`, `gpu`, `reference`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Renderer::Auto => "auto",
+            Renderer::Gpu => "gpu",
+            Renderer::Reference => "reference",
+        }
+    }
+}
+
+impl std::fmt::Display for Renderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How a scene is rendered, beyond what the scene itself says (size, samples, seed, camera).
 /// [`RenderOptions::validate`] is the one place its ranges are checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -214,11 +231,11 @@ impl<'e> Session<'e> {
         self.notice.as_deref()
     }
 
-    /// What draws this session's samples: `"gpu"` or `"reference"`.
-    pub fn renderer(&self) -> &'static str {
+    /// What draws this session's samples: [`Renderer::Gpu`] or [`Renderer::Reference`].
+    pub fn renderer(&self) -> Renderer {
         match self.state {
-            State::Reference(_) => "reference",
-            State::Empty | State::Gpu(_) => "gpu",
+            State::Reference(_) => Renderer::Reference,
+            State::Empty | State::Gpu(_) => Renderer::Gpu,
         }
     }
 
@@ -320,8 +337,8 @@ impl<'e> Session<'e> {
 pub struct Rendered {
     /// The image, the average of the scene's samples per pixel.
     pub image: Image,
-    /// What drew it: `"gpu"` or `"reference"`.
-    pub renderer: &'static str,
+    /// What drew it: [`Renderer::Gpu`] or [`Renderer::Reference`].
+    pub renderer: Renderer,
     /// Why the reference drew it although a GPU was there (`auto` only).
     pub notice: Option<String>,
 }

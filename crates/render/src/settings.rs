@@ -6,13 +6,13 @@ use nimbus_reference::ShadowRays;
 use nimbus_scene::scene::Scene;
 
 /// The effective settings, as TOML: printed by --verbose and stored in EXR headers.
-pub fn settings_toml(scene: &Scene, options: &RenderOptions, renderer: &str) -> String {
+pub fn settings_toml(scene: &Scene, options: &RenderOptions, renderer: crate::Renderer) -> String {
     let reference_options = &options.reference;
     use toml::{Table, Value};
     let floats = |v: &[f64]| Value::Array(v.iter().map(|&x| Value::Float(x)).collect());
     let r = &scene.render;
     let mut render = Table::new();
-    render.insert("renderer".into(), Value::String(renderer.into()));
+    render.insert("renderer".into(), Value::String(renderer.name().into()));
     render.insert("fluid_scale".into(), f64::from(options.fluid_scale).into());
     render.insert(
         "resolution".into(),

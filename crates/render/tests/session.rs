@@ -66,7 +66,7 @@ fn a_progressive_reference_session_adds_up_to_the_one_shot_render() {
     let scene = smoke(1);
     let options = RenderOptions::default();
     let whole = render(&engine, &scene, &options).unwrap();
-    assert_eq!(whole.renderer, "reference");
+    assert_eq!(whole.renderer, Renderer::Reference);
     let mut session = Session::new(&engine, scene.clone(), &options).unwrap();
     assert!(matches!(session.image(), Err(Error::NoSamples)));
     session.add_samples(1, &|_| {}).unwrap();
@@ -106,7 +106,7 @@ fn a_progressive_gpu_session_adds_up_and_auto_falls_back_where_the_gpu_refuses()
     let options = RenderOptions::default();
     let scene = smoke(1);
     let whole = render(&engine, &scene, &options).unwrap();
-    assert_eq!(whole.renderer, "gpu");
+    assert_eq!(whole.renderer, Renderer::Gpu);
     let mut session = Session::new(&engine, scene, &options).unwrap();
     assert!(session.gpu_timings().is_some());
     session.add_samples(2, &|_| {}).unwrap();
@@ -116,7 +116,7 @@ fn a_progressive_gpu_session_adds_up_and_auto_falls_back_where_the_gpu_refuses()
     // nine containers: more than the GPU's march takes; auto says so and the reference draws
     let crowded = smoke(9);
     let fallback = render(&engine, &crowded, &options).unwrap();
-    assert_eq!(fallback.renderer, "reference");
+    assert_eq!(fallback.renderer, Renderer::Reference);
     let notice = fallback.notice.unwrap();
     assert!(
         notice.contains("rendering with the CPU reference"),

@@ -202,7 +202,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let prepared = start.elapsed().as_secs_f64();
         // a single reference frame shows its rows on a terminal
-        let rows = (!sequence && session.renderer() == "reference")
+        let rows = (!sequence && session.renderer() == nimbus_render::Renderer::Reference)
             .then(|| progress_bar(u64::from(session.scene().render.height), "rows"));
         session
             .add_samples(spp, &|done| {
@@ -241,7 +241,8 @@ pub fn run(args: Args) -> Result<()> {
                 r.height,
                 r.spp,
                 match engine.gpu() {
-                    Some(gpu) if renderer == "gpu" => format!("gpu: {}", gpu.info.name),
+                    Some(gpu) if renderer == nimbus_render::Renderer::Gpu =>
+                        format!("gpu: {}", gpu.info.name),
                     _ => "reference".into(),
                 }
             )
