@@ -5,6 +5,7 @@ use crate::maya_ascii::{self, Contents, MayaScene};
 use crate::{ncache, vdb};
 use glam::{DMat4, DVec3};
 use nimbus_scene::fluid::Container;
+use nimbus_scene::mesh::Mesh;
 use nimbus_scene::scene::{
     ContainerSpec, GridNames, LoadedSource, RenderSettings, Scene, SceneError, SceneFile,
     SourceError, SourceLoader, SourceRequest,
@@ -266,7 +267,7 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
             None => {
                 let mut camera = nimbus_scene::camera::Camera::default();
                 camera.world_from_view =
-                    nimbus_scene::scene::frame_containers(&mut camera, &containers, aspect);
+                    nimbus_scene::scene::frame_containers(&mut camera, &containers, &[], aspect);
                 camera
             }
         },
@@ -282,9 +283,11 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
     }
     Ok(Scene {
         containers,
+        meshes: Vec::new(),
         lights,
         camera,
         render,
+        warnings: Vec::new(),
     })
 }
 
@@ -315,6 +318,11 @@ impl SourceLoader for FileLoader {
             )
             .into()),
         }
+    }
+
+    fn load_meshes(&self, path: &Path) -> Result<(Vec<Mesh>, Vec<String>), SourceError> {
+        let loaded = crate::mesh::read(path)?;
+        Ok((loaded.meshes, loaded.warnings))
     }
 }
 

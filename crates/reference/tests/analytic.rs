@@ -54,9 +54,11 @@ fn scene(containers: Vec<Container>, lights: Vec<Light>, background: [f32; 3]) -
     };
     Scene {
         containers,
+        meshes: Vec::new(),
         lights,
         camera,
         render,
+        warnings: Vec::new(),
     }
 }
 

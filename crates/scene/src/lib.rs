@@ -8,6 +8,7 @@ pub mod generate;
 pub mod grid;
 pub mod image;
 pub mod light;
+pub mod mesh;
 pub mod noise;
 pub mod occupancy;
 pub mod params;

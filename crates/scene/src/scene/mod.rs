@@ -11,6 +11,7 @@ use crate::frames::{FrameExpr, substitute_frame};
 use crate::generate::{GeneratorKind, generate};
 use crate::grid::Grids;
 use crate::light::{Light, LightKind};
+use crate::mesh::Mesh;
 use crate::shading::Decay;
 use crate::transform::{RotateOrder, Transform};
 use glam::{DMat4, DVec3, Vec3};
@@ -25,12 +26,17 @@ pub const DEFAULT_RESOLUTION: [u32; 2] = [800, 600];
 pub struct Scene {
     /// Fluid containers.
     pub containers: Vec<Container>,
+    /// Opaque meshes, in world space.
+    pub meshes: Vec<Mesh>,
     /// Lights (never empty unless the scene asked for no default light).
     pub lights: Vec<Light>,
     /// The render camera.
     pub camera: Camera,
     /// Image and sampling settings.
     pub render: RenderSettings,
+    /// What the scene's files ask for that is drawn differently (a transparent material drawn
+    /// opaque, a material library that could not be read), one line each, naming the file.
+    pub warnings: Vec<String>,
 }
 
 /// How to render: image size, samples, seed.
@@ -153,6 +159,9 @@ pub type SourceError = Box<dyn std::error::Error + Send + Sync>;
 pub trait SourceLoader {
     /// Loads what `request` names.
     fn load(&self, request: &SourceRequest<'_>) -> Result<LoadedSource, SourceError>;
+    /// Loads every mesh of a mesh file (local space, its own hierarchy applied), with what it
+    /// asks for that is drawn differently.
+    fn load_meshes(&self, path: &Path) -> Result<(Vec<Mesh>, Vec<String>), SourceError>;
 }
 
 /// The loader of a scene that reads no files (built-in generators only: examples, tests): every
@@ -165,6 +174,14 @@ impl SourceLoader for NoFiles {
             "{}: no such file (frame {}; this scene reads no files)",
             request.path.display(),
             request.frame
+        )
+        .into())
+    }
+
+    fn load_meshes(&self, path: &Path) -> Result<(Vec<Mesh>, Vec<String>), SourceError> {
+        Err(format!(
+            "{}: no such file (this scene reads no files)",
+            path.display()
         )
         .into())
     }

@@ -62,9 +62,16 @@ impl SceneFile {
             frame,
             ..RenderSettings::default()
         };
+        let mut meshes = Vec::new();
+        let mut warnings = Vec::new();
+        for (index, spec) in self.meshes.iter().enumerate() {
+            let (m, w) = spec.resolve(index, base, path, loader)?;
+            meshes.extend(m);
+            warnings.extend(w);
+        }
         let camera = self
             .camera
-            .resolve(&containers, f64::from(width) / f64::from(height))
+            .resolve(&containers, &meshes, f64::from(width) / f64::from(height))
             .map_err(invalid)?;
         let mut lights = Vec::with_capacity(self.lights.len().max(1));
         for (index, spec) in self.lights.iter().enumerate() {
@@ -78,10 +85,82 @@ impl SceneFile {
         }
         Ok(Scene {
             containers,
+            meshes,
             lights,
             camera,
             render,
+            warnings,
         })
+    }
+}
+
+impl MeshSpec {
+    /// The meshes of this entry's file, placed by its transform, with its material overrides.
+    fn resolve(
+        &self,
+        index: usize,
+        base: &Path,
+        path: &Path,
+        loader: &dyn SourceLoader,
+    ) -> Result<(Vec<Mesh>, Vec<String>), SceneError> {
+        let name = format!("mesh {}", index + 1);
+        let fail = |source: crate::scene::SourceError| SceneError::Source {
+            path: path.to_owned(),
+            container: name.clone(),
+            source,
+        };
+        let Some(file) = &self.file else {
+            return Err(fail("needs a `file` (.gltf, .glb or .obj)".into()));
+        };
+        let transform = Transform {
+            translate: self.translate.unwrap_or([0.0; 3]),
+            rotate: self.rotate.unwrap_or([0.0; 3]),
+            rotate_order: self.rotate_order.unwrap_or_default(),
+            scale: self.scale.unwrap_or([1.0; 3]),
+        };
+        let values: Vec<f64> = [transform.translate, transform.rotate, transform.scale].concat();
+        check_finite(&values, "translate, rotate and scale").map_err(|m| fail(m.into()))?;
+        if transform.scale.contains(&0.0) {
+            return Err(fail(
+                format!("scale {:?} must be non-zero", transform.scale).into(),
+            ));
+        }
+        let m = &self.material;
+        let colour = |v: Option<[f32; 3]>, what: &str| match v {
+            Some(c) if c.iter().any(|x| !x.is_finite() || *x < 0.0) => Err(format!(
+                "material.{what} {c:?} must be finite and not negative"
+            )),
+            other => Ok(other.map(Vec3::from)),
+        };
+        let color = colour(m.color, "color").map_err(|e| fail(e.into()))?;
+        let specular = colour(m.specular, "specular").map_err(|e| fail(e.into()))?;
+        let emission = colour(m.emission, "emission").map_err(|e| fail(e.into()))?;
+        let (meshes, warnings) = loader.load_meshes(&base.join(file)).map_err(&fail)?;
+        let world = transform.matrix();
+        let meshes = meshes
+            .into_iter()
+            .map(|mesh| {
+                let mut mesh = mesh.transformed(world);
+                let mat = &mut mesh.material;
+                if let Some(c) = color {
+                    mat.color = c;
+                }
+                if let Some(c) = specular {
+                    mat.specular = c;
+                }
+                if let Some(c) = emission {
+                    mat.emission = c;
+                }
+                if let Some(d) = m.diffuse {
+                    mat.diffuse = d.max(0.0);
+                }
+                if let Some(s) = m.shininess {
+                    mat.shininess = s.max(0.0);
+                }
+                mesh
+            })
+            .collect();
+        Ok((meshes, warnings))
     }
 }
 
@@ -211,7 +290,12 @@ impl ContainerSpec {
 }
 
 impl CameraSpec {
-    fn resolve(&self, containers: &[Container], aspect: f64) -> Result<Camera, String> {
+    fn resolve(
+        &self,
+        containers: &[Container],
+        meshes: &[Mesh],
+        aspect: f64,
+    ) -> Result<Camera, String> {
         let mut camera = Camera {
             focal_length: self.focal_length,
             horizontal_film_aperture: self.horizontal_film_aperture,
@@ -264,15 +348,19 @@ impl CameraSpec {
                 scale: [1.0; 3],
             }
             .matrix(),
-            (None, None) => frame_containers(&mut camera, containers, aspect),
+            (None, None) => frame_containers(&mut camera, containers, meshes, aspect),
         };
         Ok(camera)
     }
 }
 
-/// The world-space bounds of all containers.
-pub fn world_bounds(containers: &[Container]) -> Option<(DVec3, DVec3)> {
+/// The world-space bounds of all containers and meshes.
+pub fn world_bounds(containers: &[Container], meshes: &[Mesh]) -> Option<(DVec3, DVec3)> {
     let mut bounds: Option<(DVec3, DVec3)> = None;
+    for (lo, hi) in meshes.iter().filter_map(Mesh::bounds) {
+        let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+        bounds = Some(bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+    }
     for c in containers {
         let m = c.world_from_texture();
         for corner in 0..8 {
@@ -288,9 +376,15 @@ pub fn world_bounds(containers: &[Container]) -> Option<(DVec3, DVec3)> {
     bounds
 }
 
-/// Places `camera` to see every container, from Maya's default perspective direction (1, 0.75, 1).
-pub fn frame_containers(camera: &mut Camera, containers: &[Container], aspect: f64) -> DMat4 {
-    let (lo, hi) = world_bounds(containers).unwrap_or((DVec3::splat(-1.0), DVec3::ONE));
+/// Places `camera` to see every container and mesh, from Maya's default perspective direction
+/// (1, 0.75, 1).
+pub fn frame_containers(
+    camera: &mut Camera,
+    containers: &[Container],
+    meshes: &[Mesh],
+    aspect: f64,
+) -> DMat4 {
+    let (lo, hi) = world_bounds(containers, meshes).unwrap_or((DVec3::splat(-1.0), DVec3::ONE));
     let centre = 0.5 * (lo + hi);
     let radius = (0.5 * (hi - lo).length()).max(1e-6);
     let (fw, fh) = camera.fitted_film(aspect);

@@ -17,6 +17,44 @@ pub struct SceneFile {
     /// `[[light]]` tables.
     #[serde(rename = "light")]
     pub lights: Vec<LightSpec>,
+    /// `[[mesh]]` tables.
+    #[serde(rename = "mesh")]
+    pub meshes: Vec<MeshSpec>,
+}
+
+/// `[[mesh]]`: the meshes of one file (glTF `.gltf`/`.glb` or OBJ `.obj`), placed and, where
+/// asked, with their materials overridden.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MeshSpec {
+    /// The mesh file, relative to the scene file.
+    pub file: Option<PathBuf>,
+    /// `translate`.
+    pub translate: Option<[f64; 3]>,
+    /// `rotate`, degrees.
+    pub rotate: Option<[f64; 3]>,
+    /// `rotateOrder`.
+    pub rotate_order: Option<RotateOrder>,
+    /// `scale`.
+    pub scale: Option<[f64; 3]>,
+    /// Overrides of every material of the file.
+    pub material: MaterialSpec,
+}
+
+/// `[mesh.material]`: what replaces the file's own values, where given.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Diffuse colour.
+    pub color: Option<[f32; 3]>,
+    /// The Lambert weight.
+    pub diffuse: Option<f32>,
+    /// Specular colour.
+    pub specular: Option<[f32; 3]>,
+    /// The exponent of n·h.
+    pub shininess: Option<f32>,
+    /// Emitted radiance.
+    pub emission: Option<[f32; 3]>,
 }
 
 /// `[render]`: defaults for the command line's flags.

@@ -1,0 +1,407 @@
+//! Mesh files: glTF 2.0 (`.gltf` with its buffers, `.glb`) through the `gltf` crate, and
+//! Wavefront OBJ (`.obj` with its `.mtl`) through `tobj`, read into nimbus meshes in the file's
+//! own space (a glTF node hierarchy applied). Every size a file declares is checked against the
+//! bytes it has before anything is read from them; each error names the file.
+
+use glam::{Mat4, Vec3};
+use nimbus_scene::mesh::{Material, Mesh};
+use std::path::{Path, PathBuf};
+
+/// A mesh file that could not be read: the file and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {message}", .path.display())]
+pub struct Error {
+    /// The file.
+    pub path: PathBuf,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// The meshes a file holds, and what it asks for that is not drawn (transparency, …).
+#[derive(Clone, Debug, Default)]
+pub struct Loaded {
+    /// The meshes, in the file's space.
+    pub meshes: Vec<Mesh>,
+    /// What is drawn differently from what the file asks, one line each.
+    pub warnings: Vec<String>,
+}
+
+/// Reads every mesh of `path` (by its extension: `.gltf`, `.glb`, `.obj`).
+pub fn read(path: &Path) -> Result<Loaded, Error> {
+    let fail = |message: String| Error {
+        path: path.to_owned(),
+        message,
+    };
+    let loaded = match crate::scene::extension(path).as_deref() {
+        Some("gltf" | "glb") => read_gltf(path).map_err(fail)?,
+        Some("obj") => read_obj(path).map_err(fail)?,
+        _ => {
+            return Err(fail(
+                "not a mesh file (nimbus reads .gltf, .glb and .obj)".into(),
+            ));
+        }
+    };
+    if loaded.meshes.iter().all(|m| m.triangles.is_empty()) {
+        return Err(fail("holds no triangles".into()));
+    }
+    Ok(loaded)
+}
+
+/// Whether `path` names a mesh file nimbus reads.
+pub fn is_mesh_file(path: &Path) -> bool {
+    matches!(
+        crate::scene::extension(path).as_deref(),
+        Some("gltf" | "glb" | "obj")
+    )
+}
+
+fn read_obj(path: &Path) -> Result<Loaded, String> {
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, materials) =
+        tobj::load_obj(path, &options).map_err(|e| format!("not a valid OBJ file: {e}"))?;
+    let mut warnings = Vec::new();
+    let materials: Vec<Material> = match materials {
+        Ok(m) => m.iter().map(obj_material).collect(),
+        Err(e) => {
+            warnings.push(format!(
+                "{}: its material library could not be read ({e}); drawn with the default material",
+                path.display()
+            ));
+            Vec::new()
+        }
+    };
+    let mut meshes = Vec::new();
+    for model in models {
+        let m = &model.mesh;
+        if m.indices.is_empty() {
+            continue;
+        }
+        let positions: Vec<Vec3> = m
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
+        let normals = (m.normals.len() == m.positions.len()).then(|| {
+            m.normals
+                .chunks_exact(3)
+                .map(|n| Vec3::new(n[0], n[1], n[2]))
+                .collect()
+        });
+        let triangles = m
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        let material = m
+            .material_id
+            .and_then(|i| materials.get(i).cloned())
+            .unwrap_or_default();
+        if material.transparent {
+            warnings.push(format!(
+                "{}: material `{}` is transparent (d < 1); drawn opaque",
+                path.display(),
+                material.name
+            ));
+        }
+        meshes.push(Mesh::new(
+            model.name.clone(),
+            positions,
+            normals,
+            triangles,
+            material,
+        )?);
+    }
+    Ok(Loaded { meshes, warnings })
+}
+
+/// An MTL material: Kd, Ks, Ns, Ke, Ka as Maya's ambient colour, `d` < 1 as transparent.
+fn obj_material(m: &tobj::Material) -> Material {
+    let v = |c: Option<[f32; 3]>, or: Vec3| c.map_or(or, Vec3::from);
+    let d = Material::default();
+    Material {
+        name: m.name.clone(),
+        color: v(m.diffuse, d.color),
+        diffuse: 1.0,
+        specular: v(m.specular, Vec3::ZERO),
+        shininess: m.shininess.unwrap_or(d.shininess),
+        emission: m
+            .unknown_param
+            .get("Ke")
+            .and_then(|s| parse3(s))
+            .unwrap_or(Vec3::ZERO),
+        ambient: Vec3::ZERO,
+        transparent: m.dissolve.is_some_and(|d| d < 1.0),
+    }
+}
+
+fn parse3(s: &str) -> Option<Vec3> {
+    let v: Vec<f32> = s
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
+}
+
+fn read_gltf(path: &Path) -> Result<Loaded, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| format!("not a valid glTF file: {e}"))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    // every buffer's bytes, each checked against its declared length
+    let mut buffers = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => gltf
+                .blob
+                .clone()
+                .ok_or("buffer 0 is the binary chunk, which the file does not have")?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let (_, b64) = uri.split_once(";base64,").ok_or_else(|| {
+                    format!("buffer {}: a data URI that is not base64", buffer.index())
+                })?;
+                base64(b64).ok_or_else(|| format!("buffer {}: bad base64", buffer.index()))?
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                let file = base.join(percent_decode(uri));
+                std::fs::read(&file).map_err(|e| {
+                    format!("buffer {} names {}: {e}", buffer.index(), file.display())
+                })?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(format!(
+                "buffer {} declares {} bytes and has {}",
+                buffer.index(),
+                buffer.length(),
+                data.len()
+            ));
+        }
+        buffers.push(data);
+    }
+    let mut loaded = Loaded::default();
+    let scene = gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next());
+    let roots: Vec<gltf::Node> = match scene {
+        Some(s) => s.nodes().collect(),
+        None => gltf.document.nodes().collect(),
+    };
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    let mut warned = std::collections::HashSet::new();
+    // a node reached twice would be drawn twice (glTF forbids it); a budget bounds the walk
+    let mut budget = 4 * gltf.document.nodes().len() + 16;
+    while let Some((node, parent, depth)) = stack.pop() {
+        budget = budget
+            .checked_sub(1)
+            .ok_or("the node hierarchy reaches nodes more than once")?;
+        if depth > 256 {
+            return Err("the node hierarchy is deeper than 256 (a cycle?)".into());
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if let Some(mesh) = node.mesh() {
+            for (p, primitive) in mesh.primitives().enumerate() {
+                let name = format!("{}#{p}", mesh.name().unwrap_or("mesh"));
+                let m = read_primitive(&primitive, &buffers, &name)?;
+                let material = gltf_material(&primitive.material());
+                if material.transparent && warned.insert(material.name.clone()) {
+                    loaded.warnings.push(format!(
+                        "{}: material `{}` is transparent (blend, mask or transmission); drawn opaque",
+                        path.display(),
+                        material.name
+                    ));
+                }
+                let mesh = Mesh::new(name, m.0, m.1, m.2, material)?;
+                loaded.meshes.push(mesh.transformed(world.as_dmat4()));
+            }
+        }
+        stack.extend(node.children().map(|c| (c, world, depth + 1)));
+    }
+    Ok(loaded)
+}
+
+type Primitive = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<[u32; 3]>);
+
+fn read_primitive(
+    primitive: &gltf::Primitive,
+    buffers: &[Vec<u8>],
+    name: &str,
+) -> Result<Primitive, String> {
+    use gltf::mesh::Mode;
+    if primitive.mode() != Mode::Triangles
+        && primitive.mode() != Mode::TriangleStrip
+        && primitive.mode() != Mode::TriangleFan
+    {
+        // points and lines have no surface
+        return Ok((Vec::new(), None, Vec::new()));
+    }
+    for (_, accessor) in primitive.attributes() {
+        check_accessor(&accessor, buffers, name)?;
+    }
+    if let Some(indices) = primitive.indices() {
+        check_accessor(&indices, buffers, name)?;
+    }
+    let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| format!("{name}: no POSITION attribute"))?
+        .map(Vec3::from)
+        .collect();
+    let normals = reader
+        .read_normals()
+        .map(|n| n.map(Vec3::from).collect::<Vec<_>>());
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..positions.len() as u32).collect(),
+    };
+    let triangles = match primitive.mode() {
+        Mode::TriangleStrip => (2..indices.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [indices[i - 2], indices[i - 1], indices[i]]
+                } else {
+                    [indices[i - 1], indices[i - 2], indices[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..indices.len())
+            .map(|i| [indices[0], indices[i - 1], indices[i]])
+            .collect(),
+        _ => indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect(),
+    };
+    Ok((positions, normals, triangles))
+}
+
+/// An accessor's bytes lie inside its buffer view, and the view inside its buffer, by checked
+/// arithmetic (the reader would otherwise compute past them).
+fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>], name: &str) -> Result<(), String> {
+    if a.sparse().is_some() {
+        return Err(format!(
+            "{name}: accessor {} is sparse, which nimbus does not read",
+            a.index()
+        ));
+    }
+    let Some(view) = a.view() else {
+        return Err(format!("{name}: accessor {} has no buffer view", a.index()));
+    };
+    let buffer = buffers.get(view.buffer().index()).map_or(0, Vec::len);
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > buffer) {
+        return Err(format!(
+            "{name}: buffer view {} ({} bytes at {}) runs past its buffer of {buffer} bytes",
+            view.index(),
+            view.length(),
+            view.offset()
+        ));
+    }
+    let element = a.size();
+    let stride = view.stride().unwrap_or(element);
+    let end = a
+        .count()
+        .checked_sub(1)
+        .and_then(|n| n.checked_mul(stride))
+        .and_then(|n| n.checked_add(element))
+        .and_then(|n| n.checked_add(a.offset()));
+    if end.is_none_or(|end| end > view.length()) {
+        return Err(format!(
+            "{name}: accessor {} ({} elements) runs past its buffer view of {} bytes",
+            a.index(),
+            a.count(),
+            view.length()
+        ));
+    }
+    Ok(())
+}
+
+/// glTF's metallic–roughness on nimbus's surface: colour base · (1 − metallic), specular
+/// mix(0.04, base, metallic), n·h exponent 2/α² − 2 with α = roughness² **[choice]**.
+fn gltf_material(m: &gltf::Material) -> Material {
+    let pbr = m.pbr_metallic_roughness();
+    let [r, g, b, _] = pbr.base_color_factor();
+    let base = Vec3::new(r, g, b);
+    let metallic = pbr.metallic_factor().clamp(0.0, 1.0);
+    let roughness = pbr.roughness_factor().clamp(0.03, 1.0);
+    let alpha = roughness * roughness;
+    let strength = m.emissive_strength().unwrap_or(1.0);
+    Material {
+        name: m.name().unwrap_or("default").to_owned(),
+        color: base * (1.0 - metallic),
+        diffuse: 1.0,
+        specular: Vec3::splat(0.04).lerp(base, metallic),
+        shininess: (2.0 / (alpha * alpha) - 2.0).max(0.0),
+        emission: Vec3::from(m.emissive_factor()) * strength,
+        ambient: Vec3::ZERO,
+        transparent: m.alpha_mode() != gltf::material::AlphaMode::Opaque
+            || m.transmission()
+                .is_some_and(|t| t.transmission_factor() > 0.0),
+    }
+}
+
+fn base64(text: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| match c {
+        b'A'..=b'Z' => Some(c - b'A'),
+        b'a'..=b'z' => Some(c - b'a' + 26),
+        b'0'..=b'9' => Some(c - b'0' + 52),
+        b'+' | b'-' => Some(62),
+        b'/' | b'_' => Some(63),
+        _ => None,
+    };
+    let digits: Vec<u8> = text
+        .bytes()
+        .filter(|c| !c.is_ascii_whitespace() && *c != b'=')
+        .map(value)
+        .collect::<Option<_>>()?;
+    let mut out = Vec::with_capacity(digits.len() * 3 / 4);
+    for chunk in digits.chunks(4) {
+        let n = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (i, &d)| n | u32::from(d) << (18 - 6 * i));
+        let bytes = n.to_be_bytes();
+        out.extend_from_slice(&bytes[1..chunk.len()]);
+    }
+    Some(out)
+}
+
+fn percent_decode(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if bytes[i] == b'%'
+            && i + 2 < bytes.len()
+            && let (Some(a), Some(b)) = (hex(bytes[i + 1]), hex(bytes[i + 2]))
+        {
+            out.push((a * 16 + b) as u8);
+            i += 3;
+            continue;
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_and_percent_decoding() {
+        assert_eq!(base64("aGVsbG8=").unwrap(), b"hello");
+        assert_eq!(base64("AAECAw==").unwrap(), [0, 1, 2, 3]);
+        assert!(base64("a*b").is_none());
+        assert_eq!(percent_decode("a%20b.bin"), "a b.bin");
+        assert_eq!(percent_decode("50%"), "50%");
+    }
+}

@@ -1,0 +1,184 @@
+//! The mesh readers (glTF, OBJ) on every real mesh file of the shared data set, by what each file
+//! is, and on broken input: each error names the file and the problem, nothing panics, no
+//! declared size is allocated before it is checked.
+
+mod common;
+
+use nimbus_io::mesh;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            out.extend(files(&path));
+        } else if mesh::is_mesh_file(&path) {
+            out.push(path);
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_shared_mesh_file_loads() {
+    let Some(data) = common::shared("every_shared_mesh_file_loads") else {
+        return;
+    };
+    let all = files(&data.join("mesh"));
+    assert!(!all.is_empty(), "no mesh files under {}", data.display());
+    for path in &all {
+        let loaded = mesh::read(path).unwrap_or_else(|e| panic!("{e}"));
+        let triangles: usize = loaded.meshes.iter().map(|m| m.triangles.len()).sum();
+        assert!(triangles > 0, "{}", path.display());
+        for m in &loaded.meshes {
+            assert_eq!(m.normals.len(), m.positions.len(), "{}", m.name);
+            assert!(m.positions.iter().all(|p| p.is_finite()), "{}", m.name);
+        }
+        eprintln!(
+            "{}: {} meshes, {triangles} triangles, {} warnings",
+            path.display(),
+            loaded.meshes.len(),
+            loaded.warnings.len()
+        );
+    }
+    // what the data set's README says of some of them
+    let read = |name: &str| mesh::read(&data.join("mesh").join(name)).unwrap();
+    let bx = read("gltf/Box.glb");
+    assert_eq!(
+        bx.meshes.iter().map(|m| m.triangles.len()).sum::<usize>(),
+        12
+    );
+    let red = &bx.meshes[0].material;
+    assert!((red.color - glam::Vec3::new(0.8, 0.0, 0.0)).length() < 1e-6);
+    // the root node turns Z-up to Y-up: the box is still a unit cube about the origin
+    let (lo, hi) = bx.meshes[0].bounds().unwrap();
+    assert!((hi - lo - glam::Vec3::ONE).length() < 1e-5, "{lo} {hi}");
+    let cornell = read("obj/cornell_box.obj");
+    let quads: usize = cornell.meshes.iter().map(|m| m.triangles.len()).sum();
+    assert_eq!(
+        quads,
+        2 * 18,
+        "18 quads (the front wall's face is commented out)"
+    );
+    assert!(cornell.meshes.iter().any(|m| m.material.name == "red"));
+    let spot = read("obj/spot.obj");
+    assert_eq!(spot.meshes[0].triangles.len(), 5856);
+    let blend = read("gltf/AlphaBlendModeTest.glb");
+    assert!(
+        blend.warnings.iter().any(|w| w.contains("transparent")),
+        "{:?}",
+        blend.warnings
+    );
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nimbus-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn error(path: &Path) -> String {
+    let e = mesh::read(path).unwrap_err().to_string();
+    assert!(e.contains(&path.display().to_string()), "{e}");
+    e
+}
+
+/// A one-triangle glTF whose buffer is a data URI, with `count` positions declared.
+fn gltf_with(count: u64, index: u16) -> String {
+    // three positions (36 bytes) and three u16 indices (6 bytes + 2 padding)
+    let mut bytes = Vec::new();
+    for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+        for v in p {
+            bytes.extend(v.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, index, 0] {
+        bytes.extend(i.to_le_bytes());
+    }
+    const DIGITS: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut b64 = String::new();
+    for chunk in bytes.chunks(3) {
+        let n = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (i, &b)| n | u32::from(b) << (16 - 8 * i));
+        for k in 0..=chunk.len() {
+            b64.push(DIGITS[(n >> (18 - 6 * k) & 63) as usize] as char);
+        }
+        b64.push_str(&"=".repeat(3 - chunk.len()));
+    }
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":{count},"type":"VEC3","max":[1,1,0],"min":[0,0,0]}},
+{{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":6}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{b64}"}}]}}"#,
+        bytes.len()
+    )
+}
+
+#[test]
+fn broken_mesh_files_are_errors_naming_the_file() {
+    // a good one first, so the cases below fail for their own reason
+    let good = temp("good.gltf");
+    std::fs::write(&good, gltf_with(3, 2)).unwrap();
+    assert_eq!(mesh::read(&good).unwrap().meshes[0].triangles.len(), 1);
+
+    let index = temp("index.gltf");
+    std::fs::write(&index, gltf_with(3, 9)).unwrap();
+    let e = error(&index);
+    assert!(e.contains("vertex 9 of 3"), "{e}");
+
+    // an absurd declared count: refused before anything that size is allocated
+    let absurd = temp("absurd.gltf");
+    std::fs::write(&absurd, gltf_with(1 << 40, 2)).unwrap();
+    common::LARGEST_ALLOCATION.store(0, Ordering::Relaxed);
+    let e = error(&absurd);
+    assert!(e.contains("runs past its buffer view"), "{e}");
+    assert!(common::LARGEST_ALLOCATION.load(Ordering::Relaxed) < 1 << 24);
+
+    let missing = temp("missing.gltf");
+    std::fs::write(
+        &missing,
+        gltf_with(3, 2).replace("data:application/octet-stream;base64,", "nowhere.bin#"),
+    )
+    .unwrap();
+    let e = error(&missing);
+    assert!(e.contains("nowhere.bin"), "{e}");
+
+    let obj = temp("face.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").unwrap();
+    error(&obj);
+
+    let not = temp("text.glb");
+    std::fs::write(&not, b"glTF\x02\x00\x00\x00\xff\xff\xff\x7f").unwrap();
+    error(&not);
+
+    if let Some(data) = common::shared("broken_mesh_files_are_errors_naming_the_file") {
+        // every real file cut short
+        for path in files(&data.join("mesh")) {
+            let bytes = std::fs::read(&path).unwrap();
+            for fraction in [2, 5, 10] {
+                let cut = temp(&format!(
+                    "cut{fraction}-{}",
+                    path.file_name().unwrap().to_string_lossy()
+                ));
+                std::fs::write(&cut, &bytes[..bytes.len() * (fraction - 1) / fraction]).unwrap();
+                // an OBJ cut short may still be a valid OBJ; a glTF never is
+                if let Err(e) = mesh::read(&cut) {
+                    assert!(e.to_string().contains(&cut.display().to_string()), "{e}");
+                } else {
+                    assert!(
+                        !path.to_string_lossy().ends_with(".glb"),
+                        "{}",
+                        cut.display()
+                    );
+                }
+            }
+        }
+    }
+}
