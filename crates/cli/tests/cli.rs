@@ -589,6 +589,58 @@ fn maya_scenes_render_their_cached_fluids_through_their_camera() {
     assert!(stderr(&o).contains("caches/fire.xml"), "{}", stderr(&o));
 }
 
+/// Every mesh file of the shared data renders on its own, framed, and `nimbus info` lists its
+/// meshes; a transparent material says it is drawn opaque.
+#[test]
+fn every_shared_mesh_file_renders_on_its_own() {
+    let Some(data) = shared("every_shared_mesh_file_renders_on_its_own") else {
+        return;
+    };
+    let dir = scratch("shared_meshes");
+    let mut files = Vec::new();
+    let mut dirs = vec![data.join("mesh")];
+    while let Some(d) = dirs.pop() {
+        for entry in std::fs::read_dir(&d).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if nimbus_io::mesh::is_mesh_file(&path) {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    assert!(!files.is_empty(), "no mesh files under {}", data.display());
+    for file in files {
+        let info = nimbus(&["info", file.to_str().unwrap()]);
+        assert!(
+            info.status.success(),
+            "{}: {}",
+            file.display(),
+            stderr(&info)
+        );
+        let text = String::from_utf8(info.stdout).unwrap();
+        assert!(text.contains("\nmesh `"), "{}: {text}", file.display());
+        let out = dir.join(file.with_extension("png").file_name().unwrap());
+        let o = nimbus(&[
+            "render",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "64x48",
+        ]);
+        assert!(o.status.success(), "{}: {}", file.display(), stderr(&o));
+        let image = nimbus_io::image::read(&out).unwrap();
+        // framed: the middle pixel is on the model, opaque
+        let middle = image.pixel(32, 24);
+        assert!(middle[3] > 0.99, "{}: {middle:?}", file.display());
+        if text.contains("transparent: drawn opaque") {
+            assert!(stderr(&o).contains("drawn opaque"), "{}", stderr(&o));
+        }
+    }
+}
+
 #[test]
 fn every_shared_maya_scene_loads_and_renders_or_warns() {
     let Some(data) = shared("every_shared_maya_scene_loads_and_renders_or_warns") else {

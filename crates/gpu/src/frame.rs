@@ -97,6 +97,9 @@ impl<'g> Prepared<'g> {
         if n > MAX_CONTAINERS {
             return Err(Error::TooManyContainers(n, MAX_CONTAINERS));
         }
+        if !scene.meshes.is_empty() {
+            return Err(Error::Unsupported("meshes"));
+        }
         checked(gpu, || {
             let clock = std::time::Instant::now();
             let atlas = Uploaded::new(gpu, scene)?;
@@ -137,7 +140,10 @@ impl<'g> Prepared<'g> {
         let output = (scene.render.width, scene.render.height);
         let layout = crate::layout::Layout::new(scene);
         let shadow_inputs = crate::layout::shadow_inputs(&layout, scene);
-        if output != self.output || !self.atlas.rewrite(gpu, scene, layout) {
+        if output != self.output
+            || !scene.meshes.is_empty()
+            || !self.atlas.rewrite(gpu, scene, layout)
+        {
             return Ok(false);
         }
         checked(gpu, || {
@@ -251,13 +257,14 @@ fn passes(
     Ok((march, upsample, compile))
 }
 
-/// Whether `scene` renders as its background alone: no container, or none that can hold
-/// extinction anywhere (an all-zero grid): nothing to upload, compile or march.
+/// Whether `scene` renders as its background alone: no mesh and no container, or none that can
+/// hold extinction anywhere (an all-zero grid): nothing to upload, compile or march.
 pub fn renders_empty(scene: &Scene) -> bool {
-    scene
-        .containers
-        .iter()
-        .all(|c| Occupancy::new(c, c.shading.render_interpolator).holds_nothing())
+    scene.meshes.is_empty()
+        && scene
+            .containers
+            .iter()
+            .all(|c| Occupancy::new(c, c.shading.render_interpolator).holds_nothing())
 }
 
 /// The image of a scene that renders empty: its background, alpha 0.

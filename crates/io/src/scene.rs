@@ -76,11 +76,31 @@ fn grid_file_scene(path: &Path) -> Input {
     }
 }
 
-/// Opens `path`: a `.toml` scene file, a `.ma` Maya scene, or a grid file (`.vdb`, `.xml`) as a
-/// one-container scene.
+/// A mesh file as a scene of its meshes, framed by the camera like a grid file.
+fn mesh_file_scene(path: &Path) -> Input {
+    let mesh = nimbus_scene::scene::MeshSpec {
+        file: Some(
+            path.file_name()
+                .map(PathBuf::from)
+                .unwrap_or_else(|| path.to_owned()),
+        ),
+        ..Default::default()
+    };
+    Input::Scene {
+        file: SceneFile {
+            meshes: vec![mesh],
+            ..SceneFile::default()
+        },
+        path: path.to_owned(),
+    }
+}
+
+/// Opens `path`: a `.toml` scene file, a `.ma` Maya scene, a grid file (`.vdb`, `.xml`) as a
+/// one-container scene, or a mesh file (`.gltf`, `.glb`, `.obj`) as a scene of its meshes.
 pub fn open(path: &Path) -> Result<Input, SceneError> {
     match extension(path).as_deref() {
         Some("vdb" | "xml") => Ok(grid_file_scene(path)),
+        Some("gltf" | "glb" | "obj") => Ok(mesh_file_scene(path)),
         Some("ma") => {
             let invalid = |message: String| SceneError::Invalid {
                 path: path.to_owned(),
@@ -99,7 +119,7 @@ pub fn open(path: &Path) -> Result<Input, SceneError> {
             path: path.to_owned(),
             message:
                 "unknown input kind: nimbus renders scene files (.toml), OpenVDB files (.vdb), \
-                 Maya nCaches (.xml) and Maya ASCII scenes (.ma)"
+                 Maya nCaches (.xml), Maya ASCII scenes (.ma) and meshes (.gltf, .glb, .obj)"
                     .into(),
         }),
     }

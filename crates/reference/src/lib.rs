@@ -8,6 +8,7 @@
 
 mod march;
 mod sampler;
+mod surface;
 mod volume;
 
 pub use march::ShadowRays;
@@ -76,6 +77,7 @@ pub fn render_samples(
     let integrator = Integrator {
         params: volumes.iter().map(|v| v.params).collect(),
         volumes,
+        surfaces: crate::surface::Surfaces::new(&scene.meshes),
         lights: scene
             .lights
             .iter()

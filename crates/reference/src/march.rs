@@ -10,10 +10,12 @@
 //! samples per pixel both converge to the same image.
 
 use crate::sampler::Sampler;
+use crate::surface::{Hit, Surfaces};
 use crate::volume::{Sample, Volume};
 use glam::Vec3;
 use nimbus_scene::camera::Ray;
 use nimbus_scene::light::{Incident, Light, LightKind};
+use nimbus_scene::mesh::{SurfaceLight, shade};
 use nimbus_scene::params::{self, ContainerParams, flags};
 use nimbus_scene::shading::{T_MIN, integration_step};
 
@@ -62,10 +64,11 @@ fn slab(o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32)> {
 }
 
 /// The scene as the integrator sees it.
-#[derive(Debug)]
 pub struct Integrator<'a> {
     /// The containers.
     pub volumes: Vec<Volume<'a>>,
+    /// The meshes, where the scene has any: a camera ray stops at the nearest one.
+    pub surfaces: Option<Surfaces<'a>>,
     /// The scene's lights, resolved once through [`nimbus_scene::params::LightParams`] (as the GPU reads them) and
     /// turned back into the model type for the exact per-sample evaluation.
     pub lights: Vec<Light>,
@@ -107,10 +110,80 @@ impl Integrator<'_> {
         }
     }
 
-    /// Marches `ray`: the gathered colour and the transmittance per channel.
+    /// Traces `ray`: the gathered colour and the transmittance per channel. Where it meets a
+    /// surface the march stops there and the surface's radiance is added behind the fluid
+    /// (I = C + T·I_surface, the paper's eq. 4); the surface is opaque, so nothing is left to
+    /// see past it (transmittance 0).
     pub fn trace(
         &self,
         ray: &Ray,
+        sampler: &mut Sampler,
+        jitter: bool,
+        scratch: &mut Scratch,
+    ) -> (Vec3, Vec3) {
+        let hit = self
+            .surfaces
+            .as_ref()
+            .and_then(|s| s.hit(ray.origin, ray.direction, ray.t_far));
+        let Some(hit) = hit else {
+            return self.march(ray, None, sampler, jitter, scratch);
+        };
+        let clipped = Ray {
+            t_far: hit.t,
+            ..*ray
+        };
+        let (c, t) = self.march(&clipped, Some(hit.t), sampler, jitter, scratch);
+        (
+            c + t * self.surface_radiance(ray, &hit, sampler, jitter),
+            Vec3::ZERO,
+        )
+    }
+
+    /// The radiance a surface hit sends back along `ray`: its material lit by every light, each
+    /// through the fluids that cast shadows (where the light casts shadows), exactly.
+    fn surface_radiance(&self, ray: &Ray, hit: &Hit, sampler: &mut Sampler, jitter: bool) -> Vec3 {
+        let Some(surfaces) = &self.surfaces else {
+            return Vec3::ZERO;
+        };
+        let material = &surfaces.meshes()[hit.mesh].material;
+        let point = ray.origin + hit.t * ray.direction;
+        let lights = self.lights.iter().map(|light| {
+            let incident = light.incident(point);
+            if light.kind == LightKind::Ambient {
+                return SurfaceLight {
+                    radiance: incident.radiance,
+                    to_light: None,
+                };
+            }
+            let shadow = if light.shadows && incident.radiance.max_element() > 0.0 {
+                self.transmittance_toward(
+                    point,
+                    incident.to_light,
+                    incident.distance,
+                    |caster| self.params[caster].has(flags::CASTS_SHADOWS),
+                    sampler,
+                    jitter,
+                )
+            } else {
+                Vec3::ONE
+            };
+            SurfaceLight {
+                radiance: incident.radiance * shadow,
+                to_light: Some(incident.to_light),
+            }
+        });
+        let lights: Vec<SurfaceLight> = lights.collect();
+        shade(material, hit.normal, -ray.direction, lights)
+    }
+
+    /// Marches `ray` through the containers: the gathered colour and the transmittance. With
+    /// `surface`, the march ends there exactly: the step that would cross it is cut to the
+    /// stretch before it (sampled at that stretch's middle), so a surface inside a fluid sees
+    /// just the fluid in front of it.
+    fn march(
+        &self,
+        ray: &Ray,
+        surface: Option<f32>,
         sampler: &mut Sampler,
         jitter: bool,
         scratch: &mut Scratch,
@@ -132,24 +205,32 @@ impl Integrator<'_> {
             / self.step_scale;
         let t_end = spans.iter().map(|s| s.t1).fold(f32::NEG_INFINITY, f32::max);
         let offset = if jitter { sampler.uniform() } else { 0.5 };
-        let mut t = spans.iter().map(|s| s.t0).fold(f32::INFINITY, f32::min) + offset * delta;
+        let t_start = spans.iter().map(|s| s.t0).fold(f32::INFINITY, f32::min);
+        let mut t = t_start + offset * delta;
+        // the stretch of the step that reaches the surface: [its start, the surface]
+        let cut = |t: f32| -> Option<(f32, f32)> {
+            let s = surface?;
+            let a = (t - offset * delta).max(t_start);
+            (t + (1.0 - offset) * delta > s && a < s).then_some((0.5 * (a + s), s - a))
+        };
 
-        while t < t_end {
+        while t < t_end || cut(t).is_some() {
+            let (t_step, delta_step) = cut(t).unwrap_or((t, delta));
             // Skip empty space (between containers, and bricks that hold no extinction: the
             // GPU's skipping, exact), staying on the step lattice, so the work a ray costs is
             // bounded by what it crosses that can hold extinction.
             let mut occupied = false;
             let mut next = f32::INFINITY;
             for s in spans {
-                if s.t0 <= t && t < s.t1 {
+                if s.t0 <= t_step && t_step < s.t1 {
                     let v = &self.volumes[s.volume];
-                    let u = s.origin_u + t * s.dir_u;
+                    let u = s.origin_u + t_step * s.dir_u;
                     if v.may_hold(u) {
                         occupied = true;
                         break;
                     }
                     next = next.min(v.brick_exit(s.origin_u, s.dir_u, u));
-                } else if t < s.t0 {
+                } else if t_step < s.t0 {
                     next = next.min(s.t0);
                 }
             }
@@ -163,8 +244,8 @@ impl Integrator<'_> {
             // Gather every container's extinction (per world unit) here.
             here.clear();
             let mut sigma_total = Vec3::ZERO;
-            for s in spans.iter().filter(|s| s.t0 <= t && t < s.t1) {
-                let sample = self.volumes[s.volume].sample(s.origin_u + t * s.dir_u);
+            for s in spans.iter().filter(|s| s.t0 <= t_step && t_step < s.t1) {
+                let sample = self.volumes[s.volume].sample(s.origin_u + t_step * s.dir_u);
                 if sample.sigma != Vec3::ZERO {
                     let sigma_world = sample.sigma * s.k;
                     sigma_total += sigma_world;
@@ -172,8 +253,8 @@ impl Integrator<'_> {
                 }
             }
             if !here.is_empty() {
-                let (weight, behind) = integration_step(t_acc, sigma_total, delta);
-                let point = ray.origin + t * ray.direction;
+                let (weight, behind) = integration_step(t_acc, sigma_total, delta_step);
+                let point = ray.origin + t_step * ray.direction;
                 for &(volume, sigma_world, sample) in here.iter() {
                     // this container's share of the step's absorbed light: t_acc·(1 − T_i)·σ_c/σ
                     let share = Vec3::select(
@@ -192,6 +273,9 @@ impl Integrator<'_> {
                 if t_acc.max_element() < T_MIN {
                     break;
                 }
+            }
+            if delta_step < delta {
+                break;
             }
             t += delta;
         }
@@ -310,14 +394,35 @@ impl Integrator<'_> {
                 (i.to_light, i.distance)
             }
         };
+        self.transmittance_toward(
+            c.point,
+            to_light,
+            distance,
+            |caster| self.casts(caster, c.volume, c.light),
+            sampler,
+            jitter,
+        )
+    }
+
+    /// Transmittance from `point` along `to_light` for `distance` through every container
+    /// `casts` names, extinction scaled by each caster's shadow_scale.
+    fn transmittance_toward(
+        &self,
+        point: Vec3,
+        to_light: Vec3,
+        distance: f32,
+        casts: impl Fn(usize) -> bool,
+        sampler: &mut Sampler,
+        jitter: bool,
+    ) -> Vec3 {
         let mut tau = Vec3::ZERO;
         let tau_max = -SHADOW_T_MIN.ln();
         for (caster, v) in self.volumes.iter().enumerate() {
-            if !self.casts(caster, c.volume, c.light) {
+            if !casts(caster) {
                 continue;
             }
             let m = v.params.texture_from_world;
-            let (o, d) = (m.transform_point3(c.point), m.transform_vector3(to_light));
+            let (o, d) = (m.transform_point3(point), m.transform_vector3(to_light));
             let Some((s0, s1)) = slab(o, d, distance) else {
                 continue;
             };

@@ -401,3 +401,83 @@ fn self_shadowing_needs_no_shadow_flag_on_the_light_but_other_fluids_do() {
     let expected = (-0.5f32).exp() * (1.0 - (-0.001f32).exp());
     assert!((p[0] / expected - 1.0).abs() < 0.01, "{p:?} vs {expected}");
 }
+
+/// A square of side 2 at depth z, facing +Z, in `material`.
+fn plane(z: f32, material: nimbus_scene::mesh::Material) -> nimbus_scene::mesh::Mesh {
+    let p = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec3::new(x, y, z));
+    nimbus_scene::mesh::Mesh::new(
+        "plane".into(),
+        p.to_vec(),
+        None,
+        vec![[0, 1, 2], [0, 2, 3]],
+        material,
+    )
+    .unwrap()
+}
+
+#[test]
+fn an_opaque_plane_behind_a_slab_is_seen_through_it() {
+    // the slab: σ = 1 per unit over d = 0.5, emitting E; the plane behind it (z = −1), colour
+    // 0.6, diffuse 1, lit head-on by a directional light of 2 that the slab does not shadow
+    let mut c = slab(1.0, 0.5, 0.5);
+    let e = Vec3::new(0.3, 0.2, 0.1);
+    c.shading.incandescence_input = Input::Constant;
+    c.shading.incandescence = Ramp::constant(e);
+    let material = nimbus_scene::mesh::Material {
+        color: Vec3::splat(0.6),
+        diffuse: 1.0,
+        ..Default::default()
+    };
+    let light = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::NEG_Z,
+        intensity: 2.0,
+        shadows: false,
+        ..Light::default()
+    };
+    let mut s = scene(vec![c], vec![light], [0.0; 3]);
+    s.meshes.push(plane(-1.0, material));
+    let p = centre(&exact(&s));
+    let t = (-0.5f32).exp();
+    for ch in 0..3 {
+        let expected = e[ch] * (1.0 - t) + t * 0.6 * 2.0;
+        assert!(
+            (p[ch] - expected).abs() < SLAB_TOLERANCE,
+            "{p:?} vs {expected}"
+        );
+    }
+    // opaque: alpha 1, the background hidden
+    assert_eq!(p[3], 1.0);
+    // with the light's shadows on, the slab (which casts by default) dims the plane by e^−0.5
+    let mut shadowed = s.clone();
+    shadowed.lights[0].shadows = true;
+    let p = centre(&exact(&shadowed));
+    let expected = e[0] * (1.0 - t) + t * t * 0.6 * 2.0;
+    assert!(
+        (p[0] - expected).abs() < SLAB_TOLERANCE,
+        "{p:?} vs {expected}"
+    );
+}
+
+#[test]
+fn a_surface_inside_a_fluid_cuts_the_march_at_the_surface() {
+    // the plane at z = 0.1 inside a slab spanning z in [−0.25, 0.25]: only 0.15 of fluid lies in
+    // front of it; the plane is black and emits nothing, so the pixel is the slab's emission over
+    // the 0.15 in front (σ = 1): E·(1 − e^−0.15)
+    let mut c = slab(1.0, 0.5, 0.5);
+    let e = Vec3::new(0.3, 0.2, 0.1);
+    c.shading.incandescence_input = Input::Constant;
+    c.shading.incandescence = Ramp::constant(e);
+    let black = nimbus_scene::mesh::Material {
+        color: Vec3::ZERO,
+        ..Default::default()
+    };
+    let mut s = scene(vec![c], vec![], [0.0; 3]);
+    s.meshes.push(plane(0.1, black));
+    let p = centre(&exact(&s));
+    let expected = e[0] * (1.0 - (-0.15f32).exp());
+    assert!(
+        (p[0] - expected).abs() < SLAB_TOLERANCE,
+        "{p:?} vs {expected}"
+    );
+}

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 /// Arguments of `nimbus info`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// An OpenVDB file (.vdb), a Maya nCache description (.xml), a Maya ASCII scene (.ma) or a
-    /// scene file (.toml).
+    /// An OpenVDB file (.vdb), a Maya nCache description (.xml), a Maya ASCII scene (.ma), a
+    /// scene file (.toml) or a mesh file (.gltf, .glb, .obj).
     #[arg(required_unless_present = "gpu")]
     input: Option<PathBuf>,
     /// Print the GPU adapter nimbus renders on: name, backend, type, driver, limits, features.
@@ -91,11 +91,11 @@ pub fn run(args: Args) -> Result<()> {
         };
         text += &match nimbus_io::scene::extension(input).as_deref() {
             Some("vdb") => vdb_info(&file),
-            Some("toml") => scene_info(&file),
+            Some("toml" | "gltf" | "glb" | "obj") => scene_info(&file),
             Some("xml") => ncache_info(&file),
             Some("ma") => maya_info(&file),
             _ => bail!(
-                "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache), .ma and .toml)",
+                "{}: unknown file kind (nimbus info reads .vdb, .xml (Maya nCache), .ma, .toml, .gltf, .glb and .obj)",
                 input.display()
             ),
         }?;
@@ -197,9 +197,10 @@ fn scene_info(args: &File) -> Result<String> {
     )?;
     say!(
         out,
-        "{}: {} container(s), {} light(s), {}x{} at {} spp",
+        "{}: {} container(s), {} mesh(es), {} light(s), {}x{} at {} spp",
         args.input.display(),
         scene.containers.len(),
+        scene.meshes.len(),
         scene.lights.len(),
         scene.render.width,
         scene.render.height,
@@ -220,6 +221,28 @@ fn scene_info(args: &File) -> Result<String> {
             d.z,
             c.step_local()
         );
+    }
+    for m in &scene.meshes {
+        let material = &m.material;
+        say!(
+            out,
+            "mesh `{}`: {} triangles, {} vertices, material `{}` (colour {:?}, specular {:?}, shininess {}{})",
+            m.name,
+            m.triangles.len(),
+            m.positions.len(),
+            material.name,
+            material.color.to_array(),
+            material.specular.to_array(),
+            material.shininess,
+            if material.transparent {
+                ", transparent: drawn opaque"
+            } else {
+                ""
+            }
+        );
+    }
+    for warning in &scene.warnings {
+        say!(out, "warning: {warning}");
     }
     for l in &scene.lights {
         say!(

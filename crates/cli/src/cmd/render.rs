@@ -189,6 +189,11 @@ pub fn run(args: Args) -> Result<()> {
             .resolve(frame, &overrides, &loader)
             .with_context(|| format!("frame {frame}"))?;
         scene.render.jitter = !args.no_jitter;
+        if frame == frames.first {
+            for warning in &scene.warnings {
+                bar.suspend(|| eprintln!("warning: {warning}"));
+            }
+        }
         let spp = scene.render.spp.max(1);
         let start = Instant::now();
         let on = |e: &dyn std::fmt::Display| match engine.gpu() {

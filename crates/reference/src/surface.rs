@@ -1,0 +1,92 @@
+//! The scene's meshes as the reference sees them: every triangle in one BVH (obvhs's compressed
+//! wide BVH), exact ray–triangle hits (nimbus_scene::mesh::intersect), the interpolated normal.
+
+use glam::Vec3;
+use nimbus_scene::mesh::{Mesh, intersect};
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::{Ray, RayHit};
+use obvhs::triangle::Triangle;
+
+/// Where a ray meets a surface.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    /// Distance along the ray.
+    pub t: f32,
+    /// Which mesh.
+    pub mesh: usize,
+    /// Its unit shading normal there (not yet turned toward the ray).
+    pub normal: Vec3,
+}
+
+/// Every triangle of a scene, ready for rays.
+pub struct Surfaces<'a> {
+    meshes: &'a [Mesh],
+    /// (mesh, triangle) of each BVH primitive.
+    primitives: Vec<(u32, u32)>,
+    triangles: Vec<Triangle>,
+    bvh: CwBvh,
+}
+
+impl<'a> Surfaces<'a> {
+    /// The BVH of `meshes`' triangles; None without any.
+    pub fn new(meshes: &'a [Mesh]) -> Option<Self> {
+        let mut primitives = Vec::new();
+        let mut triangles = Vec::new();
+        for (m, mesh) in meshes.iter().enumerate() {
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                let [a, b, c] = tri.map(|i| mesh.positions[i as usize].into());
+                primitives.push((m as u32, t as u32));
+                triangles.push(Triangle {
+                    v0: a,
+                    v1: b,
+                    v2: c,
+                });
+            }
+        }
+        if triangles.is_empty() {
+            return None;
+        }
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+            &triangles,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        Some(Self {
+            meshes,
+            primitives,
+            triangles,
+            bvh,
+        })
+    }
+
+    fn corners(&self, primitive: usize) -> [Vec3; 3] {
+        let t = &self.triangles[primitive];
+        [t.v0, t.v1, t.v2].map(Vec3::from)
+    }
+
+    /// The nearest surface along `origin + t·dir` for t in (0, t_max).
+    pub fn hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
+        let ray = Ray::new(origin.into(), dir.into(), 0.0, t_max);
+        let mut hit = RayHit::none();
+        let found = self.bvh.ray_traverse(ray, &mut hit, |_, id| {
+            let p = self.bvh.primitive_indices[id] as usize;
+            intersect(self.corners(p), origin, dir, 0.0, t_max).map_or(f32::INFINITY, |h| h.0)
+        });
+        if !found {
+            return None;
+        }
+        let p = self.bvh.primitive_indices[hit.primitive_id as usize] as usize;
+        let (t, b1, b2) = intersect(self.corners(p), origin, dir, 0.0, t_max)?;
+        let (mesh, triangle) = self.primitives[p];
+        Some(Hit {
+            t,
+            mesh: mesh as usize,
+            normal: self.meshes[mesh as usize].normal_at(triangle as usize, b1, b2),
+        })
+    }
+
+    /// The meshes.
+    pub fn meshes(&self) -> &[Mesh] {
+        self.meshes
+    }
+}
