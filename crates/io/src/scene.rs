@@ -511,7 +511,10 @@ mod tests {
 
     #[test]
     fn unknown_input_kind_is_an_error() {
-        let e = open(Path::new("x.obj")).unwrap_err().to_string();
-        assert!(e.contains("x.obj") && e.contains(".vdb"), "{e}");
+        let e = open(Path::new("x.fbx")).unwrap_err().to_string();
+        assert!(
+            e.contains("x.fbx") && e.contains(".vdb") && e.contains(".glb"),
+            "{e}"
+        );
     }
 }
