@@ -268,6 +268,12 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
     render.seed = overrides.seed.unwrap_or(0);
     render.frame = frame;
     let aspect = f64::from(render.width) / f64::from(render.height);
+    let meshes: Vec<_> = maya
+        .meshes
+        .iter()
+        .filter(|m| m.visible)
+        .map(|m| m.mesh.clone())
+        .collect();
     let camera = match &overrides.camera {
         Some(name) => {
             let found = maya
@@ -286,8 +292,12 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
             Some(c) => c.camera.clone(),
             None => {
                 let mut camera = nimbus_scene::camera::Camera::default();
-                camera.world_from_view =
-                    nimbus_scene::scene::frame_containers(&mut camera, &containers, &[], aspect);
+                camera.world_from_view = nimbus_scene::scene::frame_containers(
+                    &mut camera,
+                    &containers,
+                    &meshes,
+                    aspect,
+                );
                 camera
             }
         },
@@ -301,13 +311,25 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
     if lights.is_empty() {
         lights.push(nimbus_scene::scene::key_light(&camera));
     }
+    let warnings = meshes
+        .iter()
+        .filter(|m| m.material.transparent)
+        .map(|m| {
+            format!(
+                "{}: mesh `{}`: material `{}` is transparent; drawn opaque",
+                path.display(),
+                m.name,
+                m.material.name
+            )
+        })
+        .collect();
     Ok(Scene {
         containers,
-        meshes: Vec::new(),
+        meshes,
         lights,
         camera,
         render,
-        warnings: Vec::new(),
+        warnings,
     })
 }
 

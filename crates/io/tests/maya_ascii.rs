@@ -1355,3 +1355,100 @@ fn maya_texture_defaults_are_the_models() {
         Some(nimbus_scene::texture::Texture::default())
     );
 }
+
+/// A unit cube as Maya writes it: eight vertices, twelve edges, six four-sided faces given by
+/// their edges (a negative edge −(e + 1) walked backwards), under a moved transform, with a
+/// blinn through a shading group.
+const CUBE: &str = r#"//Maya ASCII 2020 scene
+requires maya "2020";
+currentUnit -l centimeter -a degree -t film;
+createNode transform -n "box";
+	setAttr ".t" -type "double3" 0 2 0 ;
+createNode mesh -n "boxShape" -p "box";
+	setAttr -s 8 ".vt[0:7]"  -0.5 -0.5 0.5 0.5 -0.5 0.5 -0.5 0.5 0.5 0.5 0.5 0.5 -0.5 0.5 -0.5 0.5 0.5 -0.5
+		 -0.5 -0.5 -0.5 0.5 -0.5 -0.5;
+	setAttr -s 12 ".ed[0:11]"  0 1 0 2 3 0 4 5 0 6 7 0 0 2 0 1 3 0 2 4 0
+		 3 5 0 4 6 0 5 7 0 6 0 0 7 1 0;
+	setAttr -s 6 -ch 24 ".fc[0:5]" -type "polyFaces" 
+		f 4 0 5 -2 -5
+		mu 0 4 0 1 3 2
+		f 4 1 7 -3 -7
+		mu 0 4 2 3 5 4
+		f 4 2 9 -4 -9
+		mu 0 4 4 5 7 6
+		f 4 3 11 -1 -11
+		mu 0 4 6 7 9 8
+		f 4 -12 -10 -8 -6
+		mu 0 4 1 10 11 3
+		f 4 10 4 6 8
+		mu 0 4 12 0 2 13;
+createNode blinn -n "shiny";
+	setAttr ".c" -type "float3" 0.2 0.4 0.6 ;
+	setAttr ".sc" -type "float3" 0.3 0.3 0.3 ;
+createNode shadingEngine -n "shinySG";
+connectAttr "shiny.oc" "shinySG.ss";
+connectAttr "boxShape.iog" "shinySG.dsm" -na;
+"#;
+
+#[test]
+fn polygon_meshes_are_read_with_their_materials() {
+    let scene = parse(CUBE);
+    assert_eq!(scene.meshes.len(), 1);
+    let m = &scene.meshes[0];
+    assert!(m.visible);
+    assert_eq!(m.mesh.triangles.len(), 12);
+    assert_eq!(m.mesh.material.name, "shiny");
+    assert!((m.mesh.material.color - glam::Vec3::new(0.2, 0.4, 0.6)).length() < 1e-6);
+    assert!((m.mesh.material.specular - glam::Vec3::splat(0.3)).length() < 1e-6);
+    // every edge hard: faceted, each face's normal its own; placed by its transform
+    let (lo, hi) = m.mesh.bounds().unwrap();
+    assert!(
+        (lo - glam::Vec3::new(-0.5, 1.5, -0.5)).length() < 1e-6,
+        "{lo}"
+    );
+    assert!(
+        (hi - glam::Vec3::new(0.5, 2.5, 0.5)).length() < 1e-6,
+        "{hi}"
+    );
+    for (t, tri) in m.mesh.triangles.iter().enumerate() {
+        let face = m.mesh.face_normal(t);
+        for &v in tri {
+            assert!((m.mesh.normals[v as usize] - face).length() < 1e-5);
+        }
+        // outward: the normal points away from the cube's centre
+        let centre = tri
+            .iter()
+            .map(|&v| m.mesh.positions[v as usize])
+            .sum::<glam::Vec3>()
+            / 3.0;
+        assert!(face.dot(centre - glam::Vec3::new(0.0, 2.0, 0.0)) > 0.0);
+    }
+    // and the scene draws it, framed
+    let file = std::env::temp_dir().join(format!("nimbus-cube-{}.ma", std::process::id()));
+    std::fs::write(&file, CUBE).unwrap();
+    let input = nimbus_io::scene::open(&file).unwrap();
+    let scene = input
+        .resolve(1, &Default::default(), &Default::default())
+        .unwrap();
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(scene.meshes.len(), 1);
+}
+
+#[test]
+fn broken_polygon_meshes_are_reported_not_read() {
+    // a face naming an edge that is not there, and a vertex range far past its values
+    let bad_edge = CUBE.replace("f 4 10 4 6 8", "f 4 10 4 6 80");
+    let scene = parse(&bad_edge);
+    assert!(scene.meshes.is_empty());
+    let r = scene
+        .report
+        .iter()
+        .find(|r| r.node == "boxShape")
+        .expect("a report line for the mesh");
+    assert!(r.reason.contains("edge 80"), "{}", r.reason);
+    let huge = CUBE.replace(".vt[0:7]", ".vt[0:4000000000]");
+    let scene = parse(&huge);
+    assert!(scene.meshes.is_empty());
+    let r = scene.report.iter().find(|r| r.node == "boxShape").unwrap();
+    assert!(r.reason.contains("values for"), "{}", r.reason);
+}

@@ -75,6 +75,9 @@ pub struct Args {
     /// No jitter: pixel centres and fixed march offsets, for sample-for-sample comparisons.
     #[arg(long)]
     no_jitter: bool,
+    /// Leave the scene's meshes out: the fluids alone (over the background).
+    #[arg(long)]
+    no_meshes: bool,
     /// GPU only: run the volume pass at this fraction of the image size (0.05–1) and upsample it.
     #[arg(long, default_value_t = 1.0)]
     fluid_scale: f32,
@@ -189,6 +192,11 @@ pub fn run(args: Args) -> Result<()> {
             .resolve(frame, &overrides, &loader)
             .with_context(|| format!("frame {frame}"))?;
         scene.render.jitter = !args.no_jitter;
+        if args.no_meshes {
+            scene.meshes.clear();
+            // every warning a scene carries is about its meshes
+            scene.warnings.clear();
+        }
         if frame == frames.first {
             for warning in &scene.warnings {
                 bar.suspend(|| eprintln!("warning: {warning}"));

@@ -29,6 +29,7 @@ mod lexer;
 mod nodes;
 mod report;
 
+pub use extract::MayaMesh;
 pub use fluid_types::*;
 pub use nodes::*;
 pub use report::*;
@@ -127,6 +128,8 @@ pub struct MayaScene {
     pub lights: Vec<MayaLight>,
     /// Every camera, in file order.
     pub cameras: Vec<MayaCamera>,
+    /// Every polygon mesh, in file order, in world space with its material.
+    pub meshes: Vec<MayaMesh>,
     /// The camera that renders: the first renderable camera other than Maya's default persp, top,
     /// front and side; else persp; else the first camera; `None` without cameras.
     pub render_camera: Option<usize>,

@@ -93,6 +93,10 @@ pub(crate) enum Kind {
     AnimCurve,
     /// `time` (`:time1`).
     Time,
+    /// `mesh`: a polygon mesh shape.
+    Mesh,
+    /// A surface material (`lambert`, `blinn`, `phong`, `phongE`, `surfaceShader`).
+    Material,
     /// Anything else (its transform attributes are kept in case it parents a shape).
     Other,
 }

@@ -81,6 +81,8 @@ pub(super) fn kind_of(type_name: &str) -> Kind {
         "cacheBlend" => Kind::CacheBlend,
         "animCurveTL" | "animCurveTA" | "animCurveTU" | "animCurveTT" => Kind::AnimCurve,
         "time" => Kind::Time,
+        "mesh" => Kind::Mesh,
+        "lambert" | "blinn" | "phong" | "phongE" | "surfaceShader" => Kind::Material,
         _ => Kind::Other,
     }
 }
@@ -91,7 +93,7 @@ pub(super) fn skip_reason(type_name: &str) -> &'static str {
         "fluidEmitter" | "pointEmitter" => "emitters only act in Maya's simulation",
         "fluidTexture2D" | "fluidTexture3D" => "fluid textures are not rendered by nimbus",
         "areaLight" | "volumeLight" => "light type not supported by nimbus",
-        "mesh" | "nurbsSurface" | "nurbsCurve" | "subdiv" | "nParticle" | "particle" => {
+        "nurbsSurface" | "nurbsCurve" | "subdiv" | "nParticle" | "particle" => {
             "geometry is not rendered by nimbus"
         }
         "expression" => "expressions are not evaluated",

@@ -23,6 +23,7 @@ mod fluid;
 mod fluid_attrs;
 mod grids;
 mod lights;
+mod mesh;
 mod ramp;
 mod transform;
 mod values;
@@ -32,6 +33,7 @@ use fluid::*;
 use fluid_attrs::*;
 use grids::*;
 use lights::*;
+pub use mesh::MayaMesh;
 use ramp::*;
 use transform::*;
 use values::*;
@@ -153,8 +155,13 @@ pub(crate) fn extract(path: &Path, mut raw: RawScene, time: Option<f64>) -> Maya
     let mut fluids = Vec::new();
     let mut lights = Vec::new();
     let mut cameras = Vec::new();
+    let mut meshes = Vec::new();
     for (index, node) in raw.nodes.iter().enumerate() {
         match node.kind {
+            Kind::Mesh => match x.mesh(index, node) {
+                Ok(m) => meshes.push(m),
+                Err(e) => x.push(node, node.line, "(mesh)", Status::NotParsed, e),
+            },
             Kind::Transform => transforms.push(x.transform(index, node)),
             Kind::Fluid => fluids.push(x.fluid(index, node)),
             Kind::Light(kind) => lights.push(x.light(index, node, kind)),
@@ -187,6 +194,7 @@ pub(crate) fn extract(path: &Path, mut raw: RawScene, time: Option<f64>) -> Maya
         transforms,
         lights,
         cameras,
+        meshes,
         render_camera,
         connections,
         report,
