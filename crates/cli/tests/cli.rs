@@ -676,8 +676,9 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
             "48x36",
         ]);
         assert!(o.status.success(), "{}: {}", file.display(), stderr(&o));
-        if !text.contains("\nfluid ") {
-            // a scene without fluids renders its background, and says so, naming the file
+        if !text.contains("\nfluid ") && !text.contains("\nmesh ") {
+            // a scene without fluids or meshes renders its background, and says so, naming the
+            // file
             assert!(
                 stderr(&o).contains("warning:")
                     && stderr(&o).contains(file.file_name().unwrap().to_str().unwrap())
@@ -685,6 +686,16 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
                 "{}: {}",
                 file.display(),
                 stderr(&o)
+            );
+            continue;
+        }
+        if !text.contains("\nfluid ") {
+            // meshes alone: drawn, opaque where they are
+            let image = nimbus_io::image::read(&out).unwrap();
+            assert!(
+                image.pixels.iter().any(|p| p[3] > 0.99),
+                "{}",
+                file.display()
             );
             continue;
         }

@@ -43,9 +43,11 @@ const CASES: &[(&str, f64, Mode)] = &[
     ("maya_ascii/Flame.ma", 60.0, Mode::NoJitter),
     ("maya_ascii/Swirl.ma", 60.0, Mode::NoJitter),
     ("maya_ascii/ocean_Destroyer.ma", 60.0, Mode::NoJitter),
+    // eight cubes, no fluid: the surfaces, whose silhouettes f32 hit tests on each side may put
+    // a pixel centre on either side of (53.1 dB)
     (
         "maya_ascii/mayausd_UsdExportDisplayColorTest.ma",
-        60.0,
+        50.0,
         Mode::NoJitter,
     ),
 ];
@@ -135,8 +137,6 @@ fn every_shared_file_renders_alike_on_gpu_and_reference() {
                 renderer.into(),
                 "--res".into(),
                 "160x120".into(),
-                // the fluids: the GPU does not draw meshes yet
-                "--no-meshes".into(),
                 "-o".into(),
                 out.to_str().unwrap().to_owned(),
             ];

@@ -143,16 +143,38 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let t_far = length(ray);
     let dir = ray / t_far;
 
-    var spans = scene_spans(origin, dir, t_far);
+    // the nearest surface ends the march (mirrors Integrator::trace)
+    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0));
+    if SURFACES {
+        hit = trace_surfaces(origin, dir, t_far);
+    }
+    let surface = SURFACES && hit.t < t_far;
+    var spans = scene_spans(origin, dir, min(t_far, hit.t));
     let extent = scene_extent(&spans);
     let t_end = extent.y;
     let delta = extent.z;
     var c_acc = vec3<f32>(0.0);
     var t_acc = vec3<f32>(1.0);
-    var t = extent.x + offset.z * delta;
-    for (var steps = 0u; t < t_end && steps < 1000000u; steps++) {
+    let t_start = extent.x;
+    var t = t_start + offset.z * delta;
+    for (var steps = 0u; steps < 1000000u; steps++) {
+        // the step that would cross the surface is cut to the stretch in front of it
+        var t_step = t;
+        var delta_step = delta;
+        var cut = false;
+        if surface {
+            let a = max(t - offset.z * delta, t_start);
+            if t + (1.0 - offset.z) * delta > hit.t && a < hit.t {
+                t_step = 0.5 * (a + hit.t);
+                delta_step = hit.t - a;
+                cut = true;
+            }
+        }
+        if !(t < t_end) && !cut {
+            break;
+        }
         var g = Gather(vec3<f32>(0.0), vec3<f32>(0.0), false, FAR);
-        scene_gather(&spans, t, origin + t * dir, &g);
+        scene_gather(&spans, t_step, origin + t_step * dir, &g);
         if !g.occupied {
             // nothing here can hold extinction: go to the next step where something may
             if g.next >= FAR {
@@ -162,7 +184,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             continue;
         }
         if any(g.sigma > vec3<f32>(0.0)) {
-            let step = integration_step(t_acc, g.sigma, delta);
+            let step = integration_step(t_acc, g.sigma, delta_step);
             let source = select(vec3<f32>(0.0), g.source / g.sigma, g.sigma > vec3<f32>(0.0));
             c_acc += step.weight * source;
             t_acc = step.behind;
@@ -170,7 +192,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 break;
             }
         }
+        if delta_step < delta {
+            break;
+        }
         t += delta;
+    }
+    if surface {
+        // opaque: the surface's radiance behind the fluid, nothing past it (I = C + T·I_s)
+        c_acc += t_acc * surface_radiance(hit, origin + hit.t * dir, -dir);
+        t_acc = vec3<f32>(0.0);
     }
     let rgb = c_acc + t_acc * frame.background;
     let value = vec4<f32>(rgb, 1.0 - (t_acc.x + t_acc.y + t_acc.z) / 3.0);

@@ -17,6 +17,12 @@ pub const RAMPS: u32 = 4;
 pub const SAMPLER: u32 = 5;
 /// The scene's values (scene_block::values): every pass that reads the volume.
 pub const VALUES: u32 = 9;
+/// The march's surfaces (crate::surfaces): the hierarchy's nodes.
+pub const SURFACE_NODES: u32 = 10;
+/// The march's surfaces: the triangles.
+pub const SURFACE_TRIANGLES: u32 = 11;
+/// The march's surfaces: the materials.
+pub const SURFACE_MATERIALS: u32 = 12;
 /// The light cache: read by the march, written by the light-cache pass.
 pub const LIGHT_CACHE: u32 = 6;
 /// The march's accumulation buffer.
@@ -39,7 +45,10 @@ pub const UPSAMPLE_SOURCE: u32 = 1;
 pub const UPSAMPLE_OUTPUT: u32 = 2;
 
 /// Every binding with its WGSL name, for the prelude.
-pub const ALL: [(&str, u32); 17] = [
+pub const ALL: [(&str, u32); 20] = [
+    ("SURFACE_NODES", SURFACE_NODES),
+    ("SURFACE_TRIANGLES", SURFACE_TRIANGLES),
+    ("SURFACE_MATERIALS", SURFACE_MATERIALS),
     ("VALUES", VALUES),
     ("UNIFORM", UNIFORM),
     ("BRICKS", BRICKS),

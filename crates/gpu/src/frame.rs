@@ -97,9 +97,6 @@ impl<'g> Prepared<'g> {
         if n > MAX_CONTAINERS {
             return Err(Error::TooManyContainers(n, MAX_CONTAINERS));
         }
-        if !scene.meshes.is_empty() {
-            return Err(Error::Unsupported("meshes"));
-        }
         checked(gpu, || {
             let clock = std::time::Instant::now();
             let atlas = Uploaded::new(gpu, scene)?;

@@ -48,6 +48,8 @@ pub(crate) struct Layout {
     pub diffusion: Vec<f32>,
     /// Per container, the cells of its light cache layers ([`crate::cache_rules::cells`]).
     pub cache_cells: Vec<UVec3>,
+    /// Whether the scene has meshes (the march then traces them: crate::surfaces).
+    pub has_meshes: bool,
 }
 
 impl Layout {
@@ -157,6 +159,7 @@ impl Layout {
             .map(|(c, p)| crate::cache_rules::dense(c, p))
             .collect();
         Self {
+            has_meshes: scene.meshes.iter().any(|m| !m.triangles.is_empty()),
             dense,
             cache_cells: containers
                 .iter()
@@ -184,9 +187,9 @@ pub(crate) fn light_entries(up: &Layout) -> usize {
     up.lights.len().max(1)
 }
 
-/// The scene's values buffer (`SceneValues` in WGSL): every container's record, texture and three
-/// ramp forms, then every light, in WGSL's uniform layout.
-pub(crate) fn values(up: &Layout) -> Vec<u8> {
+/// Every container's record, texture and three ramp forms, then every light, in WGSL's uniform
+/// layout.
+fn values_unpadded(up: &Layout) -> Vec<u8> {
     let mut out = Vec::new();
     for p in &up.params {
         record::pack(p, &mut out);
@@ -205,6 +208,23 @@ pub(crate) fn values(up: &Layout) -> Vec<u8> {
     if up.lights.is_empty() {
         record::pack(&<LightParams as bytemuck::Zeroable>::zeroed(), &mut out);
     }
+    out
+}
+
+/// The scene's values buffer (`SceneValues` in WGSL), with room for at least one container
+/// (WGSL has no empty arrays; a scene of meshes alone has no container).
+pub(crate) fn values(up: &Layout) -> Vec<u8> {
+    if !up.params.is_empty() {
+        return values_unpadded(up);
+    }
+    let mut out = Vec::new();
+    record::pack(&<ContainerParams as bytemuck::Zeroable>::zeroed(), &mut out);
+    record::pack(&TextureParams::default(), &mut out);
+    for _ in 0..3 {
+        record::pack(&RampForm::default(), &mut out);
+    }
+    // with no container, the unpadded values are the lights alone
+    out.extend(values_unpadded(up));
     out
 }
 

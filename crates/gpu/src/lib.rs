@@ -24,6 +24,7 @@ pub mod plan;
 pub mod scene_block;
 pub mod shaders;
 pub mod shadow;
+mod surfaces;
 pub mod testing;
 mod upsample;
 

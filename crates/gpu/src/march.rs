@@ -32,6 +32,7 @@ pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
         shaders::SAMPLE,
         &scene_block::constants(up),
         &scene_block::glue(up, layers),
+        &crate::surfaces::source(up, up.has_meshes),
         shaders::MARCH,
     ]
     .concat()
@@ -131,19 +132,29 @@ impl MarchPass {
                 limit: gpu.limits.max_storage_buffer_binding_size,
             });
         }
-        let entries = pass_layout_entries([
-            wgpu::BindGroupLayoutEntry {
-                binding: bindings::LIGHT_CACHE,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D3,
-                    multisampled: false,
+        let entries = pass_layout_entries(
+            [
+                wgpu::BindGroupLayoutEntry {
+                    binding: bindings::LIGHT_CACHE,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D3,
+                        multisampled: false,
+                    },
+                    count: None,
                 },
-                count: None,
-            },
-            storage_entry(bindings::ACCUMULATION, false),
-        ]);
+                storage_entry(bindings::ACCUMULATION, false),
+            ]
+            .into_iter()
+            .chain(
+                up.layout
+                    .has_meshes
+                    .then(crate::surfaces::layout_entries)
+                    .into_iter()
+                    .flatten(),
+            ),
+        );
         let compile = std::time::Instant::now();
         let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);
         let pipeline = program.pipeline(device, "main", &[]);
@@ -166,6 +177,22 @@ impl MarchPass {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let surfaces = if up.layout.has_meshes {
+            crate::surfaces::build(&scene.meshes)
+        } else {
+            None
+        };
+        let surface_buffers: Vec<wgpu::Buffer> = surfaces
+            .iter()
+            .flat_map(|s| [&s.nodes, &s.triangles, &s.materials])
+            .map(|bytes| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("march surfaces"),
+                    contents: bytes,
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+            })
+            .collect();
         let all = up.bind_entries(
             &uniform,
             [
@@ -177,7 +204,21 @@ impl MarchPass {
                     binding: bindings::ACCUMULATION,
                     resource: accumulation.as_entire_binding(),
                 },
-            ],
+            ]
+            .into_iter()
+            .chain(
+                [
+                    bindings::SURFACE_NODES,
+                    bindings::SURFACE_TRIANGLES,
+                    bindings::SURFACE_MATERIALS,
+                ]
+                .into_iter()
+                .zip(&surface_buffers)
+                .map(|(binding, buffer)| wgpu::BindGroupEntry {
+                    binding,
+                    resource: buffer.as_entire_binding(),
+                }),
+            ),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("march"),

@@ -624,3 +624,118 @@ fn shadow_diffusion_softens_shadows() {
     assert!(d.max_abs > 0.01, "shadow_diffusion changed nothing: {d:?}");
     assert!(d.psnr > 25.0, "shadow_diffusion changed too much: {d:?}");
 }
+
+/// A quad of side `size` at height y, facing up (two triangles), in `material`.
+fn floor(y: f32, size: f32, material: nimbus_scene::mesh::Material) -> nimbus_scene::mesh::Mesh {
+    let h = 0.5 * size;
+    let p = [(-h, -h), (h, -h), (h, h), (-h, h)].map(|(x, z)| glam::Vec3::new(x, y, z));
+    nimbus_scene::mesh::Mesh::new(
+        "floor".into(),
+        p.to_vec(),
+        None,
+        vec![[0, 2, 1], [0, 3, 2]],
+        material,
+    )
+    .unwrap()
+}
+
+/// A box from `lo` to `hi`, faceted (every face its own vertices).
+fn cube(
+    lo: glam::Vec3,
+    hi: glam::Vec3,
+    material: nimbus_scene::mesh::Material,
+) -> nimbus_scene::mesh::Mesh {
+    let corner = |i: u32| {
+        glam::Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    };
+    let faces = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    for f in faces {
+        let base = positions.len() as u32;
+        positions.extend(f.map(corner));
+        triangles.push([base, base + 1, base + 2]);
+        triangles.push([base, base + 2, base + 3]);
+    }
+    nimbus_scene::mesh::Mesh::new("cube".into(), positions, None, triangles, material).unwrap()
+}
+
+/// Meshes and fluids together, GPU against the reference without jitter: smoke over a floor it
+/// shadows, a box half inside the smoke (the march cut at its faces), a box inside fire, the
+/// camera inside the smoke looking at a wall. Each its own floor a few dB under its measure.
+#[test]
+fn meshes_with_fluids_agree_with_the_reference() {
+    let Some(gpu) = testing::device("meshes_with_fluids_agree_with_the_reference") else {
+        return;
+    };
+    use nimbus_scene::mesh::Material;
+    let grey = Material {
+        color: glam::Vec3::new(0.6, 0.6, 0.55),
+        diffuse: 1.0,
+        ..Material::default()
+    };
+    let shiny = Material {
+        color: glam::Vec3::new(0.7, 0.2, 0.1),
+        diffuse: 0.8,
+        specular: glam::Vec3::splat(0.5),
+        shininess: 30.0,
+        ..Material::default()
+    };
+    let mut cases = Vec::new();
+    let mut smoke = scene("mesh smoke floor", LIGHTS_SHADOWED);
+    smoke.meshes.push(floor(-0.55, 3.0, grey.clone()));
+    smoke.meshes.push(cube(
+        glam::Vec3::new(0.1, -0.55, 0.1),
+        glam::Vec3::new(0.45, -0.1, 0.45),
+        shiny.clone(),
+    ));
+    cases.push(("mesh smoke floor", smoke, 44.0));
+    let mut fire = scene("mesh in fire", FIRE_SHADOWED);
+    fire.meshes.push(cube(
+        glam::Vec3::new(-0.15, -0.3, -0.15),
+        glam::Vec3::new(0.15, 0.0, 0.15),
+        grey.clone(),
+    ));
+    fire.meshes.push(floor(-0.5, 2.0, grey.clone()));
+    cases.push(("mesh in fire", fire, 54.0));
+    let mut inside = scene("mesh wall from inside", INSIDE);
+    let mut wall = floor(0.0, 4.0, shiny);
+    wall = wall.transformed(
+        glam::DMat4::from_translation(glam::DVec3::new(0.0, 0.0, -0.3))
+            * glam::DMat4::from_rotation_x(std::f64::consts::FRAC_PI_2),
+    );
+    inside.meshes.push(wall);
+    cases.push(("mesh wall from inside", inside, 60.0));
+    let mut failures = Vec::new();
+    for (name, scene, threshold) in cases {
+        let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+        // the surfaces are in the picture: opaque pixels, not all of one colour
+        let opaque = reference.pixels.iter().filter(|p| p[3] == 1.0).count();
+        assert!(
+            opaque > reference.pixels.len() / 10,
+            "{name}: only {opaque} opaque pixels"
+        );
+        let lit = reference
+            .pixels
+            .iter()
+            .filter(|p| p[3] == 1.0 && p[0] > 0.02)
+            .count();
+        assert!(
+            lit > opaque / 4,
+            "{name}: the surfaces are dark ({lit} of {opaque})"
+        );
+        failures.extend(compare(&gpu, name, &scene, &reference, threshold));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

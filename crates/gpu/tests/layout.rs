@@ -104,4 +104,19 @@ intensity = 0.2
     for (name, source) in nimbus_gpu::march::sources(&scene) {
         module(&name, &source);
     }
+    // and with a mesh: the march traces surfaces
+    let mut with_mesh = scene;
+    with_mesh.meshes.push(
+        nimbus_scene::mesh::Mesh::new(
+            "tri".into(),
+            vec![glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Y],
+            None,
+            vec![[0, 1, 2]],
+            Default::default(),
+        )
+        .unwrap(),
+    );
+    for (name, source) in nimbus_gpu::march::sources(&with_mesh) {
+        module(&name, &source);
+    }
 }

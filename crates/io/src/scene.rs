@@ -193,10 +193,11 @@ impl Input {
                         _ => None,
                     })
                     .collect();
-                if !maya.fluids.iter().any(|f| f.visible) {
+                if !maya.fluids.iter().any(|f| f.visible) && !maya.meshes.iter().any(|m| m.visible)
+                {
                     warnings.push(format!(
-                        "{}: the scene holds no visible fluid, the only thing nimbus renders \
-                         from it; the image is the background",
+                        "{}: the scene holds no visible fluid or polygon mesh, the only things \
+                         nimbus renders from it; the image is the background",
                         maya.path.display()
                     ));
                 }

@@ -345,7 +345,7 @@ fn maya_info(args: &File) -> Result<String> {
     let scene = maya_ascii::read(&args.input)?;
     say!(
         out,
-        "{}: Maya ASCII{}, units {} / {}, {} fluid(s), {} light(s), {} camera(s)",
+        "{}: Maya ASCII{}, units {} / {}, {} fluid(s), {} mesh(es), {} light(s), {} camera(s)",
         args.input.display(),
         scene
             .maya_version
@@ -355,6 +355,7 @@ fn maya_info(args: &File) -> Result<String> {
         scene.linear_unit,
         scene.angle_unit,
         scene.fluids.len(),
+        scene.meshes.len(),
         scene.lights.len(),
         scene.cameras.len()
     );
@@ -424,6 +425,23 @@ fn maya_info(args: &File) -> Result<String> {
                 on.join(", ")
             );
         }
+    }
+    for m in &scene.meshes {
+        let material = &m.mesh.material;
+        say!(
+            out,
+            "mesh        {}{}: {} triangles, material `{}` (colour {:?}){}",
+            m.name,
+            if m.visible { "" } else { ", hidden" },
+            m.mesh.triangles.len(),
+            material.name,
+            material.color.to_array(),
+            if material.transparent {
+                ", transparent: drawn opaque"
+            } else {
+                ""
+            }
+        );
     }
     for l in &scene.lights {
         say!(
