@@ -28,13 +28,23 @@ pub struct Loaded {
 
 /// Reads every mesh of `path` (by its extension: `.gltf`, `.glb`, `.obj`).
 pub fn read(path: &Path) -> Result<Loaded, Error> {
+    let bytes = std::fs::read(path).map_err(|e| Error {
+        path: path.to_owned(),
+        message: format!("cannot read the file: {e}"),
+    })?;
+    parse(path, &bytes)
+}
+
+/// The meshes of `bytes`, the contents of `path` (its extension says the format; the files it
+/// names, buffers and material libraries, are read beside it).
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Loaded, Error> {
     let fail = |message: String| Error {
         path: path.to_owned(),
         message,
     };
     let loaded = match crate::scene::extension(path).as_deref() {
-        Some("gltf" | "glb") => read_gltf(path).map_err(fail)?,
-        Some("obj") => read_obj(path).map_err(fail)?,
+        Some("gltf" | "glb") => read_gltf(path, bytes).map_err(fail)?,
+        Some("obj") => read_obj(path, bytes).map_err(fail)?,
         _ => {
             return Err(fail(
                 "not a mesh file (nimbus reads .gltf, .glb and .obj)".into(),
@@ -55,15 +65,19 @@ pub fn is_mesh_file(path: &Path) -> bool {
     )
 }
 
-fn read_obj(path: &Path) -> Result<Loaded, String> {
+fn read_obj(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
         ignore_points: true,
         ignore_lines: true,
     };
+    let base = path.parent().unwrap_or(Path::new("."));
     let (models, materials) =
-        tobj::load_obj(path, &options).map_err(|e| format!("not a valid OBJ file: {e}"))?;
+        tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |mtl| {
+            tobj::load_mtl(base.join(mtl))
+        })
+        .map_err(|e| format!("not a valid OBJ file: {e}"))?;
     let mut warnings = Vec::new();
     let materials: Vec<Material> = match materials {
         Ok(m) => m.iter().map(obj_material).collect(),
@@ -148,9 +162,8 @@ fn parse3(s: &str) -> Option<Vec3> {
     (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
 }
 
-fn read_gltf(path: &Path) -> Result<Loaded, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))?;
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| format!("not a valid glTF file: {e}"))?;
+fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| format!("not a valid glTF file: {e}"))?;
     let base = path.parent().unwrap_or(Path::new("."));
     // every buffer's bytes, each checked against its declared length
     let mut buffers = Vec::new();
