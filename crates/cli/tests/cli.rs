@@ -67,7 +67,21 @@ fn example(name: &str) -> String {
 #[test]
 fn every_example_renders() {
     let dir = scratch("every_example_renders");
-    for name in ["s1-smoke", "s1a-emission", "fire", "smoke-plume"] {
+    // every folder of examples/ with a scene.toml, whatever it holds
+    let root = std::path::Path::new(&example("fire"))
+        .parent()
+        .and_then(|p| p.parent())
+        .unwrap()
+        .to_owned();
+    let mut names: Vec<String> = std::fs::read_dir(&root)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().join("scene.toml").is_file())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 5, "{names:?}");
+    for name in &names {
         let out = dir.join(format!("{name}.png"));
         let o = nimbus(&[
             "render",

@@ -43,9 +43,6 @@ pub enum Error {
         /// What the machine has available.
         available: u64,
     },
-    /// The scene holds something the GPU path does not draw yet.
-    #[error("the GPU renderer does not draw {0} yet (the CPU reference does)")]
-    Unsupported(&'static str),
     /// The device was lost, ran out of memory or a readback failed.
     #[error("the GPU failed: {0}")]
     Device(String),

@@ -163,7 +163,46 @@ fn parse3(s: &str) -> Option<Vec3> {
 }
 
 fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| format!("not a valid glTF file: {e}"))?;
+    // the GLB header's declared length, checked before the gltf crate subtracts from it
+    if let Some(header) = bytes.strip_prefix(b"glTF") {
+        let length = header
+            .get(4..8)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .ok_or("a GLB header cut short")?;
+        if length < 12 || length > bytes.len() {
+            return Err(format!(
+                "its GLB header declares {length} bytes; the file has {}",
+                bytes.len()
+            ));
+        }
+    }
+    let raw = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| format!("not a valid glTF file: {e}"))?;
+    // the gltf crate's validation indexes a primitive's POSITION accessor before checking it
+    // (found by the fuzzer): every accessor a primitive names is checked first
+    let json = raw.document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let named = primitive
+                .attributes
+                .values()
+                .chain(primitive.indices.iter());
+            if let Some(bad) = named
+                .map(|i| i.value())
+                .find(|&i| i >= json.accessors.len())
+            {
+                return Err(format!(
+                    "not a valid glTF file: mesh {m} primitive {p} names accessor {bad} of {}",
+                    json.accessors.len()
+                ));
+            }
+        }
+    }
+    let gltf = gltf::Gltf {
+        document: gltf::Document::from_json(raw.document.into_json())
+            .map_err(|e| format!("not a valid glTF file: {e}"))?,
+        blob: raw.blob,
+    };
     let base = path.parent().unwrap_or(Path::new("."));
     // every buffer's bytes, each checked against its declared length
     let mut buffers = Vec::new();
@@ -254,11 +293,33 @@ fn read_primitive(
         // points and lines have no surface
         return Ok((Vec::new(), None, Vec::new()));
     }
-    for (_, accessor) in primitive.attributes() {
+    use gltf::accessor::{DataType, Dimensions};
+    use gltf::mesh::Semantic;
+    for (semantic, accessor) in primitive.attributes() {
         check_accessor(&accessor, buffers, name)?;
+        let vec3 =
+            accessor.data_type() == DataType::F32 && accessor.dimensions() == Dimensions::Vec3;
+        if matches!(semantic, Semantic::Positions | Semantic::Normals) && !vec3 {
+            return Err(format!(
+                "{name}: {semantic:?} is {:?} {:?}, not float VEC3",
+                accessor.data_type(),
+                accessor.dimensions()
+            ));
+        }
     }
     if let Some(indices) = primitive.indices() {
         check_accessor(&indices, buffers, name)?;
+        let integer = matches!(
+            indices.data_type(),
+            DataType::U8 | DataType::U16 | DataType::U32
+        );
+        if !integer || indices.dimensions() != Dimensions::Scalar {
+            return Err(format!(
+                "{name}: its indices are {:?} {:?}, not unsigned integer SCALAR",
+                indices.data_type(),
+                indices.dimensions()
+            ));
+        }
     }
     let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
     let positions: Vec<Vec3> = reader

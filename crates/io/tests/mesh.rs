@@ -128,6 +128,30 @@ fn broken_mesh_files_are_errors_naming_the_file() {
     std::fs::write(&good, gltf_with(3, 2)).unwrap();
     assert_eq!(mesh::read(&good).unwrap().meshes[0].triangles.len(), 1);
 
+    // float indices (the gltf crate's reader reaches `unreachable!` on them: found by the fuzzer)
+    let float_indices = temp("float-indices.gltf");
+    std::fs::write(
+        &float_indices,
+        gltf_with(3, 2).replace(
+            r#""componentType":5123,"count":3"#,
+            r#""componentType":5126,"count":1"#,
+        ),
+    )
+    .unwrap();
+    let e = error(&float_indices);
+    assert!(e.contains("not unsigned integer SCALAR"), "{e}");
+
+    // a POSITION naming an accessor that is not there (the gltf crate's validation indexes it:
+    // found by the fuzzer)
+    let accessor = temp("accessor.gltf");
+    std::fs::write(
+        &accessor,
+        gltf_with(3, 2).replace(r#""POSITION":0"#, r#""POSITION":7"#),
+    )
+    .unwrap();
+    let e = error(&accessor);
+    assert!(e.contains("names accessor 7 of 2"), "{e}");
+
     let index = temp("index.gltf");
     std::fs::write(&index, gltf_with(3, 9)).unwrap();
     let e = error(&index);
@@ -157,6 +181,12 @@ fn broken_mesh_files_are_errors_naming_the_file() {
     let not = temp("text.glb");
     std::fs::write(&not, b"glTF\x02\x00\x00\x00\xff\xff\xff\x7f").unwrap();
     error(&not);
+    // a GLB header declaring less than its own 12 bytes (found by the fuzzer: the gltf crate
+    // subtracts without checking)
+    let short = temp("short.glb");
+    std::fs::write(&short, b"glTF\x02\x00\x00\x00\x02\x00\x00\x00JSON{}").unwrap();
+    let e = error(&short);
+    assert!(e.contains("GLB header declares 2 bytes"), "{e}");
 
     if let Some(data) = common::shared("broken_mesh_files_are_errors_naming_the_file") {
         // every real file cut short
