@@ -275,12 +275,20 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
         .filter(|m| m.visible)
         .map(|m| m.mesh.clone())
         .collect();
+    let chosen = match &overrides.camera {
+        Some(name) => maya
+            .cameras
+            .iter()
+            .find(|c| c.name == *name || c.transform == *name),
+        None => maya.camera(),
+    };
+    // the render camera's backgroundColor is the render's background
+    if let Some(c) = chosen {
+        render.background = c.background;
+    }
     let camera = match &overrides.camera {
         Some(name) => {
-            let found = maya
-                .cameras
-                .iter()
-                .find(|c| c.name == *name || c.transform == *name);
+            let found = chosen;
             found.map(|c| c.camera.clone()).ok_or_else(|| {
                 let names: Vec<&str> = maya.cameras.iter().map(|c| c.transform.as_str()).collect();
                 invalid(format!(

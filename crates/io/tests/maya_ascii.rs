@@ -1452,3 +1452,39 @@ fn broken_polygon_meshes_are_reported_not_read() {
     let r = scene.report.iter().find(|r| r.node == "boxShape").unwrap();
     assert!(r.reason.contains("values for"), "{}", r.reason);
 }
+
+#[test]
+fn the_render_cameras_background_colour_is_the_background() {
+    let text = r#"//Maya ASCII 2020 scene
+requires maya "2020";
+createNode transform -n "shotCam";
+	setAttr ".t" -type "double3" 0 0 10 ;
+createNode camera -n "shotCamShape" -p "shotCam";
+	setAttr ".col" -type "float3" 0.2 0.3 0.4 ;
+createNode transform -n "otherCam";
+createNode camera -n "otherCamShape" -p "otherCam";
+	setAttr ".rnd" no;
+"#;
+    let scene = parse(text);
+    let shot = scene
+        .cameras
+        .iter()
+        .find(|c| c.name == "shotCamShape")
+        .unwrap();
+    assert_eq!(shot.background, [0.2, 0.3, 0.4]);
+    let file = std::env::temp_dir().join(format!("nimbus-bg-{}.ma", std::process::id()));
+    std::fs::write(&file, text).unwrap();
+    let input = nimbus_io::scene::open(&file).unwrap();
+    let resolved = input
+        .resolve(1, &Default::default(), &Default::default())
+        .unwrap();
+    assert_eq!(resolved.render.background, [0.2, 0.3, 0.4]);
+    // through the other camera, its own (default black) background
+    let other = nimbus_io::scene::Overrides {
+        camera: Some("otherCam".into()),
+        ..Default::default()
+    };
+    let resolved = input.resolve(1, &other, &Default::default()).unwrap();
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(resolved.render.background, [0.0; 3]);
+}

@@ -125,6 +125,9 @@ pub struct MayaCamera {
     pub camera: Camera,
     /// `renderable` (`rnd`, default on).
     pub renderable: bool,
+    /// `backgroundColor` (`col`, default black): the render's background through this camera
+    /// (alpha stays 0 where nothing is in front of it).
+    pub background: [f32; 3],
     /// One of Maya's default cameras (persp, top, front, side).
     pub default_camera: bool,
 }

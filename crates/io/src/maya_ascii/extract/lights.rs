@@ -80,6 +80,7 @@ impl LightBuilder {
 // Cameras.
 
 pub(super) struct CameraBuilder {
+    pub(super) background: [f32; 3],
     pub(super) camera: Camera,
     pub(super) renderable: bool,
 }
@@ -89,6 +90,7 @@ impl Default for CameraBuilder {
         Self {
             camera: Camera::default(),
             renderable: true,
+            background: [0.0; 3],
         }
     }
 }
@@ -147,7 +149,13 @@ impl CameraBuilder {
                 return ignored("render output names are not used");
             }
             "col" | "backgroundColor" => {
-                return ignored("background colour is not read (the render settings decide)");
+                let v = attr::exactly(set, 3)?;
+                if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                    return Err(format!(
+                        "backgroundColor {v:?} must be finite and not negative"
+                    ));
+                }
+                self.background = [v[0] as f32, v[1] as f32, v[2] as f32];
             }
             "lsr" | "lensSqueezeRatio" | "cs" | "cameraScale" | "ffo" | "filmFitOffset"
             | "ptsc" | "postScale" | "pre" | "preScale" | "ct" | "filmTranslate" => {

@@ -602,6 +602,7 @@ impl<'a> Extractor<'a> {
                 ..c.camera
             },
             renderable: c.renderable,
+            background: c.background,
         }
     }
 }
