@@ -36,38 +36,57 @@ fn intersect_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, o: vec3<f32>, d:
     return miss;
 }
 
-// Whether the ray o + t·d (inverse direction inv) meets the box before t_max.
-fn meets_box(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> bool {
+// Where the ray o + t·d (inverse direction inv) enters the box, or FAR where it misses it
+// before t_max.
+fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> f32 {
     let a = (lo - o) * inv;
     let b = (hi - o) * inv;
     let near = max(max(min(a.x, b.x), min(a.y, b.y)), min(a.z, b.z));
     let far = min(min(max(a.x, b.x), max(a.y, b.y)), max(a.z, b.z));
-    return near <= far && far > 0.0 && near < t_max;
+    return select(FAR, max(near, 0.0), near <= far && far > 0.0 && near < t_max);
 }
 
-// The nearest surface along o + t·d for t in (0, t_max).
+// The nearest surface along o + t·d for t in (0, t_max): the hierarchy walked near child first,
+// a child skipped once the nearest hit so far is in front of it.
 fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
     var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0));
     var best = t_max;
     var best_b = vec2<f32>(0.0);
     var best_tri = 0u;
     let inv = 1.0 / select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
-    var stack: array<u32, 64>;
-    var top = 1u;
-    stack[0] = 0u;
+    // (node, its entry distance) pairs; the root first
+    var stack: array<vec2<f32>, 32>;
+    var top = 0u;
+    let root = surface_nodes[0];
+    let root_entry = box_entry(root.lo, root.hi, o, inv, best);
+    if root_entry < FAR {
+        stack[0] = vec2<f32>(0.0, root_entry);
+        top = 1u;
+    }
     for (var guard = 0u; top > 0u && guard < 1000000u; guard++) {
         top -= 1u;
-        let index = stack[top];
-        let node = surface_nodes[index];
-        if !meets_box(node.lo, node.hi, o, inv, best) {
+        let entry = stack[top];
+        if entry.y >= best {
             continue;
         }
+        let index = u32(entry.x);
+        let node = surface_nodes[index];
         if node.count == 0u {
-            // the right child, then the left (it follows its parent): the left is popped first
-            if top + 2u <= 64u {
-                stack[top] = node.first;
-                stack[top + 1u] = index + 1u;
-                top += 2u;
+            // both children (the left follows its parent), the nearer popped first
+            let left = surface_nodes[index + 1u];
+            let right = surface_nodes[node.first];
+            let tl = box_entry(left.lo, left.hi, o, inv, best);
+            let tr = box_entry(right.lo, right.hi, o, inv, best);
+            let near_first = tl <= tr;
+            let far_pair = select(vec2<f32>(f32(index + 1u), tl), vec2<f32>(f32(node.first), tr), near_first);
+            let near_pair = select(vec2<f32>(f32(node.first), tr), vec2<f32>(f32(index + 1u), tl), near_first);
+            if far_pair.y < FAR && top < 32u {
+                stack[top] = far_pair;
+                top += 1u;
+            }
+            if near_pair.y < FAR && top < 32u {
+                stack[top] = near_pair;
+                top += 1u;
             }
             continue;
         }

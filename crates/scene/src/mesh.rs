@@ -158,6 +158,44 @@ impl Mesh {
     }
 }
 
+/// A sphere of `rings` × `segments` quads (two triangles each, the poles' fans included), smooth
+/// normals: a mesh of 2·rings·segments triangles for tests and benchmarks.
+pub fn uv_sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, material: Material) -> Mesh {
+    let (rings, segments) = (rings.max(2), segments.max(3));
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
+            positions.push(centre + radius * n);
+            normals.push(n);
+        }
+    }
+    let row = segments + 1;
+    let mut triangles = Vec::new();
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b) = (r * row + s, r * row + s + 1);
+            let (c, d) = (a + row, b + row);
+            triangles.push([a, c, b]);
+            triangles.push([b, c, d]);
+        }
+    }
+    Mesh {
+        name: "sphere".into(),
+        positions,
+        normals,
+        triangles,
+        material,
+    }
+}
+
 fn face_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
     let mut sum = vec![Vec3::ZERO; positions.len()];
     for t in triangles {

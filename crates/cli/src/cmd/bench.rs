@@ -50,7 +50,9 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_value = "1,16,64")]
     spp: Vec<u32>,
     /// Which scenes (s1a, s1b, fire, s1b-perlin4: S1b with a 4-octave Perlin texture on
-    /// opacity), comma-separated.
+    /// opacity; sphere-10k, sphere-1m: a sphere mesh of 10,000 or 1,000,000 triangles in S1b's
+    /// camera and light, no fluid; s1b-sphere-12k: S1b with a 12,000-triangle sphere half inside
+    /// it), comma-separated.
     #[arg(
         long,
         value_delimiter = ',',
@@ -128,7 +130,8 @@ pub fn run(args: Args) -> Result<()> {
     let scenes = SCENES
         .iter()
         .map(|&(name, text, mitsuba)| (name, text, mitsuba))
-        .chain([("s1b-perlin4", textured.as_str(), false)]);
+        .chain([("s1b-perlin4", textured.as_str(), false)])
+        .chain(MESH_SCENES.iter().map(|&name| (name, SCENES[1].1, false)));
     for (name, text, against_mitsuba) in scenes {
         if !args.scenes.iter().any(|s| s == name) {
             continue;
@@ -139,7 +142,9 @@ pub fn run(args: Args) -> Result<()> {
         let scene_at = |spp: u32| -> Result<nimbus_scene::scene::Scene> {
             let mut f = file.clone();
             f.render.spp = spp.max(1);
-            Ok(f.resolve(path, &nimbus_io::scene::FileLoader::default())?)
+            let mut scene = f.resolve(path, &nimbus_io::scene::FileLoader::default())?;
+            with_meshes(name, &mut scene);
+            Ok(scene)
         };
         let truth = ground_truth(&args, name, &scene_at(args.ground_truth_spp)?)?;
         let mitsuba_rmse = |image: &Image| match (&mitsuba, against_mitsuba) {
@@ -217,6 +222,33 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The mesh scenes: S1b's camera and light with a sphere mesh.
+const MESH_SCENES: [&str; 3] = ["sphere-10k", "sphere-1m", "s1b-sphere-12k"];
+
+/// Puts the named scene's sphere in `scene` (and, without fluid, takes S1b's container out).
+fn with_meshes(name: &str, scene: &mut nimbus_scene::scene::Scene) {
+    use nimbus_scene::mesh::{Material, uv_sphere};
+    let material = Material {
+        color: glam::Vec3::new(0.7, 0.5, 0.3),
+        diffuse: 0.9,
+        specular: glam::Vec3::splat(0.3),
+        shininess: 40.0,
+        ..Material::default()
+    };
+    let (rings, segments, centre, radius, fluid) = match name {
+        "sphere-10k" => (50, 100, glam::Vec3::ZERO, 0.4, false),
+        "sphere-1m" => (500, 1000, glam::Vec3::ZERO, 0.4, false),
+        "s1b-sphere-12k" => (60, 100, glam::Vec3::new(0.3, -0.2, 0.2), 0.3, true),
+        _ => return,
+    };
+    scene
+        .meshes
+        .push(uv_sphere(centre, radius, rings, segments, material));
+    if !fluid {
+        scene.containers.clear();
+    }
 }
 
 /// What a viewer's slider costs: the colour and incandescence ramps and every light made 10 %
