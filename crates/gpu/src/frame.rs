@@ -129,18 +129,16 @@ impl<'g> Prepared<'g> {
     /// makes: a ramp, a colour, a bias, a light, a texture amplitude, the camera): its values are
     /// written over the old ones, the light cache is filled again where the edit changes what it
     /// is made from (not for a colour, a light's colour or the camera), and the samples start
-    /// over. Where the edit changes only values this compiles nothing (the shaders' text is the
-    /// same and [`Gpu::program`] has them). False, and nothing changed, where the edit moves the
-    /// atlas (containers, lights, which grids are read): prepare it anew.
+    /// over; the meshes' buffers (their hierarchy, triangles and materials) are built again from
+    /// `scene`. Where the edit changes only values this compiles nothing (the shaders' text is
+    /// the same and [`Gpu::program`] has them). False, and nothing changed, where the edit moves
+    /// the atlas (containers, lights, which grids are read): prepare it anew.
     pub fn edit_values(&mut self, scene: &Scene) -> Result<bool, Error> {
         let gpu = self.gpu;
         let output = (scene.render.width, scene.render.height);
         let layout = crate::layout::Layout::new(scene);
         let shadow_inputs = crate::layout::shadow_inputs(&layout, scene);
-        if output != self.output
-            || !scene.meshes.is_empty()
-            || !self.atlas.rewrite(gpu, scene, layout)
-        {
+        if output != self.output || !self.atlas.rewrite(gpu, scene, layout) {
             return Ok(false);
         }
         checked(gpu, || {

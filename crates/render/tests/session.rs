@@ -244,6 +244,36 @@ fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
         last = image;
     }
 
+    // with a mesh: its material and its place are values too
+    let sphere = |colour: glam::Vec3, x: f32| {
+        nimbus_scene::mesh::uv_sphere(
+            glam::Vec3::new(x, -0.1, 0.1),
+            0.2,
+            12,
+            24,
+            nimbus_scene::mesh::Material {
+                color: colour,
+                ..Default::default()
+            },
+        )
+    };
+    edited.meshes = vec![sphere(glam::Vec3::new(0.8, 0.2, 0.1), 0.2)];
+    session.set_scene(edited.clone()).unwrap();
+    session.add_samples(2, &|_| {}).unwrap();
+    let with_mesh = gpu.compiles();
+    for (colour, x) in [
+        (glam::Vec3::new(0.1, 0.3, 0.9), 0.2),
+        (glam::Vec3::ONE, -0.1),
+    ] {
+        edited.meshes = vec![sphere(colour, x)];
+        session.set_scene(edited.clone()).unwrap();
+        session.add_samples(2, &|_| {}).unwrap();
+        assert_eq!(gpu.compiles(), with_mesh, "a mesh edit compiled something");
+        let fresh = render(&engine, &edited, &options).unwrap();
+        assert!(max_difference(&session.image().unwrap(), &fresh.image) < 1e-6);
+    }
+    edited.meshes.clear();
+
     // a structural edit (another input for the colour ramp) compiles, and still draws right
     edited.containers[0].shading.color_input = nimbus_scene::shading::Input::Density;
     session.set_scene(edited.clone()).unwrap();
