@@ -182,6 +182,22 @@ impl MarchPass {
         } else {
             None
         };
+        if let Some(s) = &surfaces {
+            let limit = gpu.limits.max_storage_buffer_binding_size;
+            let largest = [&s.nodes, &s.triangles, &s.materials]
+                .iter()
+                .map(|b| b.len() as u64)
+                .max()
+                .unwrap_or(0);
+            if largest > limit {
+                let triangles: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
+                return Err(Error::OutOfMemory {
+                    what: format!("the {triangles} triangles of the scene's meshes"),
+                    bytes: largest,
+                    limit,
+                });
+            }
+        }
         let surface_buffers: Vec<wgpu::Buffer> = surfaces
             .iter()
             .flat_map(|s| [&s.nodes, &s.triangles, &s.materials])
