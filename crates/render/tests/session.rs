@@ -282,3 +282,45 @@ fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
     let fresh = render(&engine, &edited, &options).unwrap();
     assert!(max_difference(&session.image().unwrap(), &fresh.image) < 1e-6);
 }
+
+#[test]
+fn a_mesh_over_the_gpus_buffer_limit_falls_back_naming_its_triangles() {
+    let (engine, _) = match Engine::new(Renderer::Auto) {
+        Ok(e) if e.0.gpu().is_some() => e,
+        _ => {
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "NO GPU ADAPTER: skipped the mesh limit test"
+            );
+            return;
+        }
+    };
+    let limit = engine.gpu().unwrap().limits.max_storage_buffer_binding_size;
+    // 96 bytes a triangle on the GPU: just past the limit
+    let triangles = limit / 96 + 1;
+    let segments = 1000u32;
+    let rings = (triangles / (2 * u64::from(segments)) + 1) as u32;
+    if u64::from(rings) * u64::from(segments) > 4_000_000 {
+        // an adapter with a much larger limit: the case needs too much memory to build here
+        return;
+    }
+    let mut scene = smoke(1);
+    scene.render.width = 8;
+    scene.render.height = 6;
+    scene.render.spp = 1;
+    scene.meshes.push(nimbus_scene::mesh::uv_sphere(
+        glam::Vec3::ZERO,
+        0.3,
+        rings,
+        segments,
+        Default::default(),
+    ));
+    let r = render(&engine, &scene, &RenderOptions::default()).unwrap();
+    assert_eq!(r.renderer, Renderer::Reference);
+    let notice = r.notice.unwrap();
+    assert!(
+        notice.contains("triangles of the scene's meshes"),
+        "{notice}"
+    );
+}
