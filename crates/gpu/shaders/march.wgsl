@@ -29,6 +29,14 @@ struct Gather {
     next: f32,
 }
 
+// Where a camera ray meets its nearest surface (shaders/surface.wgsl; t = FAR: none), the mesh
+// and the unit shading normal there.
+struct SurfaceHit {
+    t: f32,
+    mesh: u32,
+    normal: vec3<f32>,
+}
+
 // The light l sends towards world point q, unshadowed (mirrors Light::incident).
 fn radiance(light: LightParams, q: vec3<f32>) -> vec3<f32> {
     switch light.kind {

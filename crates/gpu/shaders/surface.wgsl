@@ -1,12 +1,7 @@
 // Surfaces as the march sees them (docs/shading.md §surfaces), the twin of nimbus_scene::mesh:
 // the nearest triangle along a ray through the hierarchy nimbus_gpu::surfaces builds, and the
-// Lambert + Blinn–Phong model. After the records and bindings surfaces.rs emits.
-
-struct SurfaceHit {
-    t: f32,
-    mesh: u32,
-    normal: vec3<f32>,
-}
+// Lambert + Blinn–Phong model. After the records and bindings surfaces.rs emits; SurfaceHit is
+// march.wgsl's.
 
 // mirrors mesh::intersect (Möller–Trumbore, both faces): (t, b1, b2), t = FAR for a miss
 fn intersect_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec3<f32> {

@@ -252,6 +252,11 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
 pub(crate) fn toward(receiver: usize, light: LightRef) -> String {
     match light {
         LightRef::Builtin => format!("ToLight(C{receiver}().builtin_light_dir, FAR)"),
-        LightRef::Scene(j) => format!("toward(L{j}(), q)"),
+        LightRef::Scene(j) => toward_light(j),
     }
+}
+
+/// The WGSL `ToLight` from world point `q` towards scene light `j`.
+pub(crate) fn toward_light(j: usize) -> String {
+    format!("toward(L{j}(), q)")
 }

@@ -5,7 +5,6 @@
 
 use crate::bindings;
 use crate::layout::Layout;
-use crate::plan::LightRef;
 use glam::Vec3;
 use nimbus_scene::mesh::Mesh;
 use nimbus_scene::params::flags;
@@ -171,7 +170,7 @@ fn split(
 /// docs/shading.md §surfaces each through the fluids that cast shadows from it.
 pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     if !has_meshes {
-        return "const SURFACES: bool = false;\nstruct SurfaceHit {\n    t: f32,\n    mesh: u32,\n    normal: vec3<f32>,\n}\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0));\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
+        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0));\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
     }
     let mut s = String::from("const SURFACES: bool = true;\n");
     s.push_str(&record::wgsl(&BvhNode::default()));
@@ -202,7 +201,7 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         let _ = writeln!(
             s,
             "    {{\n        let to = {};\n        light_surface(&lit, m, n, to_eye, to.dir, radiance(L{j}(), q) * {shadow});\n    }}",
-            crate::scene_block::toward(0, LightRef::Scene(j))
+            crate::scene_block::toward_light(j)
         );
     }
     s.push_str("    return m.emission + m.color * lit.diffuse + m.specular * lit.specular;\n}\n");

@@ -58,11 +58,7 @@ pub struct Overrides {
 fn grid_file_scene(path: &Path) -> Input {
     let mut container = ContainerSpec {
         name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
-        file: Some(
-            path.file_name()
-                .map(PathBuf::from)
-                .unwrap_or_else(|| path.to_owned()),
-        ),
+        file: Some(file_name(path)),
         ..ContainerSpec::default()
     };
     container.shading.self_shadowing = true;
@@ -76,14 +72,17 @@ fn grid_file_scene(path: &Path) -> Input {
     }
 }
 
+/// `path`'s file name, as a scene wrapped around the file names it (relative to the file's folder).
+fn file_name(path: &Path) -> PathBuf {
+    path.file_name()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| path.to_owned())
+}
+
 /// A mesh file as a scene of its meshes, framed by the camera like a grid file.
 fn mesh_file_scene(path: &Path) -> Input {
     let mesh = nimbus_scene::scene::MeshSpec {
-        file: Some(
-            path.file_name()
-                .map(PathBuf::from)
-                .unwrap_or_else(|| path.to_owned()),
-        ),
+        file: Some(file_name(path)),
         ..Default::default()
     };
     Input::Scene {

@@ -214,8 +214,12 @@ impl Integrator<'_> {
             (t + (1.0 - offset) * delta > s && a < s).then_some((0.5 * (a + s), s - a))
         };
 
-        while t < t_end || cut(t).is_some() {
-            let (t_step, delta_step) = cut(t).unwrap_or((t, delta));
+        loop {
+            let stretch = cut(t);
+            if t >= t_end && stretch.is_none() {
+                break;
+            }
+            let (t_step, delta_step) = stretch.unwrap_or((t, delta));
             // Skip empty space (between containers, and bricks that hold no extinction: the
             // GPU's skipping, exact), staying on the step lattice, so the work a ray costs is
             // bounded by what it crosses that can hold extinction.

@@ -223,23 +223,7 @@ fn scene_info(args: &File) -> Result<String> {
         );
     }
     for m in &scene.meshes {
-        let material = &m.material;
-        say!(
-            out,
-            "mesh `{}`: {} triangles, {} vertices, material `{}` (colour {:?}, specular {:?}, shininess {}{})",
-            m.name,
-            m.triangles.len(),
-            m.positions.len(),
-            material.name,
-            material.color.to_array(),
-            material.specular.to_array(),
-            material.shininess,
-            if material.transparent {
-                ", transparent: drawn opaque"
-            } else {
-                ""
-            }
-        );
+        say!(out, "mesh `{}`: {}", m.name, describe_mesh(m));
     }
     for warning in &scene.warnings {
         say!(out, "warning: {warning}");
@@ -339,6 +323,25 @@ fn ncache_info(args: &File) -> Result<String> {
     Ok(out)
 }
 
+/// A mesh's triangles, vertices and material, for `nimbus info`.
+fn describe_mesh(m: &nimbus_scene::mesh::Mesh) -> String {
+    let material = &m.material;
+    format!(
+        "{} triangles, {} vertices, material `{}` (colour {:?}, specular {:?}, shininess {}{})",
+        m.triangles.len(),
+        m.positions.len(),
+        material.name,
+        material.color.to_array(),
+        material.specular.to_array(),
+        material.shininess,
+        if material.transparent {
+            ", transparent: drawn opaque"
+        } else {
+            ""
+        }
+    )
+}
+
 fn maya_info(args: &File) -> Result<String> {
     let mut out = String::new();
     use nimbus_io::maya_ascii::{self, Contents};
@@ -427,20 +430,12 @@ fn maya_info(args: &File) -> Result<String> {
         }
     }
     for m in &scene.meshes {
-        let material = &m.mesh.material;
+        let hidden = if m.visible { "" } else { ", hidden" };
         say!(
             out,
-            "mesh        {}{}: {} triangles, material `{}` (colour {:?}){}",
+            "mesh        {}{hidden}: {}",
             m.name,
-            if m.visible { "" } else { ", hidden" },
-            m.mesh.triangles.len(),
-            material.name,
-            material.color.to_array(),
-            if material.transparent {
-                ", transparent: drawn opaque"
-            } else {
-                ""
-            }
+            describe_mesh(&m.mesh)
         );
     }
     for l in &scene.lights {

@@ -112,19 +112,13 @@ impl MeshSpec {
         let Some(file) = &self.file else {
             return Err(fail("needs a `file` (.gltf, .glb or .obj)".into()));
         };
-        let transform = Transform {
-            translate: self.translate.unwrap_or([0.0; 3]),
-            rotate: self.rotate.unwrap_or([0.0; 3]),
-            rotate_order: self.rotate_order.unwrap_or_default(),
-            scale: self.scale.unwrap_or([1.0; 3]),
-        };
-        let values: Vec<f64> = [transform.translate, transform.rotate, transform.scale].concat();
-        check_finite(&values, "translate, rotate and scale").map_err(|m| fail(m.into()))?;
-        if transform.scale.contains(&0.0) {
-            return Err(fail(
-                format!("scale {:?} must be non-zero", transform.scale).into(),
-            ));
-        }
+        let transform = placement(self.translate, self.rotate, self.rotate_order, self.scale)
+            .map_err(|m| fail(m.into()))?;
+        check_finite(
+            &[transform.translate, transform.rotate].concat(),
+            "translate and rotate",
+        )
+        .map_err(|m| fail(m.into()))?;
         let m = &self.material;
         let colour = |v: Option<[f32; 3]>, what: &str| match v {
             Some(c) if c.iter().any(|x| !x.is_finite() || *x < 0.0) => Err(format!(
@@ -162,6 +156,29 @@ impl MeshSpec {
             .collect();
         Ok((meshes, warnings))
     }
+}
+
+/// A container's or mesh's transform from its keys (identity where absent); the scale must be
+/// finite and non-zero.
+fn placement(
+    translate: Option<[f64; 3]>,
+    rotate: Option<[f64; 3]>,
+    rotate_order: Option<RotateOrder>,
+    scale: Option<[f64; 3]>,
+) -> Result<Transform, String> {
+    let transform = Transform {
+        translate: translate.unwrap_or([0.0; 3]),
+        rotate: rotate.unwrap_or([0.0; 3]),
+        rotate_order: rotate_order.unwrap_or_default(),
+        scale: scale.unwrap_or([1.0; 3]),
+    };
+    if transform.scale.iter().any(|&v| v == 0.0 || !v.is_finite()) {
+        return Err(format!(
+            "scale {:?} must be finite and non-zero",
+            transform.scale
+        ));
+    }
+    Ok(transform)
 }
 
 pub(super) fn check_finite(values: &[f64], what: &str) -> Result<(), String> {
@@ -264,18 +281,8 @@ impl ContainerSpec {
         for check in checks {
             check.map_err(&fail)?;
         }
-        let transform = Transform {
-            translate: self.translate.unwrap_or([0.0; 3]),
-            rotate: self.rotate.unwrap_or([0.0; 3]),
-            rotate_order: self.rotate_order.unwrap_or_default(),
-            scale: self.scale.unwrap_or([1.0; 3]),
-        };
-        if transform.scale.iter().any(|&v| v == 0.0 || !v.is_finite()) {
-            return Err(fail(format!(
-                "scale {:?} must be finite and non-zero",
-                transform.scale
-            )));
-        }
+        let transform =
+            placement(self.translate, self.rotate, self.rotate_order, self.scale).map_err(&fail)?;
         let mut shading = self.shading.clone();
         shading.texture.resolve_time(frame).map_err(&fail)?;
         Ok(Container {
