@@ -30,11 +30,12 @@ struct Gather {
 }
 
 // Where a camera ray meets its nearest surface (shaders/surface.wgsl; t = FAR: none), the mesh
-// and the unit shading normal there.
+// , the unit shading normal there and what tints its material (vertex colour × colour map).
 struct SurfaceHit {
     t: f32,
     mesh: u32,
     normal: vec3<f32>,
+    tint: vec3<f32>,
 }
 
 // The light l sends towards world point q, unshadowed (mirrors Light::incident).
@@ -152,7 +153,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let dir = ray / t_far;
 
     // the nearest surface ends the march (mirrors Integrator::trace)
-    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0));
+    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0));
     if SURFACES {
         hit = trace_surfaces(origin, dir, t_far);
     }

@@ -44,7 +44,7 @@ fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: 
 // The nearest surface along o + t·d for t in (0, t_max): the hierarchy walked near child first,
 // a child skipped once the nearest hit so far is in front of it.
 fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
-    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0));
+    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0));
     var best = t_max;
     var best_b = vec2<f32>(0.0);
     var best_tri = 0u;
@@ -103,9 +103,87 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
         if dot(n, n) > 0.0 {
             normal = normalize(n);
         }
-        hit = SurfaceHit(best, tri.mesh, normal);
+        hit = SurfaceHit(best, tri.mesh, normal, surface_tint(tri, best_b));
     }
     return hit;
+}
+
+// mirrors Mesh::tint_at: the interpolated vertex colour times the colour map at the
+// interpolated texture coordinates
+fn surface_tint(tri: SurfaceTriangle, b: vec2<f32>) -> vec3<f32> {
+    let w = vec3<f32>(1.0 - b.x - b.y, b.x, b.y);
+    var tint = vec3<f32>(1.0);
+    var uv = vec2<f32>(0.0);
+    if tri.corners != NO_CORNERS {
+        let k = tri.corners;
+        uv = extra_vec2(k) * w.x + extra_vec2(k + 2u) * w.y + extra_vec2(k + 4u) * w.z;
+        tint = extra_vec3(k + 6u) * w.x + extra_vec3(k + 9u) * w.y + extra_vec3(k + 12u) * w.z;
+    }
+    let map = surface_materials[tri.mesh].map;
+    if (map.w & MAP_ON) != 0u {
+        tint *= sample_map(map, uv);
+    }
+    return tint;
+}
+
+fn extra_vec2(i: u32) -> vec2<f32> {
+    return vec2<f32>(bitcast<f32>(surface_extra[i]), bitcast<f32>(surface_extra[i + 1u]));
+}
+
+fn extra_vec3(i: u32) -> vec3<f32> {
+    return vec3<f32>(extra_vec2(i), bitcast<f32>(surface_extra[i + 2u]));
+}
+
+// mirrors mesh::srgb_to_linear
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+}
+
+// mirrors mesh's wrap_index: texel i along an axis of n, wrapped by mode (0 repeat, 1 clamp,
+// 2 mirror)
+fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
+    let m = i32(n);
+    if mode == 1u {
+        return u32(clamp(i, 0, m - 1));
+    }
+    var r = i % m;
+    r = select(r, r + m, r < 0);
+    if mode == 2u {
+        var p = i % (2 * m);
+        p = select(p, p + 2 * m, p < 0);
+        return u32(select(p, 2 * m - 1 - p, p >= m));
+    }
+    return u32(r);
+}
+
+// mirrors ColorMap::sample's texel: linear RGB
+fn map_texel(map: vec4<u32>, x: i32, y: i32) -> vec3<f32> {
+    let tx = wrap_index(x, map.y, (map.w >> 2u) & 3u);
+    let ty = wrap_index(y, map.z, (map.w >> 4u) & 3u);
+    let texel = unpack4x8unorm(surface_extra[map.x + ty * map.y + tx]);
+    return srgb_to_linear(texel.rgb);
+}
+
+// mirrors ColorMap::sample: bilinear (or nearest) in linear light
+fn sample_map(map: vec4<u32>, uv: vec2<f32>) -> vec3<f32> {
+    let x = clamp(uv.x * f32(map.y), -1e9, 1e9);
+    let y = clamp(uv.y * f32(map.z), -1e9, 1e9);
+    if (map.w & MAP_NEAREST) != 0u {
+        return map_texel(map, i32(floor(x)), i32(floor(y)));
+    }
+    let fx = x - 0.5;
+    let fy = y - 0.5;
+    let x0 = floor(fx);
+    let y0 = floor(fy);
+    let ax = fx - x0;
+    let ay = fy - y0;
+    let i = i32(x0);
+    let j = i32(y0);
+    let t00 = map_texel(map, i, j);
+    let t01 = map_texel(map, i, j + 1);
+    let top = t00 + (map_texel(map, i + 1, j) - t00) * ax;
+    let bottom = t01 + (map_texel(map, i + 1, j + 1) - t01) * ax;
+    return top + (bottom - top) * ay;
 }
 
 // What the lights add to a surface point: the diffuse and specular sums of mesh::shade.

@@ -23,6 +23,8 @@ pub const SURFACE_NODES: u32 = 10;
 pub const SURFACE_TRIANGLES: u32 = 11;
 /// The march's surfaces: the materials.
 pub const SURFACE_MATERIALS: u32 = 12;
+/// The march's surfaces: texture coordinates, vertex colours and colour-map texels.
+pub const SURFACE_EXTRA: u32 = 13;
 /// The light cache: read by the march, written by the light-cache pass.
 pub const LIGHT_CACHE: u32 = 6;
 /// The march's accumulation buffer.
@@ -45,8 +47,9 @@ pub const UPSAMPLE_SOURCE: u32 = 1;
 pub const UPSAMPLE_OUTPUT: u32 = 2;
 
 /// Every binding with its WGSL name, for the prelude.
-pub const ALL: [(&str, u32); 20] = [
+pub const ALL: [(&str, u32); 21] = [
     ("SURFACE_NODES", SURFACE_NODES),
+    ("SURFACE_EXTRA", SURFACE_EXTRA),
     ("SURFACE_TRIANGLES", SURFACE_TRIANGLES),
     ("SURFACE_MATERIALS", SURFACE_MATERIALS),
     ("VALUES", VALUES),

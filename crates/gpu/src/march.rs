@@ -184,15 +184,17 @@ impl MarchPass {
         };
         if let Some(s) = &surfaces {
             let limit = gpu.limits.max_storage_buffer_binding_size;
-            let largest = [&s.nodes, &s.triangles, &s.materials]
-                .iter()
-                .map(|b| b.len() as u64)
-                .max()
-                .unwrap_or(0);
+            let [_, triangles, _, extra] = &s.buffers;
+            let largest = s.buffers.iter().map(|b| b.len() as u64).max().unwrap_or(0);
             if largest > limit {
-                let triangles: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
+                let count: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
+                let what = if extra.len() > triangles.len() {
+                    format!("the textures and vertex attributes of the scene's {count} triangles")
+                } else {
+                    format!("the {count} triangles of the scene's meshes")
+                };
                 return Err(Error::OutOfMemory {
-                    what: format!("the {triangles} triangles of the scene's meshes"),
+                    what,
                     bytes: largest,
                     limit,
                 });
@@ -200,7 +202,7 @@ impl MarchPass {
         }
         let surface_buffers: Vec<wgpu::Buffer> = surfaces
             .iter()
-            .flat_map(|s| [&s.nodes, &s.triangles, &s.materials])
+            .flat_map(|s| &s.buffers)
             .map(|bytes| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("march surfaces"),
@@ -223,17 +225,13 @@ impl MarchPass {
             ]
             .into_iter()
             .chain(
-                [
-                    bindings::SURFACE_NODES,
-                    bindings::SURFACE_TRIANGLES,
-                    bindings::SURFACE_MATERIALS,
-                ]
-                .into_iter()
-                .zip(&surface_buffers)
-                .map(|(binding, buffer)| wgpu::BindGroupEntry {
-                    binding,
-                    resource: buffer.as_entire_binding(),
-                }),
+                crate::surfaces::BINDINGS
+                    .into_iter()
+                    .zip(&surface_buffers)
+                    .map(|(binding, buffer)| wgpu::BindGroupEntry {
+                        binding,
+                        resource: buffer.as_entire_binding(),
+                    }),
             ),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {

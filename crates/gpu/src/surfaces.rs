@@ -5,11 +5,12 @@
 
 use crate::bindings;
 use crate::layout::Layout;
-use glam::Vec3;
-use nimbus_scene::mesh::Mesh;
+use glam::{UVec4, Vec3};
+use nimbus_scene::mesh::{Mesh, Texture, Wrap};
 use nimbus_scene::params::flags;
 use nimbus_scene::record;
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 /// Triangles a leaf holds at most.
 const LEAF: usize = 4;
@@ -30,12 +31,15 @@ nimbus_scene::record!(BvhNode {
     count
 });
 
-/// A triangle (`SurfaceTriangle` in WGSL): its corners, its mesh, its corner normals.
+/// A triangle (`SurfaceTriangle` in WGSL): its corners, its mesh, where its corners' texture
+/// coordinates and colours start in the extra words (NO_CORNERS: the mesh has neither), its
+/// corner normals.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct SurfaceTriangle {
     a: Vec3,
     mesh: u32,
     b: Vec3,
+    corners: u32,
     c: Vec3,
     na: Vec3,
     nb: Vec3,
@@ -45,13 +49,15 @@ nimbus_scene::record!(SurfaceTriangle {
     a,
     mesh,
     b,
+    corners,
     c,
     na,
     nb,
     nc
 });
 
-/// A mesh's material (`SurfaceMaterial` in WGSL; nimbus_scene::mesh::Material).
+/// A mesh's material (`SurfaceMaterial` in WGSL; nimbus_scene::mesh::Material). `map`: its
+/// colour map's first texel in the extra words, width, height and MAP_* flags (0: no map).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct SurfaceMaterial {
     color: Vec3,
@@ -60,6 +66,8 @@ pub(crate) struct SurfaceMaterial {
     shininess: f32,
     emission: Vec3,
     ambient: Vec3,
+    metal: Vec3,
+    map: UVec4,
 }
 nimbus_scene::record!(SurfaceMaterial {
     color,
@@ -67,27 +75,60 @@ nimbus_scene::record!(SurfaceMaterial {
     specular,
     shininess,
     emission,
-    ambient
+    ambient,
+    metal,
+    map
 });
 
-/// The three buffers' bytes.
+/// A triangle without texture coordinates or vertex colours (with them, its 15 extra words are
+/// three (u, v) and then three linear RGB colours).
+const NO_CORNERS: u32 = u32::MAX;
+
+/// The material's map flags (SurfaceMaterial.map.w): it has one, nearest filtering, and the wrap
+/// modes along u (bits 2–3) and v (bits 4–5).
+const MAP_ON: u32 = 1;
+const MAP_NEAREST: u32 = 2;
+
+/// The bindings of the four buffers, in SurfaceData's order.
+pub(crate) const BINDINGS: [u32; 4] = [
+    bindings::SURFACE_NODES,
+    bindings::SURFACE_TRIANGLES,
+    bindings::SURFACE_MATERIALS,
+    bindings::SURFACE_EXTRA,
+];
+
+/// The four buffers' bytes: nodes, triangles, materials, and the extra words (corner attributes
+/// and colour-map texels, RGBA8 with red in the low byte).
 pub(crate) struct SurfaceData {
-    pub nodes: Vec<u8>,
-    pub triangles: Vec<u8>,
-    pub materials: Vec<u8>,
+    pub buffers: [Vec<u8>; 4],
 }
 
 /// The hierarchy, triangles and materials of `meshes`; None without a triangle.
 pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     let mut tris = Vec::new();
+    let mut extra: Vec<u32> = Vec::new();
     for (m, mesh) in meshes.iter().enumerate() {
+        let attributes = !mesh.uvs.is_empty() || !mesh.colors.is_empty();
         for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
             let [na, nb, nc] = t.map(|i| mesh.normals[i as usize]);
+            let mut corners = NO_CORNERS;
+            if attributes {
+                corners = extra.len() as u32;
+                for &i in t {
+                    let uv = mesh.uvs.get(i as usize).copied().unwrap_or_default();
+                    extra.extend([uv.x, uv.y].map(f32::to_bits));
+                }
+                for &i in t {
+                    let c = mesh.colors.get(i as usize).copied().unwrap_or(Vec3::ONE);
+                    extra.extend(c.to_array().map(f32::to_bits));
+                }
+            }
             tris.push(SurfaceTriangle {
                 a,
                 mesh: m as u32,
                 b,
+                corners,
                 c,
                 na,
                 nb,
@@ -101,19 +142,40 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     let mut order: Vec<usize> = (0..tris.len()).collect();
     let mut nodes = Vec::new();
     split(&tris, &mut order, 0, tris.len(), &mut nodes);
-    let mut data = SurfaceData {
-        nodes: Vec::new(),
-        triangles: Vec::new(),
-        materials: Vec::new(),
-    };
+    let [mut nodes_bytes, mut triangles, mut materials, mut words] = Default::default();
     for n in &nodes {
-        record::pack(n, &mut data.nodes);
+        record::pack(n, &mut nodes_bytes);
     }
     for &i in &order {
-        record::pack(&tris[i], &mut data.triangles);
+        record::pack(&tris[i], &mut triangles);
     }
+    // each texture once, however many materials share it
+    let mut placed: Vec<(*const Texture, u32)> = Vec::new();
     for mesh in meshes {
         let m = &mesh.material;
+        let map = m.color_map.as_ref().map_or(UVec4::ZERO, |map| {
+            let key = Arc::as_ptr(&map.texture);
+            let t = &*map.texture;
+            let first = match placed.iter().find(|p| p.0 == key) {
+                Some(&(_, first)) => first,
+                None => {
+                    let first = extra.len() as u32;
+                    extra.extend(t.texels.iter().map(|&texel| u32::from_le_bytes(texel)));
+                    placed.push((key, first));
+                    first
+                }
+            };
+            let wrap = |w: Wrap| match w {
+                Wrap::Repeat => 0,
+                Wrap::Clamp => 1,
+                Wrap::Mirror => 2,
+            };
+            let flags = MAP_ON
+                | if map.nearest { MAP_NEAREST } else { 0 }
+                | wrap(map.wrap[0]) << 2
+                | wrap(map.wrap[1]) << 4;
+            UVec4::new(first, t.width, t.height, flags)
+        });
         record::pack(
             &SurfaceMaterial {
                 color: m.color,
@@ -122,11 +184,20 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
                 shininess: m.shininess,
                 emission: m.emission,
                 ambient: m.ambient,
+                metal: m.metal,
+                map,
             },
-            &mut data.materials,
+            &mut materials,
         );
     }
-    Some(data)
+    if extra.is_empty() {
+        // a binding cannot be empty
+        extra.push(0);
+    }
+    words.extend(extra.iter().flat_map(|w| w.to_le_bytes()));
+    Some(SurfaceData {
+        buffers: [nodes_bytes, triangles, materials, words],
+    })
 }
 
 /// Builds the node for `order[start..end]` and its subtree, depth first.
@@ -170,7 +241,7 @@ fn split(
 /// docs/shading.md §surfaces each through the fluids that cast shadows from it.
 pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     if !has_meshes {
-        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0));\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
+        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0));\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
     }
     let mut s = String::from("const SURFACES: bool = true;\n");
     s.push_str(&record::wgsl(&BvhNode::default()));
@@ -179,6 +250,13 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     s.push_str("@group(0) @binding(BINDING_SURFACE_NODES) var<storage, read> surface_nodes: array<BvhNode>;\n");
     s.push_str("@group(0) @binding(BINDING_SURFACE_TRIANGLES) var<storage, read> surface_triangles: array<SurfaceTriangle>;\n");
     s.push_str("@group(0) @binding(BINDING_SURFACE_MATERIALS) var<storage, read> surface_materials: array<SurfaceMaterial>;\n");
+    s.push_str(
+        "@group(0) @binding(BINDING_SURFACE_EXTRA) var<storage, read> surface_extra: array<u32>;\n",
+    );
+    let _ = writeln!(
+        s,
+        "const NO_CORNERS: u32 = {NO_CORNERS}u;\nconst MAP_ON: u32 = {MAP_ON}u;\nconst MAP_NEAREST: u32 = {MAP_NEAREST}u;"
+    );
     s.push_str(include_str!("../shaders/surface.wgsl"));
     // the lights, each shadowed by the containers that cast shadows where it casts shadows
     s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
@@ -204,16 +282,11 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
             crate::scene_block::toward_light(j)
         );
     }
-    s.push_str("    return m.emission + m.color * lit.diffuse + m.specular * lit.specular;\n}\n");
+    s.push_str("    return m.emission + m.color * h.tint * lit.diffuse + (m.specular + m.metal * h.tint) * lit.specular;\n}\n");
     s
 }
 
 /// The march pass's layout entries for the surface buffers.
-pub(crate) fn layout_entries() -> [wgpu::BindGroupLayoutEntry; 3] {
-    [
-        bindings::SURFACE_NODES,
-        bindings::SURFACE_TRIANGLES,
-        bindings::SURFACE_MATERIALS,
-    ]
-    .map(|b| crate::atlas::storage_entry(b, true))
+pub(crate) fn layout_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
+    BINDINGS.map(|b| crate::atlas::storage_entry(b, true))
 }

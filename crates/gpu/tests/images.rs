@@ -671,6 +671,76 @@ fn cube(
     nimbus_scene::mesh::Mesh::new("cube".into(), positions, None, triangles, material).unwrap()
 }
 
+/// An n × n checker of two colours (sRGB bytes), a texel a square.
+fn checker(n: u32, a: [u8; 4], b: [u8; 4]) -> std::sync::Arc<nimbus_scene::mesh::Texture> {
+    std::sync::Arc::new(nimbus_scene::mesh::Texture {
+        name: "checker".into(),
+        width: n,
+        height: n,
+        texels: (0..n * n)
+            .map(|i| {
+                if (i % n + i / n).is_multiple_of(2) {
+                    a
+                } else {
+                    b
+                }
+            })
+            .collect(),
+    })
+}
+
+/// Smoke over a floor with a repeating bilinear checker (texture coordinates past 1), and a box
+/// with vertex colours, a nearest mirrored checker and a metallic tint: every texture path.
+fn textured_in_smoke() -> Scene {
+    use nimbus_scene::mesh::{ColorMap, Material, Wrap};
+    let mut smoke = scene("textured meshes in smoke", LIGHTS_SHADOWED);
+    let mut ground = floor(
+        -0.55,
+        3.0,
+        Material {
+            color: glam::Vec3::splat(0.9),
+            diffuse: 1.0,
+            color_map: Some(ColorMap {
+                texture: checker(8, [230, 220, 200, 255], [40, 60, 120, 255]),
+                wrap: [Wrap::Repeat; 2],
+                nearest: false,
+            }),
+            ..Material::default()
+        },
+    );
+    let uvs =
+        [(-0.5, -0.5), (2.5, -0.5), (2.5, 2.5), (-0.5, 2.5)].map(|(u, v)| glam::Vec2::new(u, v));
+    ground = ground.with_uvs(uvs.to_vec()).unwrap();
+    smoke.meshes.push(ground);
+    let mut boxed = cube(
+        glam::Vec3::new(0.1, -0.55, 0.1),
+        glam::Vec3::new(0.45, -0.1, 0.45),
+        Material {
+            color: glam::Vec3::splat(0.5),
+            diffuse: 1.0,
+            specular: glam::Vec3::splat(0.02),
+            metal: glam::Vec3::splat(0.5),
+            shininess: 40.0,
+            color_map: Some(ColorMap {
+                texture: checker(4, [255, 40, 40, 255], [250, 250, 90, 255]),
+                wrap: [Wrap::Mirror, Wrap::Clamp],
+                nearest: true,
+            }),
+            ..Material::default()
+        },
+    );
+    let n = boxed.positions.len();
+    let uvs = (0..n)
+        .map(|i| glam::Vec2::new([-0.7, 1.6, 1.6, -0.7][i % 4], [-0.2, -0.2, 1.3, 1.3][i % 4]))
+        .collect();
+    let colors = (0..n)
+        .map(|i| glam::Vec3::new(1.0, 0.4 + 0.1 * (i % 6) as f32, 1.0 - 0.15 * (i % 5) as f32))
+        .collect();
+    boxed = boxed.with_uvs(uvs).unwrap().with_colors(colors).unwrap();
+    smoke.meshes.push(boxed);
+    smoke
+}
+
 /// Meshes and fluids together, GPU against the reference without jitter: smoke over a floor it
 /// shadows, a box half inside the smoke (the march cut at its faces), a box inside fire, the
 /// camera inside the smoke looking at a wall. Each its own floor a few dB under its measure.
@@ -717,6 +787,7 @@ fn meshes_with_fluids_agree_with_the_reference() {
     );
     inside.meshes.push(wall);
     cases.push(("mesh wall from inside", inside, 60.0));
+    cases.push(("textured meshes in smoke", textured_in_smoke(), 44.0));
     let mut failures = Vec::new();
     for (name, scene, threshold) in cases {
         let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});

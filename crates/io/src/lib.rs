@@ -6,4 +6,5 @@ pub mod maya_ascii;
 pub mod mesh;
 pub mod ncache;
 pub mod scene;
+pub mod texture;
 pub mod vdb;

@@ -3,9 +3,10 @@
 //! own space (a glTF node hierarchy applied). Every size a file declares is checked against the
 //! bytes it has before anything is read from them; each error names the file.
 
-use glam::{Mat4, Vec3};
-use nimbus_scene::mesh::{Material, Mesh};
+use glam::{Mat4, Vec2, Vec3};
+use nimbus_scene::mesh::{ColorMap, Material, Mesh, Texture, Wrap};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A mesh file that could not be read: the file and why.
 #[derive(Debug, thiserror::Error)]
@@ -79,8 +80,12 @@ fn read_obj(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
         })
         .map_err(|e| format!("not a valid OBJ file: {e}"))?;
     let mut warnings = Vec::new();
+    let mut textures = Textures::default();
     let materials: Vec<Material> = match materials {
-        Ok(m) => m.iter().map(obj_material).collect(),
+        Ok(m) => m
+            .iter()
+            .map(|m| obj_material(m, base, &mut textures, &mut warnings))
+            .collect(),
         Err(e) => {
             warnings.push(format!(
                 "{}: its material library could not be read ({e}); drawn with the default material",
@@ -122,19 +127,72 @@ fn read_obj(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
                 material.name
             ));
         }
-        meshes.push(Mesh::new(
-            model.name.clone(),
-            positions,
-            normals,
-            triangles,
-            material,
-        )?);
+        let mut mesh = Mesh::new(model.name.clone(), positions, normals, triangles, material)?;
+        if m.texcoords.len() / 2 == mesh.positions.len() {
+            // OBJ's v runs up the image, glTF's (nimbus's) down it
+            let uvs = m
+                .texcoords
+                .chunks_exact(2)
+                .map(|t| Vec2::new(t[0], 1.0 - t[1]))
+                .collect();
+            mesh = mesh.with_uvs(uvs)?;
+        }
+        meshes.push(mesh);
     }
     Ok(Loaded { meshes, warnings })
 }
 
-/// An MTL material: Kd, Ks, Ns, Ke, Ka as Maya's ambient colour, `d` < 1 as transparent.
-fn obj_material(m: &tobj::Material) -> Material {
+/// The textures a file's materials name, each decoded once.
+#[derive(Default)]
+struct Textures(std::collections::HashMap<String, Option<Arc<Texture>>>);
+
+impl Textures {
+    /// The texture called `name`, from the bytes `load` finds, or None with a warning: a missing
+    /// or bad texture draws the material's own colour, as Maya and glTF viewers do **[choice]**.
+    fn get(
+        &mut self,
+        name: String,
+        warnings: &mut Vec<String>,
+        load: impl FnOnce() -> Result<Vec<u8>, String>,
+    ) -> Option<Arc<Texture>> {
+        self.0
+            .entry(name)
+            .or_insert_with_key(|name| {
+                let texture = load().and_then(|bytes| crate::texture::decode(name, &bytes));
+                texture
+                    .map(Arc::new)
+                    .map_err(|e| warnings.push(format!("{name}: {e}; drawn without this texture")))
+                    .ok()
+            })
+            .clone()
+    }
+}
+
+/// An MTL material: Kd, Ks, Ns, Ke, `map_Kd` (its file beside the OBJ, bilinear, repeating),
+/// `d` < 1 as transparent.
+fn obj_material(
+    m: &tobj::Material,
+    base: &Path,
+    textures: &mut Textures,
+    warnings: &mut Vec<String>,
+) -> Material {
+    // map_Kd's options (`-s 1 1 1`, `-clamp on`, …) come before the file name
+    let color_map = m
+        .diffuse_texture
+        .as_deref()
+        .and_then(|t| t.split_whitespace().last())
+        .and_then(|file| {
+            let path = base.join(file.replace('\\', "/"));
+            let name = path.display().to_string();
+            textures.get(name, warnings, || {
+                std::fs::read(&path).map_err(|e| e.to_string())
+            })
+        })
+        .map(|texture| ColorMap {
+            texture,
+            wrap: [Wrap::Repeat; 2],
+            nearest: false,
+        });
     let v = |c: Option<[f32; 3]>, or: Vec3| c.map_or(or, Vec3::from);
     let d = Material::default();
     Material {
@@ -150,6 +208,8 @@ fn obj_material(m: &tobj::Material) -> Material {
             .unwrap_or(Vec3::ZERO),
         ambient: Vec3::ZERO,
         transparent: m.dissolve.is_some_and(|d| d < 1.0),
+        color_map,
+        ..Material::default()
     }
 }
 
@@ -247,6 +307,17 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
     let mut stack: Vec<(gltf::Node, Mat4, usize)> =
         roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     let mut warned = std::collections::HashSet::new();
+    let mut textures = Textures::default();
+    if gltf
+        .document
+        .extensions_used()
+        .any(|e| e == "KHR_texture_transform")
+    {
+        loaded.warnings.push(format!(
+            "{}: uses KHR_texture_transform, which nimbus does not apply; its textures are placed untransformed",
+            path.display()
+        ));
+    }
     // a node reached twice would be drawn twice (glTF forbids it); a budget bounds the walk
     let mut budget = 4 * gltf.document.nodes().len() + 16;
     while let Some((node, parent, depth)) = stack.pop() {
@@ -260,8 +331,31 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
         if let Some(mesh) = node.mesh() {
             for (p, primitive) in mesh.primitives().enumerate() {
                 let name = format!("{}#{p}", mesh.name().unwrap_or("mesh"));
-                let m = read_primitive(&primitive, &buffers, &name)?;
-                let material = gltf_material(&primitive.material());
+                let gltf_mat = primitive.material();
+                let image = |source: gltf::image::Source| image_bytes(source, &buffers, base);
+                let color_map = gltf_mat
+                    .pbr_metallic_roughness()
+                    .base_color_texture()
+                    .and_then(|info| {
+                        let texture = info.texture();
+                        let source = texture.source();
+                        let name = match (source.source(), source.name()) {
+                            (gltf::image::Source::Uri { uri, .. }, _)
+                                if !uri.starts_with("data:") =>
+                            {
+                                base.join(percent_decode(uri)).display().to_string()
+                            }
+                            (_, Some(n)) => format!("{} image `{n}`", path.display()),
+                            (_, None) => format!("{} image {}", path.display(), source.index()),
+                        };
+                        let image =
+                            textures.get(name, &mut loaded.warnings, || image(source.source()))?;
+                        Some((info.tex_coord(), sampled(image, &texture.sampler())))
+                    });
+                let uv_set = color_map.as_ref().map(|m| m.0);
+                let m = read_primitive(&primitive, &buffers, &name, uv_set)?;
+                let mut material = gltf_material(&gltf_mat);
+                material.color_map = color_map.map(|m| m.1);
                 if material.transparent && warned.insert(material.name.clone()) {
                     loaded.warnings.push(format!(
                         "{}: material `{}` is transparent (blend, mask or transmission); drawn opaque",
@@ -269,7 +363,13 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
                         material.name
                     ));
                 }
-                let mesh = Mesh::new(name, m.0, m.1, m.2, material)?;
+                let mut mesh = Mesh::new(name, m.positions, m.normals, m.triangles, material)?;
+                if let Some(uvs) = m.uvs {
+                    mesh = mesh.with_uvs(uvs)?;
+                }
+                if let Some(colors) = m.colors {
+                    mesh = mesh.with_colors(colors)?;
+                }
                 loaded.meshes.push(mesh.transformed(world.as_dmat4()));
             }
         }
@@ -278,12 +378,76 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
     Ok(loaded)
 }
 
-type Primitive = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<[u32; 3]>);
+/// A colour map of `texture` sampled as `sampler` says (its wrap modes; NEAREST magnification
+/// as nearest, every other filter bilinear).
+fn sampled(texture: Arc<Texture>, sampler: &gltf::texture::Sampler) -> ColorMap {
+    use gltf::texture::{MagFilter, WrappingMode};
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::Repeat => Wrap::Repeat,
+        WrappingMode::ClampToEdge => Wrap::Clamp,
+        WrappingMode::MirroredRepeat => Wrap::Mirror,
+    };
+    ColorMap {
+        texture,
+        wrap: [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())],
+        nearest: sampler.mag_filter() == Some(MagFilter::Nearest),
+    }
+}
+
+/// An image's bytes: a buffer view (checked against its buffer), a data URI or a file beside
+/// the glTF.
+fn image_bytes(
+    source: gltf::image::Source,
+    buffers: &[Vec<u8>],
+    base: &Path,
+) -> Result<Vec<u8>, String> {
+    match source {
+        gltf::image::Source::View { view, .. } => {
+            let buffer = buffers
+                .get(view.buffer().index())
+                .map_or(&[][..], Vec::as_slice);
+            view.offset()
+                .checked_add(view.length())
+                .and_then(|end| buffer.get(view.offset()..end))
+                .map(<[u8]>::to_vec)
+                .ok_or_else(|| {
+                    format!(
+                        "its buffer view {} ({} bytes at {}) runs past its buffer of {} bytes",
+                        view.index(),
+                        view.length(),
+                        view.offset(),
+                        buffer.len()
+                    )
+                })
+        }
+        gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
+            let (_, b64) = uri
+                .split_once(";base64,")
+                .ok_or("a data URI that is not base64")?;
+            base64(b64).ok_or_else(|| "a data URI with bad base64".into())
+        }
+        gltf::image::Source::Uri { uri, .. } => {
+            let file = base.join(percent_decode(uri));
+            std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
+        }
+    }
+}
+
+/// A primitive's vertices: positions, normals, triangles, and the texture coordinates (of the
+/// set its colour map reads) and vertex colours where it has them.
+struct Primitive {
+    positions: Vec<Vec3>,
+    normals: Option<Vec<Vec3>>,
+    triangles: Vec<[u32; 3]>,
+    uvs: Option<Vec<Vec2>>,
+    colors: Option<Vec<Vec3>>,
+}
 
 fn read_primitive(
     primitive: &gltf::Primitive,
     buffers: &[Vec<u8>],
     name: &str,
+    uv_set: Option<u32>,
 ) -> Result<Primitive, String> {
     use gltf::mesh::Mode;
     if primitive.mode() != Mode::Triangles
@@ -291,7 +455,13 @@ fn read_primitive(
         && primitive.mode() != Mode::TriangleFan
     {
         // points and lines have no surface
-        return Ok((Vec::new(), None, Vec::new()));
+        return Ok(Primitive {
+            positions: Vec::new(),
+            normals: None,
+            triangles: Vec::new(),
+            uvs: None,
+            colors: None,
+        });
     }
     use gltf::accessor::{DataType, Dimensions};
     use gltf::mesh::Semantic;
@@ -299,11 +469,23 @@ fn read_primitive(
         check_accessor(&accessor, buffers, name)?;
         let vec3 =
             accessor.data_type() == DataType::F32 && accessor.dimensions() == Dimensions::Vec3;
-        if matches!(semantic, Semantic::Positions | Semantic::Normals) && !vec3 {
+        // the types the specification allows (the gltf crate's reader panics on others)
+        let (ty, dims) = (accessor.data_type(), accessor.dimensions());
+        let allowed = match semantic {
+            Semantic::Positions | Semantic::Normals => vec3,
+            Semantic::TexCoords(_) => {
+                matches!(ty, DataType::F32 | DataType::U8 | DataType::U16)
+                    && dims == Dimensions::Vec2
+            }
+            Semantic::Colors(_) => {
+                matches!(ty, DataType::F32 | DataType::U8 | DataType::U16)
+                    && matches!(dims, Dimensions::Vec3 | Dimensions::Vec4)
+            }
+            _ => true,
+        };
+        if !allowed {
             return Err(format!(
-                "{name}: {semantic:?} is {:?} {:?}, not float VEC3",
-                accessor.data_type(),
-                accessor.dimensions()
+                "{name}: its {semantic:?} attribute is {ty:?} {dims:?}, which glTF does not allow"
             ));
         }
     }
@@ -352,7 +534,19 @@ fn read_primitive(
             .map(|t| [t[0], t[1], t[2]])
             .collect(),
     };
-    Ok((positions, normals, triangles))
+    let uvs = uv_set
+        .and_then(|set| reader.read_tex_coords(set))
+        .map(|t| t.into_f32().map(Vec2::from).collect());
+    let colors = reader
+        .read_colors(0)
+        .map(|c| c.into_rgb_f32().map(Vec3::from).collect());
+    Ok(Primitive {
+        positions,
+        normals,
+        triangles,
+        uvs,
+        colors,
+    })
 }
 
 /// An accessor's bytes lie inside its buffer view, and the view inside its buffer, by checked
@@ -397,7 +591,9 @@ fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>], name: &str) -> Result
 }
 
 /// glTF's metallic–roughness on nimbus's surface: colour base · (1 − metallic), specular
-/// mix(0.04, base, metallic), n·h exponent 2/α² − 2 with α = roughness² **[choice]**.
+/// 0.04 · (1 − metallic) + base · metallic (the base colour texture and vertex colours tint both
+/// base terms), n·h exponent 2/α² − 2 with α = roughness² **[choice]**. The colour map is the
+/// caller's.
 fn gltf_material(m: &gltf::Material) -> Material {
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, _] = pbr.base_color_factor();
@@ -410,13 +606,15 @@ fn gltf_material(m: &gltf::Material) -> Material {
         name: m.name().unwrap_or("default").to_owned(),
         color: base * (1.0 - metallic),
         diffuse: 1.0,
-        specular: Vec3::splat(0.04).lerp(base, metallic),
+        specular: Vec3::splat(0.04 * (1.0 - metallic)),
+        metal: base * metallic,
         shininess: (2.0 / (alpha * alpha) - 2.0).max(0.0),
         emission: Vec3::from(m.emissive_factor()) * strength,
         ambient: Vec3::ZERO,
         transparent: m.alpha_mode() != gltf::material::AlphaMode::Opaque
             || m.transmission()
                 .is_some_and(|t| t.transmission_factor() > 0.0),
+        color_map: None,
     }
 }
 

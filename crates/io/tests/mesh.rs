@@ -66,6 +66,17 @@ fn every_shared_mesh_file_loads() {
     assert!(cornell.meshes.iter().any(|m| m.material.name == "red"));
     let spot = read("obj/spot.obj");
     assert_eq!(spot.meshes[0].triangles.len(), 5856);
+    let textured = read("gltf/BoxTextured/BoxTextured.gltf");
+    let logo = textured.meshes[0]
+        .material
+        .color_map
+        .as_ref()
+        .expect("its texture");
+    assert_eq!((logo.texture.width, logo.texture.height), (256, 256));
+    assert_eq!(
+        textured.meshes[0].uvs.len(),
+        textured.meshes[0].positions.len()
+    );
     let blend = read("gltf/AlphaBlendModeTest.glb");
     assert!(
         blend.warnings.iter().any(|w| w.contains("transparent")),
@@ -86,18 +97,7 @@ fn error(path: &Path) -> String {
     e
 }
 
-/// A one-triangle glTF whose buffer is a data URI, with `count` positions declared.
-fn gltf_with(count: u64, index: u16) -> String {
-    // three positions (36 bytes) and three u16 indices (6 bytes + 2 padding)
-    let mut bytes = Vec::new();
-    for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
-        for v in p {
-            bytes.extend(v.to_le_bytes());
-        }
-    }
-    for i in [0u16, 1, index, 0] {
-        bytes.extend(i.to_le_bytes());
-    }
+fn base64(bytes: &[u8]) -> String {
     const DIGITS: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut b64 = String::new();
     for chunk in bytes.chunks(3) {
@@ -110,6 +110,154 @@ fn gltf_with(count: u64, index: u16) -> String {
         }
         b64.push_str(&"=".repeat(3 - chunk.len()));
     }
+    b64
+}
+
+/// A 2 × 1 PNG, black | white, written by nimbus's own writer; its bytes.
+fn black_white_png(path: &Path) -> Vec<u8> {
+    let image = nimbus_scene::image::Image {
+        width: 2,
+        height: 1,
+        pixels: vec![[0.0, 0.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0]],
+    };
+    nimbus_io::image::write(path, &image, [0.0; 3], None).unwrap();
+    std::fs::read(path).unwrap()
+}
+
+/// A one-triangle glTF with texture coordinates (set 1), vertex colours and a base colour
+/// texture (a data-URI PNG) sampled as `sampler` says; `uv_type` is TEXCOORD_1's component type.
+fn textured_gltf(png: &[u8], sampler: &str, uv_type: &str) -> String {
+    let mut bytes = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bytes.extend(v.to_le_bytes());
+    }
+    for v in [0.25f32, 0.5, 0.75, 0.5, 1.5, -1.0] {
+        bytes.extend(v.to_le_bytes());
+    }
+    // COLOR_0: unsigned bytes, normalized, RGBA
+    bytes.extend([255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255]);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"TEXCOORD_1":1,"COLOR_0":2}},"material":0}}]}}],
+"materials":[{{"name":"logo","pbrMetallicRoughness":{{"baseColorFactor":[0.5,1,1,1],"metallicFactor":0.25,"baseColorTexture":{{"index":0,"texCoord":1}}}}}}],
+"textures":[{{"source":0,"sampler":0}}],"samplers":[{sampler}],
+"images":[{{"name":"bw","uri":"data:image/png;base64,{}"}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","max":[1,1,0],"min":[0,0,0]}},
+{{"bufferView":1,"componentType":{uv_type},"count":3,"type":"VEC2"}},
+{{"bufferView":2,"componentType":5121,"normalized":true,"count":3,"type":"VEC4"}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":24}},{{"buffer":0,"byteOffset":60,"byteLength":12}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}]}}"#,
+        base64(png),
+        bytes.len(),
+        base64(&bytes)
+    )
+}
+
+#[test]
+fn textures_texture_coordinates_and_vertex_colours_are_read() {
+    use nimbus_scene::mesh::Wrap;
+    let png = black_white_png(&temp("bw.png"));
+    // glTF: the texture coordinate set the texture names, its sampler, COLOR_0, metallic
+    let gltf = temp("textured.gltf");
+    std::fs::write(
+        &gltf,
+        textured_gltf(
+            &png,
+            r#"{"magFilter":9728,"wrapS":33071,"wrapT":33648}"#,
+            "5126",
+        ),
+    )
+    .unwrap();
+    let loaded = mesh::read(&gltf).unwrap();
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    let m = &loaded.meshes[0];
+    assert_eq!(m.uvs[2], glam::Vec2::new(1.5, -1.0));
+    assert!(
+        (m.colors[1] - glam::Vec3::Y).length() < 1e-6,
+        "{:?}",
+        m.colors
+    );
+    let map = m.material.color_map.as_ref().expect("a colour map");
+    assert_eq!((map.texture.width, map.texture.height), (2, 1));
+    assert_eq!(map.texture.texels, [[0, 0, 0, 255], [255, 255, 255, 255]]);
+    assert_eq!(map.wrap, [Wrap::Clamp, Wrap::Mirror]);
+    assert!(map.nearest);
+    // base · (1 − metallic) and base · metallic
+    assert!((m.material.color - glam::Vec3::new(0.375, 0.75, 0.75)).length() < 1e-6);
+    assert!((m.material.metal - glam::Vec3::new(0.125, 0.25, 0.25)).length() < 1e-6);
+    // at the second corner: green × the white texel
+    assert!((m.tint_at(0, 1.0, 0.0) - glam::Vec3::Y).length() < 1e-6);
+    assert!(m.tint_at(0, 0.0, 0.0).length() < 1e-6, "the black texel");
+
+    // a texture coordinate of a type glTF does not allow (the gltf crate's reader would reach
+    // `unreachable!`) is an error naming the file
+    let bad = temp("bad-uv.gltf");
+    std::fs::write(&bad, textured_gltf(&png, "{}", "5125")).unwrap();
+    let e = error(&bad);
+    assert!(
+        e.contains("TexCoords(1)") && e.contains("does not allow"),
+        "{e}"
+    );
+    // a broken image is drawn without its texture, with a warning naming it
+    let broken = temp("broken-image.gltf");
+    std::fs::write(&broken, textured_gltf(b"\x89PNG\r\n\x1a\nxx", "{}", "5126")).unwrap();
+    let loaded = mesh::read(&broken).unwrap();
+    assert!(loaded.meshes[0].material.color_map.is_none());
+    assert!(
+        loaded
+            .warnings
+            .iter()
+            .any(|w| w.contains("image `bw`") && w.contains("PNG")),
+        "{:?}",
+        loaded.warnings
+    );
+
+    // OBJ: vt with v flipped to glTF's convention, map_Kd after its options, a missing map
+    let obj = temp("textured.obj");
+    std::fs::write(
+        &obj,
+        "mtllib textured.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 3/3 2/2\n",
+    )
+    .unwrap();
+    std::fs::write(
+        temp("textured.mtl"),
+        "newmtl a\nKd 1 1 1\nmap_Kd -s 1 1 1 bw.png\nnewmtl b\nKd 1 1 1\nmap_Kd gone.png\n",
+    )
+    .unwrap();
+    let loaded = mesh::read(&obj).unwrap();
+    let a = loaded
+        .meshes
+        .iter()
+        .find(|m| m.material.name == "a")
+        .unwrap();
+    assert_eq!(a.uvs[0], glam::Vec2::new(0.0, 1.0));
+    assert_eq!(a.material.color_map.as_ref().unwrap().texture.width, 2);
+    let b = loaded
+        .meshes
+        .iter()
+        .find(|m| m.material.name == "b")
+        .unwrap();
+    assert!(b.material.color_map.is_none());
+    assert!(
+        loaded.warnings.iter().any(|w| w.contains("gone.png")),
+        "{:?}",
+        loaded.warnings
+    );
+}
+
+/// A one-triangle glTF whose buffer is a data URI, with `count` positions declared.
+fn gltf_with(count: u64, index: u16) -> String {
+    // three positions (36 bytes) and three u16 indices (6 bytes + 2 padding)
+    let mut bytes = Vec::new();
+    for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+        for v in p {
+            bytes.extend(v.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, index, 0] {
+        bytes.extend(i.to_le_bytes());
+    }
+    let b64 = base64(&bytes);
     format!(
         r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
 "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],

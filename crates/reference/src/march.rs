@@ -173,7 +173,7 @@ impl Integrator<'_> {
             }
         });
         let lights: Vec<SurfaceLight> = lights.collect();
-        shade(material, hit.normal, -ray.direction, lights)
+        shade(material, hit.tint, hit.normal, -ray.direction, lights)
     }
 
     /// Marches `ray` through the containers: the gathered colour and the transmittance. With

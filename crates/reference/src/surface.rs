@@ -16,6 +16,8 @@ pub struct Hit {
     pub mesh: usize,
     /// Its unit shading normal there (not yet turned toward the ray).
     pub normal: Vec3,
+    /// What tints its material there (vertex colour × colour map; Mesh::tint_at).
+    pub tint: Vec3,
 }
 
 /// Every triangle of a scene, ready for rays.
@@ -78,10 +80,12 @@ impl<'a> Surfaces<'a> {
         let p = self.bvh.primitive_indices[hit.primitive_id as usize] as usize;
         let (t, b1, b2) = intersect(self.corners(p), origin, dir, 0.0, t_max)?;
         let (mesh, triangle) = self.primitives[p];
+        let m = &self.meshes[mesh as usize];
         Some(Hit {
             t,
             mesh: mesh as usize,
-            normal: self.meshes[mesh as usize].normal_at(triangle as usize, b1, b2),
+            normal: m.normal_at(triangle as usize, b1, b2),
+            tint: m.tint_at(triangle as usize, b1, b2),
         })
     }
 

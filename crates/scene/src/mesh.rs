@@ -2,7 +2,8 @@
 //! (docs/shading.md §surfaces). A mesh is held in world space, its transform applied when it is
 //! resolved; the renderers intersect it with [`intersect`] and shade the hit with [`shade`].
 
-use glam::{DMat4, Vec3};
+use glam::{DMat4, Vec2, Vec3};
+use std::sync::Arc;
 
 /// How a surface reflects and emits: Lambert diffuse plus a Blinn–Phong lobe, what Maya's
 /// `lambert`, `blinn` and `phong` and glTF's metallic–roughness are mapped onto (each mapping is
@@ -15,8 +16,14 @@ pub struct Material {
     pub color: Vec3,
     /// The Lambert weight (Maya `diffuse`, 0.8; glTF 1).
     pub diffuse: f32,
-    /// Specular colour (Maya `specularColor`; glTF mix(0.04, baseColor, metallic); OBJ `Ks`).
+    /// Specular colour (Maya `specularColor`; glTF 0.04 · (1 − metallic); OBJ `Ks`).
     pub specular: Vec3,
+    /// Specular colour that the tint (vertex colour × colour map) scales, added to `specular`:
+    /// glTF's baseColor · metallic, 0 for Maya and OBJ.
+    pub metal: Vec3,
+    /// The image that tints `color` and `metal` at the surface's texture coordinates (glTF's
+    /// baseColorTexture, OBJ `map_Kd`).
+    pub color_map: Option<ColorMap>,
     /// The exponent of n·h (Maya Phong `cosinePower`; OBJ `Ns`; from roughness or eccentricity
     /// otherwise) **[choice]**.
     pub shininess: f32,
@@ -37,6 +44,8 @@ impl Default for Material {
             color: Vec3::splat(0.5),
             diffuse: 0.8,
             specular: Vec3::ZERO,
+            metal: Vec3::ZERO,
+            color_map: None,
             shininess: 20.0,
             emission: Vec3::ZERO,
             ambient: Vec3::ZERO,
@@ -56,6 +65,11 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Triangles as indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
+    /// Texture coordinates, one per position, or none; (0, 0) is the colour map's first texel
+    /// (glTF's convention: v grows down the image).
+    pub uvs: Vec<Vec2>,
+    /// Linear vertex colours that tint the material, one per position, or none (white).
+    pub colors: Vec<Vec3>,
     /// Its material.
     pub material: Material,
 }
@@ -103,8 +117,64 @@ impl Mesh {
             positions,
             normals,
             triangles,
+            uvs: Vec::new(),
+            colors: Vec::new(),
             material,
         })
+    }
+
+    /// The mesh with texture coordinates, one per position (checked: the count and finite).
+    pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Self, String> {
+        self.uvs = self.per_vertex(uvs, "texture coordinates", Vec2::is_finite)?;
+        Ok(self)
+    }
+
+    /// The mesh with vertex colours, one per position (checked: the count and finite).
+    pub fn with_colors(mut self, colors: Vec<Vec3>) -> Result<Self, String> {
+        self.colors = self.per_vertex(colors, "vertex colours", Vec3::is_finite)?;
+        Ok(self)
+    }
+
+    fn per_vertex<T: Copy>(
+        &self,
+        v: Vec<T>,
+        what: &str,
+        finite: fn(T) -> bool,
+    ) -> Result<Vec<T>, String> {
+        let n = self.positions.len();
+        if v.len() != n {
+            return Err(format!(
+                "mesh `{}`: {} {what} for {n} positions",
+                self.name,
+                v.len()
+            ));
+        }
+        if let Some(bad) = v.iter().position(|&x| !finite(x)) {
+            return Err(format!("mesh `{}`: {what} {bad} is not finite", self.name));
+        }
+        Ok(v)
+    }
+
+    /// What tints the material at barycentrics (b1, b2) of triangle `t`: the interpolated vertex
+    /// colour times the colour map at the interpolated texture coordinates (white without them).
+    pub fn tint_at(&self, t: usize, b1: f32, b2: f32) -> Vec3 {
+        let corners = self.triangles[t];
+        let weights = [1.0 - b1 - b2, b1, b2];
+        let mut tint = Vec3::ONE;
+        if !self.colors.is_empty() {
+            let [a, b, c] = corners.map(|i| self.colors[i as usize]);
+            tint = a * weights[0] + b * weights[1] + c * weights[2];
+        }
+        if let Some(map) = &self.material.color_map {
+            let uv = if self.uvs.is_empty() {
+                Vec2::ZERO
+            } else {
+                let [a, b, c] = corners.map(|i| self.uvs[i as usize]);
+                a * weights[0] + b * weights[1] + c * weights[2]
+            };
+            tint *= map.sample(uv);
+        }
+        tint
     }
 
     /// The mesh moved by `world_from_local` (normals by its inverse transpose).
@@ -192,7 +262,99 @@ pub fn uv_sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, material:
         positions,
         normals,
         triangles,
+        uvs: Vec::new(),
+        colors: Vec::new(),
         material,
+    }
+}
+
+/// An 8-bit RGBA image: sRGB-encoded colour and linear alpha (PNG's and glTF's convention), rows
+/// from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// Where it came from (a file name, or a glTF image's name or index).
+    pub name: String,
+    /// Texels across.
+    pub width: u32,
+    /// Texels down.
+    pub height: u32,
+    /// width · height texels, row by row from the top.
+    pub texels: Vec<[u8; 4]>,
+}
+
+/// What a texture coordinate outside [0, 1] reads (glTF's sampler wrap modes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Wrap {
+    /// The image tiles (glTF's default).
+    #[default]
+    Repeat,
+    /// The edge texel extends.
+    Clamp,
+    /// The image tiles, every other copy mirrored.
+    Mirror,
+}
+
+/// A texture and how it is sampled: bilinear on the full-resolution image (or nearest, glTF's
+/// NEAREST magnification filter), in linear colour — the same arithmetic on both renderers. No
+/// mipmaps: a minified texture aliases until the pixel's samples average it **[choice]**.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorMap {
+    /// The image (shared between the materials that use it).
+    pub texture: Arc<Texture>,
+    /// Wrap along u and along v.
+    pub wrap: [Wrap; 2],
+    /// Nearest texel instead of bilinear.
+    pub nearest: bool,
+}
+
+/// sRGB's transfer function undone: an 8-bit sRGB value as linear light (IEC 61966-2-1).
+pub fn srgb_to_linear(v: u8) -> f32 {
+    let c = f32::from(v) / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Texel index `i` along an axis of `n` texels, wrapped.
+fn wrap_index(i: i32, n: u32, wrap: Wrap) -> u32 {
+    let n = n as i32;
+    let i = match wrap {
+        Wrap::Repeat => i.rem_euclid(n),
+        Wrap::Clamp => i.clamp(0, n - 1),
+        Wrap::Mirror => {
+            let m = i.rem_euclid(2 * n);
+            if m >= n { 2 * n - 1 - m } else { m }
+        }
+    };
+    i as u32
+}
+
+impl ColorMap {
+    /// The linear colour at texture coordinate `uv` (mirrored by shaders/surface.wgsl
+    /// `sample_map`).
+    pub fn sample(&self, uv: Vec2) -> Vec3 {
+        let t = &*self.texture;
+        let texel = |x: i32, y: i32| {
+            let x = wrap_index(x, t.width, self.wrap[0]);
+            let y = wrap_index(y, t.height, self.wrap[1]);
+            let [r, g, b, _] = t.texels[(y * t.width + x) as usize];
+            Vec3::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b))
+        };
+        // texel space, saturated into i32's range (a huge or infinite coordinate)
+        let x = (uv.x * t.width as f32).clamp(-1e9, 1e9);
+        let y = (uv.y * t.height as f32).clamp(-1e9, 1e9);
+        if self.nearest {
+            return texel(x.floor() as i32, y.floor() as i32);
+        }
+        let (x, y) = (x - 0.5, y - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i32, y0 as i32);
+        let top = texel(x0, y0).lerp(texel(x0 + 1, y0), fx);
+        let bottom = texel(x0, y0 + 1).lerp(texel(x0 + 1, y0 + 1), fx);
+        top.lerp(bottom, fy)
     }
 }
 
@@ -254,11 +416,12 @@ pub struct SurfaceLight {
 }
 
 /// The radiance a surface sends toward the eye (docs/shading.md §surfaces): emission, plus its
-/// colour times (its ambient colour + diffuse · Σ E·max(0, n·l) + diffuse · Σ ambient E), plus
-/// specular · Σ E·max(0, n·h)^shininess over the lights in front of it. `normal` is turned to
+/// colour (times `tint`, Mesh::tint_at) times (its ambient colour + diffuse · Σ E·max(0, n·l) + diffuse · Σ ambient E), plus
+/// (specular + metal · tint) · Σ E·max(0, n·h)^shininess over the lights in front of it. `normal` is turned to
 /// face the eye (`to_eye`, unit): surfaces are two-sided **[choice]**.
 pub fn shade(
     m: &Material,
+    tint: Vec3,
     normal: Vec3,
     to_eye: Vec3,
     lights: impl IntoIterator<Item = SurfaceLight>,
@@ -285,7 +448,7 @@ pub fn shade(
             }
         }
     }
-    m.emission + m.color * diffuse + m.specular * specular
+    m.emission + m.color * tint * diffuse + (m.specular + m.metal * tint) * specular
 }
 
 #[cfg(test)]
@@ -334,7 +497,7 @@ mod tests {
             radiance: Vec3::splat(2.0),
             to_light: Some(l),
         };
-        let out = shade(&m, Vec3::Z, Vec3::Z, [light]);
+        let out = shade(&m, Vec3::ONE, Vec3::Z, Vec3::Z, [light]);
         let h = (l + Vec3::Z).normalize();
         let expected = m.color * 2.0 * 0.8 + Vec3::splat(2.0 * h.z.powf(10.0));
         assert!((out - expected).length() < 1e-5, "{out} {expected}");
@@ -343,7 +506,45 @@ mod tests {
             radiance: Vec3::ONE,
             to_light: Some(-Vec3::Z),
         };
-        assert_eq!(shade(&m, Vec3::Z, Vec3::Z, [behind]), Vec3::ZERO);
-        assert!((shade(&m, -Vec3::Z, Vec3::Z, [light]) - out).length() < 1e-6);
+        assert_eq!(shade(&m, Vec3::ONE, Vec3::Z, Vec3::Z, [behind]), Vec3::ZERO);
+        assert!((shade(&m, Vec3::ONE, -Vec3::Z, Vec3::Z, [light]) - out).length() < 1e-6);
+    }
+
+    #[test]
+    fn colour_maps_filter_in_linear_light_and_wrap() {
+        // 2×1: black | white (sRGB 255 = linear 1)
+        let texture = Arc::new(Texture {
+            name: "t".into(),
+            width: 2,
+            height: 1,
+            texels: vec![[0, 0, 0, 255], [255, 255, 255, 255]],
+        });
+        let map = |wrap, nearest| ColorMap {
+            texture: texture.clone(),
+            wrap: [wrap, Wrap::Clamp],
+            nearest,
+        };
+        let at = |m: &ColorMap, u: f32| m.sample(Vec2::new(u, 0.5)).x;
+        let repeat = map(Wrap::Repeat, false);
+        // texel centres are exact; halfway between them is the linear mean
+        assert_eq!(at(&repeat, 0.25), 0.0);
+        assert_eq!(at(&repeat, 0.75), 1.0);
+        assert!((at(&repeat, 0.5) - 0.5).abs() < 1e-6);
+        // repeat: u = 1 is halfway between the last texel and the first again
+        assert!((at(&repeat, 1.0) - 0.5).abs() < 1e-6);
+        assert_eq!(at(&repeat, 1.25), 0.0);
+        let clamp = map(Wrap::Clamp, false);
+        assert_eq!(at(&clamp, 1.0), 1.0);
+        assert_eq!(at(&clamp, -3.0), 0.0);
+        let mirror = map(Wrap::Mirror, false);
+        assert_eq!(at(&mirror, 1.25), 1.0);
+        assert_eq!(at(&mirror, 1.75), 0.0);
+        let nearest = map(Wrap::Repeat, true);
+        assert_eq!(at(&nearest, 0.49), 0.0);
+        assert_eq!(at(&nearest, 0.51), 1.0);
+        assert!(at(&repeat, f32::INFINITY).is_finite());
+        // sRGB 128 is about 0.216 in linear light
+        assert!((srgb_to_linear(128) - 0.2158605).abs() < 1e-6);
+        assert_eq!(srgb_to_linear(0), 0.0);
     }
 }

@@ -326,19 +326,28 @@ fn ncache_info(args: &File) -> Result<String> {
 /// A mesh's triangles, vertices and material, for `nimbus info`.
 fn describe_mesh(m: &nimbus_scene::mesh::Mesh) -> String {
     let material = &m.material;
+    let mut extras = String::new();
+    if let Some(map) = &material.color_map {
+        let t = &map.texture;
+        extras += &format!(", colour map {} ({}×{})", t.name, t.width, t.height);
+    }
+    if !m.uvs.is_empty() {
+        extras += ", texture coordinates";
+    }
+    if !m.colors.is_empty() {
+        extras += ", vertex colours";
+    }
+    if material.transparent {
+        extras += ", transparent: drawn opaque";
+    }
     format!(
-        "{} triangles, {} vertices, material `{}` (colour {:?}, specular {:?}, shininess {}{})",
+        "{} triangles, {} vertices, material `{}` (colour {:?}, specular {:?}, shininess {}{extras})",
         m.triangles.len(),
         m.positions.len(),
         material.name,
         material.color.to_array(),
-        material.specular.to_array(),
+        (material.specular + material.metal).to_array(),
         material.shininess,
-        if material.transparent {
-            ", transparent: drawn opaque"
-        } else {
-            ""
-        }
     )
 }
 

@@ -287,5 +287,6 @@ fn maya_material(node: &RawNode) -> Material {
         emission: vec3(&["ic", "incandescence"], Vec3::ZERO),
         ambient: vec3(&["ambc", "ambientColor"], Vec3::ZERO),
         transparent: transparency.max_element() > 0.0,
+        ..Material::default()
     }
 }
