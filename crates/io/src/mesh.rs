@@ -4,7 +4,9 @@
 //! bytes it has before anything is read from them; each error names the file.
 
 use glam::{Mat4, Vec2, Vec3};
+use nimbus_scene::camera::FilmFit;
 use nimbus_scene::mesh::{ColorMap, Material, Mesh, Texture, Wrap};
+use nimbus_scene::scene::CameraSpec;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -296,16 +298,6 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
         buffers.push(data);
     }
     let mut loaded = Loaded::default();
-    let scene = gltf
-        .document
-        .default_scene()
-        .or_else(|| gltf.document.scenes().next());
-    let roots: Vec<gltf::Node> = match scene {
-        Some(s) => s.nodes().collect(),
-        None => gltf.document.nodes().collect(),
-    };
-    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
-        roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     let mut warned = std::collections::HashSet::new();
     let mut textures = Textures::default();
     if gltf
@@ -318,16 +310,7 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
             path.display()
         ));
     }
-    // a node reached twice would be drawn twice (glTF forbids it); a budget bounds the walk
-    let mut budget = 4 * gltf.document.nodes().len() + 16;
-    while let Some((node, parent, depth)) = stack.pop() {
-        budget = budget
-            .checked_sub(1)
-            .ok_or("the node hierarchy reaches nodes more than once")?;
-        if depth > 256 {
-            return Err("the node hierarchy is deeper than 256 (a cycle?)".into());
-        }
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+    for (node, world) in world_nodes(&gltf.document)? {
         if let Some(mesh) = node.mesh() {
             for (p, primitive) in mesh.primitives().enumerate() {
                 let name = format!("{}#{p}", mesh.name().unwrap_or("mesh"));
@@ -373,9 +356,108 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
                 loaded.meshes.push(mesh.transformed(world.as_dmat4()));
             }
         }
-        stack.extend(node.children().map(|c| (c, world, depth + 1)));
     }
     Ok(loaded)
+}
+
+/// Every node of the document's scene (its default one, else its first, else every node) with
+/// its world transform, parents before children.
+fn world_nodes(document: &gltf::Document) -> Result<Vec<(gltf::Node<'_>, Mat4)>, String> {
+    let scene = document
+        .default_scene()
+        .or_else(|| document.scenes().next());
+    let roots: Vec<gltf::Node> = match scene {
+        Some(s) => s.nodes().collect(),
+        None => document.nodes().collect(),
+    };
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    // a node reached twice would be drawn twice (glTF forbids it); a budget bounds the walk
+    let mut budget = 4 * document.nodes().len() + 16;
+    let mut out = Vec::new();
+    while let Some((node, parent, depth)) = stack.pop() {
+        budget = budget
+            .checked_sub(1)
+            .ok_or("the node hierarchy reaches nodes more than once")?;
+        if depth > 256 {
+            return Err("the node hierarchy is deeper than 256 (a cycle?)".into());
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        stack.extend(node.children().map(|c| (c, world, depth + 1)));
+        out.push((node, world));
+    }
+    Ok(out)
+}
+
+/// The camera a glTF file sees itself through (its scene's first node with a camera), as a
+/// scene-file camera: perspective `yfov` on a vertical film fit, orthographic `ymag`, clip planes,
+/// and `aspectRatio` as (width, height) to render at; None where the file has no camera or
+/// cannot be read (its mesh reader reports why). Only the JSON is read.
+pub fn gltf_camera(path: &Path) -> Option<(CameraSpec, Option<f64>)> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).ok()?;
+    let mut head = [0u8; 20];
+    let n = file.read(&mut head).ok()?;
+    let json = if head[..n].starts_with(b"glTF") {
+        // the first chunk of a GLB is its JSON
+        if n < 20 || &head[16..20] != b"JSON" {
+            return None;
+        }
+        let length = u32::from_le_bytes([head[12], head[13], head[14], head[15]]) as u64;
+        if length > file.metadata().ok()?.len() {
+            return None;
+        }
+        let mut json = vec![0; length as usize];
+        file.read_exact(&mut json).ok()?;
+        json
+    } else {
+        let mut json = head[..n].to_vec();
+        file.read_to_end(&mut json).ok()?;
+        json
+    };
+    let gltf = gltf::Gltf::from_slice_without_validation(&json).ok()?;
+    let document = gltf::Document::from_json(gltf.document.into_json()).ok()?;
+    let (node, world) = world_nodes(&document)
+        .ok()?
+        .into_iter()
+        .find(|(n, _)| n.camera().is_some())?;
+    let camera = node.camera()?;
+    let world = world.as_dmat4();
+    let eye = world.transform_point3(glam::DVec3::ZERO);
+    let target = world.transform_point3(-glam::DVec3::Z);
+    let up = world.transform_vector3(glam::DVec3::Y);
+    let mut spec = CameraSpec {
+        eye: Some(eye.to_array()),
+        target: Some(target.to_array()),
+        up: up.to_array(),
+        film_fit: FilmFit::Vertical,
+        ..CameraSpec::default()
+    };
+    let aspect = match camera.projection() {
+        gltf::camera::Projection::Perspective(p) => {
+            let half = f64::from(p.yfov()) / 2.0;
+            if !(half > 0.0 && half < std::f64::consts::FRAC_PI_2) {
+                return None;
+            }
+            // the film's half height over the focal length is tan(yfov / 2)
+            spec.focal_length = spec.vertical_film_aperture * 25.4 / 2.0 / half.tan();
+            spec.near_clip = f64::from(p.znear());
+            spec.far_clip = p.zfar().map_or(1e7, f64::from);
+            p.aspect_ratio().map(f64::from)
+        }
+        gltf::camera::Projection::Orthographic(o) => {
+            spec.orthographic = true;
+            spec.film_fit = FilmFit::Horizontal;
+            spec.orthographic_width = 2.0 * f64::from(o.xmag()).abs();
+            spec.near_clip = f64::from(o.znear());
+            spec.far_clip = f64::from(o.zfar());
+            (o.ymag() != 0.0).then(|| f64::from(o.xmag() / o.ymag()).abs())
+        }
+    };
+    Some((
+        spec,
+        aspect.filter(|a| a.is_finite() && *a > 0.01 && *a < 100.0),
+    ))
 }
 
 /// A colour map of `texture` sampled as `sampler` says (its wrap modes; NEAREST magnification

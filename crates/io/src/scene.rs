@@ -79,17 +79,26 @@ fn file_name(path: &Path) -> PathBuf {
         .unwrap_or_else(|| path.to_owned())
 }
 
-/// A mesh file as a scene of its meshes, framed by the camera like a grid file.
+/// A mesh file as a scene of its meshes, seen through the file's own camera (glTF) or framed by
+/// the camera like a grid file; a glTF camera's aspect ratio sets the image width.
 fn mesh_file_scene(path: &Path) -> Input {
     let mesh = nimbus_scene::scene::MeshSpec {
         file: Some(file_name(path)),
         ..Default::default()
     };
+    let mut file = SceneFile {
+        meshes: vec![mesh],
+        ..SceneFile::default()
+    };
+    if let Some((camera, aspect)) = crate::mesh::gltf_camera(path) {
+        file.camera = camera;
+        if let Some(aspect) = aspect {
+            let height = file.render.resolution[1];
+            file.render.resolution[0] = ((f64::from(height) * aspect).round() as u32).max(1);
+        }
+    }
     Input::Scene {
-        file: SceneFile {
-            meshes: vec![mesh],
-            ..SceneFile::default()
-        },
+        file,
         path: path.to_owned(),
     }
 }

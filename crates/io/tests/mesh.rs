@@ -360,3 +360,43 @@ fn broken_mesh_files_are_errors_naming_the_file() {
         }
     }
 }
+
+/// A glTF camera is the camera of the file rendered on its own: its node's place, yfov on a
+/// vertical fit, its aspect ratio the image's.
+#[test]
+fn a_gltf_camera_frames_the_file_rendered_on_its_own() {
+    let text = gltf_with(3, 2).replace(
+        r#""scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],"#,
+        r#""scenes":[{"nodes":[0,1]}],"nodes":[{"mesh":0},{"camera":0,"translation":[0,1,5]}],
+"cameras":[{"type":"perspective","perspective":{"yfov":0.5,"aspectRatio":2.0,"znear":0.01}}],"#,
+    );
+    let path = temp("camera.gltf");
+    std::fs::write(&path, text).unwrap();
+    let (camera, aspect) = mesh::gltf_camera(&path).expect("its camera");
+    assert_eq!(camera.eye, Some([0.0, 1.0, 5.0]));
+    assert_eq!(camera.target, Some([0.0, 1.0, 4.0]));
+    assert_eq!(aspect, Some(2.0));
+    let focal = 0.945 * 25.4 / 2.0 / 0.25f64.tan();
+    assert!((camera.focal_length - focal).abs() < 1e-9);
+    let input = nimbus_io::scene::open(&path).unwrap();
+    let scene = input
+        .resolve(
+            1,
+            &Default::default(),
+            &nimbus_io::scene::FileLoader::default(),
+        )
+        .unwrap();
+    assert_eq!((scene.render.width, scene.render.height), (1200, 600));
+    // the camera sees the triangle's plane at z = 0 from z = 5
+    let eye = scene
+        .camera
+        .world_from_view
+        .transform_point3(glam::DVec3::ZERO);
+    assert!(
+        (eye - glam::DVec3::new(0.0, 1.0, 5.0)).length() < 1e-9,
+        "{eye}"
+    );
+    // no camera: none
+    std::fs::write(&path, gltf_with(3, 2)).unwrap();
+    assert!(mesh::gltf_camera(&path).is_none());
+}
