@@ -132,31 +132,48 @@ fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
     return vec3<f32>(x >> vec3<u32>(8u)) / 16777216.0;
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    load_values();
-    let size = frame.resolution_frame_sample.xy;
-    if id.x >= size.x || id.y >= size.y {
-        return;
-    }
-    // the pixel's ray: unproject its centre (or a jittered point) at depth 0 and 1
-    var offset = vec3<f32>(0.5);
-    if frame.resolution_frame_sample.w != 0u {
-        offset = jitter(id.xy, frame.resolution_frame_sample.z, frame.sample);
-    }
-    let ndc = vec2<f32>(2.0 * (f32(id.x) + offset.x) / f32(size.x) - 1.0, 1.0 - 2.0 * (f32(id.y) + offset.y) / f32(size.y));
+// A camera ray: its origin, unit direction and length to the far plane.
+struct CameraRay {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    t_far: f32,
+}
+
+// The ray through point `offset` (in [0, 1)², 0.5 the centre) of pixel `pixel` of a
+// `size` image: its NDC point unprojected at depth 0 and 1.
+fn camera_ray(pixel: vec2<u32>, size: vec2<u32>, offset: vec2<f32>) -> CameraRay {
+    let ndc = vec2<f32>(2.0 * (f32(pixel.x) + offset.x) / f32(size.x) - 1.0, 1.0 - 2.0 * (f32(pixel.y) + offset.y) / f32(size.y));
     let near = frame.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
     let far = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
     let origin = near.xyz / near.w;
     let ray = far.xyz / far.w - origin;
     let t_far = length(ray);
-    let dir = ray / t_far;
+    return CameraRay(origin, ray / t_far, t_far);
+}
 
-    // the nearest surface ends the march (mirrors Integrator::trace)
-    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0));
-    if SURFACES {
-        hit = trace_surfaces(origin, dir, t_far);
+// The pixel's sample offset: jittered (x, y, march offset), or the centre.
+fn sample_offset(pixel: vec2<u32>) -> vec3<f32> {
+    if frame.resolution_frame_sample.w != 0u {
+        return jitter(pixel, frame.resolution_frame_sample.z, frame.sample);
     }
+    return vec3<f32>(0.5);
+}
+
+// What the fluids in front of the nearest surface (or the far plane) make of a ray: their
+// colour C and transmittance T, and the surface that stopped it.
+struct Marched {
+    c: vec3<f32>,
+    t: vec3<f32>,
+    hit: SurfaceHit,
+    surface: bool,
+}
+
+// Marches `ray` front to back, the march offset `offset_z` in [0, 1) of a step (mirrors
+// Integrator::trace): `hit`, its nearest surface (trace_surfaces), ends it.
+fn march_ray(ray: CameraRay, offset_z: f32, hit: SurfaceHit) -> Marched {
+    let origin = ray.origin;
+    let dir = ray.dir;
+    let t_far = ray.t_far;
     let surface = SURFACES && hit.t < t_far;
     var spans = scene_spans(origin, dir, min(t_far, hit.t));
     let extent = scene_extent(&spans);
@@ -165,15 +182,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var c_acc = vec3<f32>(0.0);
     var t_acc = vec3<f32>(1.0);
     let t_start = extent.x;
-    var t = t_start + offset.z * delta;
+    var t = t_start + offset_z * delta;
     for (var steps = 0u; steps < 1000000u; steps++) {
         // the step that would cross the surface is cut to the stretch in front of it
         var t_step = t;
         var delta_step = delta;
         var cut = false;
         if surface {
-            let a = max(t - offset.z * delta, t_start);
-            if t + (1.0 - offset.z) * delta > hit.t && a < hit.t {
+            let a = max(t - offset_z * delta, t_start);
+            if t + (1.0 - offset_z) * delta > hit.t && a < hit.t {
                 t_step = 0.5 * (a + hit.t);
                 delta_step = hit.t - a;
                 cut = true;
@@ -206,17 +223,142 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         t += delta;
     }
-    if surface {
-        // opaque: the surface's radiance behind the fluid, nothing past it (I = C + T·I_s)
-        c_acc += t_acc * surface_radiance(hit, origin + hit.t * dir, -dir);
-        t_acc = vec3<f32>(0.0);
+    return Marched(c_acc, t_acc, hit, surface);
+}
+
+// A marched ray's pixel value: the fluid over the surface (opaque: I = C + T·I_s, nothing past
+// it) or over the background, alpha 1 − mean T.
+fn composite(m: Marched, ray: CameraRay) -> vec4<f32> {
+    var c = m.c;
+    var t = m.t;
+    if m.surface {
+        c += t * surface_radiance(m.hit, ray.origin + m.hit.t * ray.dir, -ray.dir);
+        t = vec3<f32>(0.0);
     }
-    let rgb = c_acc + t_acc * frame.background;
-    let value = vec4<f32>(rgb, 1.0 - (t_acc.x + t_acc.y + t_acc.z) / 3.0);
-    let index = id.y * size.x + id.x;
+    return vec4<f32>(c + t * frame.background, 1.0 - (t.x + t.y + t.z) / 3.0);
+}
+
+fn accumulate(index: u32, value: vec4<f32>) {
     if frame.sample != 0u {
         accumulation[index] += value;
     } else {
         accumulation[index] = value;
     }
+}
+
+// The march: one sample of every pixel, composited.
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_values();
+    let size = frame.resolution_frame_sample.xy;
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    let offset = sample_offset(id.xy);
+    let ray = camera_ray(id.xy, size, offset.xy);
+    let hit = trace_surfaces(ray.origin, ray.dir, ray.t_far);
+    accumulate(id.y * size.x + id.x, composite(march_ray(ray, offset.z, hit), ray));
+}
+
+// --- The split march: the fluid at a fraction of the output size, surfaces at full size
+// (docs/shading.md §surfaces, reduced resolution). The accumulation holds, per reduced pixel,
+// (ΣC, the depth of its centre's surface) and (ΣT, 0); from frame.output.z, per output pixel,
+// the full-size sums; from frame.output.w, per output pixel, (1 where it is marched at full
+// size, 0 where the reduced fluid is composited over its surface).
+
+// Whether two depths see the same surface: both none, or within 5 % of each other **[choice]**.
+fn same_depth(a: f32, b: f32) -> bool {
+    if a >= FAR || b >= FAR {
+        return a >= FAR && b >= FAR;
+    }
+    return abs(a - b) <= 0.05 * max(a, b);
+}
+
+// The reduced pass: the fluid in front of each ray's surface, C and T apart.
+@compute @workgroup_size(8, 8)
+fn split_reduced(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_values();
+    let size = frame.resolution_frame_sample.xy;
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    let offset = sample_offset(id.xy);
+    let ray = camera_ray(id.xy, size, offset.xy);
+    let m = march_ray(ray, offset.z, trace_surfaces(ray.origin, ray.dir, ray.t_far));
+    let index = 2u * (id.y * size.x + id.x);
+    if frame.sample != 0u {
+        accumulation[index] += vec4<f32>(m.c, 0.0);
+        accumulation[index + 1u] += vec4<f32>(m.t, 0.0);
+    } else {
+        accumulation[index] = vec4<f32>(m.c, 0.0);
+        accumulation[index + 1u] = vec4<f32>(m.t, 0.0);
+    }
+}
+
+// After the first reduced sample: the depth of the surface each reduced pixel's centre sees
+// (FAR: none), beside its ΣC. Its own entry point: a second trace inlined into the march costs
+// lavapipe far more than the trace itself.
+@compute @workgroup_size(8, 8)
+fn split_depth(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = frame.resolution_frame_sample.xy;
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    let ray = camera_ray(id.xy, size, vec2<f32>(0.5));
+    accumulation[2u * (id.y * size.x + id.x)].w = trace_surfaces(ray.origin, ray.dir, ray.t_far).t;
+}
+
+// Output pixel i's reduced pixel below-left of it along an axis and the weight of the next
+// (upsample.wgsl's `axis`).
+fn reduced_axis(out: u32, src: u32, i: u32) -> vec2<f32> {
+    let x = max((f32(i) + 0.5) * f32(src) / f32(out) - 0.5, 0.0);
+    let i0 = min(u32(x), src - 1u);
+    return vec2<f32>(f32(i0), x - f32(i0));
+}
+
+// The full-size pass: at the first sample, each output pixel is marked for a full-size march
+// unless every reduced pixel of the 4 × 4 block around it sees the surface its own ray sees
+// (so the reduced fluid it is composited from, bilinearly from the middle 2 × 2, was marched
+// to the same surface, and so were its neighbours, whose samples may reach into it). Marked
+// pixels march their own ray; the others trace their surface and shade it.
+@compute @workgroup_size(8, 8)
+fn split_full(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = frame.output.xy;
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    let reduced = frame.resolution_frame_sample.xy;
+    let pixel = id.y * size.x + id.x;
+    let mask = frame.output.w + pixel;
+    let offset = sample_offset(id.xy);
+    let ray = camera_ray(id.xy, size, offset.xy);
+    let hit = trace_surfaces(ray.origin, ray.dir, ray.t_far);
+    if frame.sample == 0u {
+        // the first sample's surface stands for the pixel's (one trace fewer than its centre's)
+        let ax = reduced_axis(size.x, reduced.x, id.x);
+        let ay = reduced_axis(size.y, reduced.y, id.y);
+        var same = true;
+        for (var j = -1; j <= 2; j++) {
+            for (var i = -1; i <= 2; i++) {
+                let x = u32(clamp(i32(ax.x) + i, 0, i32(reduced.x) - 1));
+                let y = u32(clamp(i32(ay.x) + j, 0, i32(reduced.y) - 1));
+                same = same && same_depth(hit.t, accumulation[2u * (y * reduced.x + x)].w);
+            }
+        }
+        accumulation[mask] = vec4<f32>(select(1.0, 0.0, same), hit.t, 0.0, 0.0);
+    }
+    // unmarked: no fluid here, only the surface (or background) and its coverage, alpha 1 or 0
+    let marched = accumulation[mask].x != 0.0;
+    let surface = hit.t < ray.t_far;
+    var value = vec4<f32>(frame.background, 0.0);
+    if marched || surface {
+        // the scene's values only where they are read: copying them costs lavapipe per pixel
+        load_values();
+        var m = Marched(vec3<f32>(0.0), vec3<f32>(1.0), hit, surface);
+        if marched {
+            m = march_ray(ray, offset.z, hit);
+        }
+        value = composite(m, ray);
+    }
+    accumulate(frame.output.z + pixel, value);
 }

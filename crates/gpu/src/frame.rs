@@ -24,6 +24,8 @@ pub struct Options {
     pub shadows: shadow::Method,
     /// The Fourier opacity maps' size (with [`shadow::Method::FourierOpacityMaps`]).
     pub maps: shadow::MapOptions,
+    /// How a reduced march reaches the output size where the scene has meshes.
+    pub upsampling: Upsampling,
 }
 
 impl Default for Options {
@@ -32,8 +34,22 @@ impl Default for Options {
             fluid_scale: 1.0,
             shadows: shadow::Method::default(),
             maps: shadow::MapOptions::default(),
+            upsampling: Upsampling::default(),
         }
     }
+}
+
+/// How the fluid, marched at `fluid_scale` < 1, meets the meshes at the output size.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Upsampling {
+    /// The surfaces traced and shaded at the output size and the reduced fluid (C and T)
+    /// composited over them; pixels whose surroundings see other surfaces (silhouettes)
+    /// marched at the output size: no halos (docs/shading.md §surfaces).
+    #[default]
+    DepthAware,
+    /// Surfaces and fluid marched together at the reduced size, upsampled bilinearly (soft
+    /// surfaces, halos where they meet fluid): for comparison.
+    Bilinear,
 }
 
 /// A scene prepared on the GPU: its passes, in order.
@@ -240,14 +256,28 @@ fn passes(
     options: &Options,
 ) -> Result<(MarchPass, Option<Upsample>, f64), Error> {
     let output = (scene.render.width, scene.render.height);
-    let scale = options.fluid_scale.clamp(0.05, 1.0);
+    // without a fluid there is nothing to march smaller: the surfaces are drawn at full size
+    let scale = if scene.containers.is_empty() {
+        1.0
+    } else {
+        options.fluid_scale.clamp(0.05, 1.0)
+    };
     let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
     let size = (reduce(output.0), reduce(output.1));
-    let (march, compile) = MarchPass::new(gpu, scene, atlas, cache, size)?;
+    let split =
+        size != output && atlas.layout.has_meshes && options.upsampling == Upsampling::DepthAware;
+    let (march, compile) = MarchPass::new(gpu, scene, atlas, cache, size, output, split)?;
     let upsample = if size == output {
         None
     } else {
-        Some(Upsample::new(gpu, march.accumulation(), size, output)?)
+        let regions = march.split_regions();
+        Some(Upsample::new(
+            gpu,
+            march.accumulation(),
+            size,
+            output,
+            regions,
+        )?)
     };
     Ok((march, upsample, compile))
 }

@@ -55,6 +55,15 @@ pub fn sources(scene: &Scene) -> Vec<(String, String)> {
     ]
 }
 
+/// A split march's accumulation (elements of vec4): per reduced pixel (ΣC, centre depth) and
+/// (ΣT, 0) from 0; per output pixel its full-size sums from the first number, its mask from the
+/// second; the third is the length.
+pub(crate) fn split_regions(size: (u32, u32), output: (u32, u32)) -> [u64; 3] {
+    let reduced = u64::from(size.0) * u64::from(size.1);
+    let full = u64::from(output.0) * u64::from(output.1);
+    [2 * reduced, 2 * reduced + full, 2 * reduced + 2 * full]
+}
+
 /// A timestamp query pair and its buffers.
 struct Timestamps {
     queries: wgpu::QuerySet,
@@ -96,11 +105,24 @@ impl Timestamps {
     }
 }
 
+/// A split march's second pipeline and sizes (shaders/march.wgsl `split_*`): the fluid at the
+/// pass's size, the surfaces at the output's.
+struct Split {
+    /// The reduced pass (the fluid's C and T apart).
+    reduced: wgpu::ComputePipeline,
+    /// The reduced pixels' centre depths, after the first sample.
+    depth: wgpu::ComputePipeline,
+    /// The output size.
+    output: (u32, u32),
+}
+
 /// The march pass of one scene at one size.
 pub(crate) struct MarchPass {
     width: u32,
     height: u32,
     frame: FrameParams,
+    /// Where the fluid runs smaller than the surfaces.
+    split: Option<Split>,
     seed: u32,
     jitter: bool,
     pipeline: wgpu::ComputePipeline,
@@ -113,22 +135,31 @@ pub(crate) struct MarchPass {
 }
 
 impl MarchPass {
-    /// The pass for `scene` at `size` pixels, reading `up` and `cache`; with the seconds its
-    /// pipeline took to compile.
+    /// The pass for `scene` at `size` pixels of an `output`-sized image, reading `up` and
+    /// `cache`; `split`: the surfaces at the output size and the fluid composited over them
+    /// (the accumulation then holds [`split_regions`]). With the seconds its pipelines took to
+    /// compile.
     pub fn new(
         gpu: &Gpu,
         scene: &Scene,
         up: &Uploaded,
         cache: &LightCache,
         size: (u32, u32),
+        output: (u32, u32),
+        split: bool,
     ) -> Result<(Self, f64), Error> {
         let device = &gpu.device;
         let (w, h) = size;
         let pixels = u64::from(w) * u64::from(h);
-        if pixels * 16 > gpu.limits.max_storage_buffer_binding_size {
+        let elements = if split {
+            split_regions(size, output)[2]
+        } else {
+            pixels
+        };
+        if elements * 16 > gpu.limits.max_storage_buffer_binding_size {
             return Err(Error::OutOfMemory {
-                what: format!("a {w}x{h} image"),
-                bytes: pixels * 16,
+                what: format!("a {}x{} image", output.0, output.1),
+                bytes: elements * 16,
                 limit: gpu.limits.max_storage_buffer_binding_size,
             });
         }
@@ -157,9 +188,30 @@ impl MarchPass {
         );
         let compile = std::time::Instant::now();
         let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);
-        let pipeline = program.pipeline(device, "main", &[]);
+        let split = split.then(|| Split {
+            reduced: program.pipeline(device, "split_reduced", &[]),
+            depth: program.pipeline(device, "split_depth", &[]),
+            output,
+        });
+        let pipeline = program.pipeline(
+            device,
+            if split.is_some() {
+                "split_full"
+            } else {
+                "main"
+            },
+            &[],
+        );
         let compile_seconds = compile.elapsed().as_secs_f64();
-        let frame = FrameParams::new(&scene.camera, w, h, Vec3::from(scene.render.background));
+        // the output's camera: the reduced pixels tile the same frustum
+        let background = Vec3::from(scene.render.background);
+        let mut frame = FrameParams::new(&scene.camera, output.0, output.1, background);
+        frame.resolution_frame_sample = glam::UVec4::new(w, h, 0, 0);
+        if split.is_some() {
+            let [full, mask, _] = split_regions(size, output);
+            frame.output.z = full as u32;
+            frame.output.w = mask as u32;
+        }
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("march frame"),
             contents: bytemuck::bytes_of(&frame),
@@ -167,13 +219,13 @@ impl MarchPass {
         });
         let accumulation = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("march accumulation"),
-            size: pixels * 16,
+            size: elements * 16,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("march readback"),
-            size: pixels * 16,
+            size: pixels * 16 * if split.is_some() { 2 } else { 1 },
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -243,6 +295,7 @@ impl MarchPass {
             width: w,
             height: h,
             frame,
+            split,
             seed: (scene.render.frame as u32).wrapping_mul(0x9E37_79B9)
                 ^ scene.render.seed.wrapping_mul(0x85EB_CA6B),
             jitter: scene.render.jitter,
@@ -268,6 +321,8 @@ impl MarchPass {
         self.frame.sample = sample;
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&self.frame));
+        // the timestamps open the first pass and close the last
+        let split = self.split.is_some();
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("march"),
             timestamp_writes: self
@@ -276,12 +331,49 @@ impl MarchPass {
                 .map(|t| wgpu::ComputePassTimestampWrites {
                     query_set: &t.queries,
                     beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: (!split).then_some(1),
+                }),
+        });
+        pass.set_bind_group(0, &self.bind, &[]);
+        let Some(split) = &self.split else {
+            pass.set_pipeline(&self.pipeline);
+            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+            return;
+        };
+        // the reduced fluid first: the full-size pass reads its depths
+        pass.set_pipeline(&split.reduced);
+        pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        drop(pass);
+        if sample == 0 {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("march depths"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_pipeline(&split.depth);
+            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("march full size"),
+            timestamp_writes: self
+                .timestamps
+                .as_ref()
+                .map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.queries,
+                    beginning_of_pass_write_index: None,
                     end_of_pass_write_index: Some(1),
                 }),
         });
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind, &[]);
-        pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        pass.set_pipeline(&self.pipeline);
+        pass.dispatch_workgroups(split.output.0.div_ceil(8), split.output.1.div_ceil(8), 1);
+    }
+
+    /// Where a split march's regions start in its accumulation, and its length (elements):
+    /// None where the march is not split.
+    pub fn split_regions(&self) -> Option<[u64; 3]> {
+        let split = self.split.as_ref()?;
+        Some(split_regions((self.width, self.height), split.output))
     }
 
     /// Marches sample `sample` and waits: the wall time of submit-to-done and, where the device
@@ -320,10 +412,21 @@ impl MarchPass {
         gpu.queue.submit([encoder.finish()]);
         let data = gpu.read(&self.readback)?;
         let scale = 1.0 / spp.max(1) as f32;
-        let pixels = bytemuck::cast_slice::<u8, [f32; 4]>(&data)
-            .iter()
-            .map(|p| p.map(|v| v * scale))
-            .collect();
+        let sums = bytemuck::cast_slice::<u8, [f32; 4]>(&data);
+        let pixels = if self.split.is_some() {
+            // the fluid alone, over the background
+            let bg = Vec3::from_slice(&self.frame.background.to_array());
+            sums.chunks_exact(2)
+                .map(|ct| {
+                    let c = Vec3::from_slice(&ct[0][..3]) * scale;
+                    let t = Vec3::from_slice(&ct[1][..3]) * scale;
+                    let rgb = c + t * bg;
+                    [rgb.x, rgb.y, rgb.z, 1.0 - t.element_sum() / 3.0]
+                })
+                .collect()
+        } else {
+            sums.iter().map(|p| p.map(|v| v * scale)).collect()
+        };
         Ok(Image {
             width: self.width,
             height: self.height,

@@ -18,8 +18,14 @@ struct Params {
     /// 1 / samples accumulated.
     scale: f32,
     _pad: [f32; 3],
+    /// A split march's full-size sums and mask, where they start in the source (elements).
+    regions: glam::UVec4,
 }
-nimbus_scene::record!(Params { sizes, scale });
+nimbus_scene::record!(Params {
+    sizes,
+    scale,
+    regions
+});
 
 /// The pass's shader: the prelude (its binding numbers), its record, then upsample.wgsl.
 pub(crate) fn shader() -> String {
@@ -43,15 +49,19 @@ pub(crate) struct Upsample {
     output: wgpu::Buffer,
     readback: wgpu::Buffer,
     sizes: [u32; 4],
+    /// A split march's full-size sums and mask (march::split_regions), or None: bilinear.
+    split: Option<[u32; 2]>,
 }
 
 impl Upsample {
-    /// The pass from `source` (`from` pixels of `vec4<f32>`) to an image of `to` pixels.
+    /// The pass from `source` (`from` pixels of `vec4<f32>`) to an image of `to` pixels; from
+    /// a split march's accumulation where `split` gives its regions (march::split_regions).
     pub fn new(
         gpu: &Gpu,
         source: &wgpu::Buffer,
         from: (u32, u32),
         to: (u32, u32),
+        split: Option<[u64; 3]>,
     ) -> Result<Self, Error> {
         let bytes = u64::from(to.0) * u64::from(to.1) * 16;
         if bytes > gpu.limits.max_storage_buffer_binding_size {
@@ -90,6 +100,7 @@ impl Upsample {
                 wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             ),
             sizes: [from.0, from.1, to.0, to.1],
+            split: split.map(|[full, mask, _]| [full as u32, mask as u32]),
         })
     }
 
@@ -100,6 +111,12 @@ impl Upsample {
             sizes: glam::UVec4::from_array(self.sizes),
             scale: 1.0 / spp.max(1) as f32,
             _pad: [0.0; 3],
+            regions: glam::UVec4::new(
+                self.split.map_or(0, |r| r[0]),
+                self.split.map_or(0, |r| r[1]),
+                0,
+                0,
+            ),
         };
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("upsample"),
@@ -124,7 +141,12 @@ impl Upsample {
                 },
             ],
         });
-        let pipeline = self.program.pipeline(device, "main", &[]);
+        let entry = if self.split.is_some() {
+            "composite"
+        } else {
+            "main"
+        };
+        let pipeline = self.program.pipeline(device, entry, &[]);
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         {

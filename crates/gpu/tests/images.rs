@@ -810,3 +810,110 @@ fn meshes_with_fluids_agree_with_the_reference() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// `--fluid-scale 0.5` with meshes inside a fluid: the error against the full-size frame in a
+/// 3-pixel band around the meshes' silhouettes over the fluid, beside the error elsewhere over
+/// the fluid, for bilinear upsampling and for the depth-aware split march. Depth-aware: the
+/// band's error at most twice the error elsewhere (bilinear's band is printed beside it).
+#[test]
+fn depth_aware_upsampling_leaves_no_halos() {
+    let Some(gpu) = testing::device("depth_aware_upsampling_leaves_no_halos") else {
+        return;
+    };
+    use nimbus_scene::mesh::Material;
+    let mut smoke = scene("halo", LIGHTS_SHADOWED);
+    smoke.render.width = 240;
+    smoke.render.height = 180;
+    let grey = Material {
+        color: glam::Vec3::new(0.6, 0.55, 0.5),
+        diffuse: 1.0,
+        ..Material::default()
+    };
+    // two thin posts and a box inside the plume: long silhouettes over the smoke
+    for (lo, hi) in [
+        ([-0.25, -0.5, 0.0], [-0.18, 0.4, 0.07]),
+        ([0.12, -0.5, -0.05], [0.2, 0.5, 0.03]),
+        ([-0.1, -0.15, 0.05], [0.08, 0.0, 0.2]),
+    ] {
+        smoke.meshes.push(cube(
+            glam::Vec3::from(lo),
+            glam::Vec3::from(hi),
+            grey.clone(),
+        ));
+    }
+    let render = |scene: &Scene, scale: f32, upsampling| {
+        let options = frame::Options {
+            fluid_scale: scale,
+            upsampling,
+            ..Default::default()
+        };
+        frame::render(&gpu, scene, &options).unwrap()
+    };
+    let truth = render(&smoke, 1.0, frame::Upsampling::DepthAware);
+    // where the meshes are (no fluid) and where the fluid is (no meshes)
+    let mut meshes_only = smoke.clone();
+    meshes_only.containers.clear();
+    let coverage = render(&meshes_only, 1.0, frame::Upsampling::DepthAware);
+    let mut fluid_only = smoke.clone();
+    fluid_only.meshes.clear();
+    let fluid = render(&fluid_only, 1.0, frame::Upsampling::DepthAware);
+    let (w, h) = (truth.width as i32, truth.height as i32);
+    let covered = |x: i32, y: i32| coverage.pixels[(y * w + x) as usize][3] > 0.5;
+    let silhouette = |x: i32, y: i32| {
+        [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|(dx, dy)| {
+            let (u, v) = (x + dx, y + dy);
+            u >= 0 && v >= 0 && u < w && v < h && covered(u, v) != covered(x, y)
+        })
+    };
+    let edges: Vec<(i32, i32)> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| silhouette(x, y))
+        .collect();
+    let mut band = vec![false; (w * h) as usize];
+    for &(x, y) in &edges {
+        for dy in -3..=3 {
+            for dx in -3..=3 {
+                let (u, v) = (x + dx, y + dy);
+                if u >= 0 && v >= 0 && u < w && v < h {
+                    band[(v * w + u) as usize] = true;
+                }
+            }
+        }
+    }
+    let over_fluid = |i: usize| fluid.pixels[i][3] > 0.05;
+    let rmse = |image: &Image, in_band: bool| {
+        let (mut sum, mut n) = (0.0f64, 0usize);
+        for i in 0..band.len() {
+            if band[i] != in_band || !over_fluid(i) {
+                continue;
+            }
+            for c in 0..3 {
+                sum += f64::from(image.pixels[i][c] - truth.pixels[i][c]).powi(2);
+            }
+            n += 3;
+        }
+        assert!(
+            n > 300,
+            "only {} band={in_band} pixels over the fluid",
+            n / 3
+        );
+        (sum / n as f64).sqrt()
+    };
+    let bilinear = render(&smoke, 0.5, frame::Upsampling::Bilinear);
+    let aware = render(&smoke, 0.5, frame::Upsampling::DepthAware);
+    let (bb, be) = (rmse(&bilinear, true), rmse(&bilinear, false));
+    let (ab, ae) = (rmse(&aware, true), rmse(&aware, false));
+    eprintln!(
+        "fluid scale 0.5, RMSE against the full-size frame over the fluid: bilinear band {bb:.5} / elsewhere {be:.5} ({:.1}×); depth-aware band {ab:.5} / elsewhere {ae:.5} ({:.1}×)",
+        bb / be,
+        ab / ae
+    );
+    assert!(
+        ab <= 2.0 * ae,
+        "depth-aware: band {ab} > 2 × elsewhere {ae}"
+    );
+    assert!(
+        bb > ab,
+        "bilinear's band ({bb}) is no worse than depth-aware's ({ab})"
+    );
+}

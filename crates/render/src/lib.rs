@@ -51,6 +51,8 @@ pub struct RenderOptions {
     /// GPU only: the volume pass runs at this fraction of the image size, in [0.05, 1], and is
     /// upsampled.
     pub fluid_scale: f32,
+    /// GPU only: how a reduced volume pass meets the meshes at the output size.
+    pub upsampling: nimbus_gpu::frame::Upsampling,
     /// The reference's own settings (its step scale must be in (0, 64]).
     pub reference: nimbus_reference::Options,
 }
@@ -60,6 +62,7 @@ impl Default for RenderOptions {
         Self {
             renderer: Renderer::Auto,
             fluid_scale: 1.0,
+            upsampling: nimbus_gpu::frame::Upsampling::default(),
             reference: nimbus_reference::Options::default(),
         }
     }
@@ -90,6 +93,7 @@ impl RenderOptions {
     fn gpu(&self) -> nimbus_gpu::frame::Options {
         nimbus_gpu::frame::Options {
             fluid_scale: self.fluid_scale,
+            upsampling: self.upsampling,
             ..Default::default()
         }
     }

@@ -14,6 +14,13 @@ pub fn settings_toml(scene: &Scene, options: &RenderOptions, renderer: crate::Re
     let mut render = Table::new();
     render.insert("renderer".into(), Value::String(renderer.name().into()));
     render.insert("fluid_scale".into(), f64::from(options.fluid_scale).into());
+    if options.fluid_scale < 1.0 && !scene.meshes.is_empty() {
+        let way = match options.upsampling {
+            nimbus_gpu::frame::Upsampling::DepthAware => "depth-aware",
+            nimbus_gpu::frame::Upsampling::Bilinear => "bilinear",
+        };
+        render.insert("upsampling".into(), Value::String(way.into()));
+    }
     render.insert(
         "resolution".into(),
         Value::Array(vec![i64::from(r.width).into(), i64::from(r.height).into()]),

@@ -272,6 +272,20 @@ fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
         let fresh = render(&engine, &edited, &options).unwrap();
         assert!(max_difference(&session.image().unwrap(), &fresh.image) < 1e-6);
     }
+    // the split march (the fluid at half size, the surfaces at full size): the same
+    let half = RenderOptions {
+        fluid_scale: 0.5,
+        ..options
+    };
+    let mut split = Session::new(&engine, edited.clone(), &half).unwrap();
+    split.add_samples(2, &|_| {}).unwrap();
+    let split_compiles = gpu.compiles();
+    edited.meshes = vec![sphere(glam::Vec3::new(0.9, 0.9, 0.2), 0.05)];
+    split.set_scene(edited.clone()).unwrap();
+    split.add_samples(2, &|_| {}).unwrap();
+    assert_eq!(gpu.compiles(), split_compiles, "a split mesh edit compiled");
+    let fresh = render(&engine, &edited, &half).unwrap();
+    assert!(max_difference(&split.image().unwrap(), &fresh.image) < 1e-6);
     edited.meshes.clear();
 
     // a structural edit (another input for the colour ramp) compiles, and still draws right

@@ -264,7 +264,8 @@ impl LightParams {
 ///  0 world_from_clip  mat4
 /// 64 resolution (w, h) uvec2, jitter key, jitter on
 /// 80 background  vec3            92 sample
-/// 96
+/// 96 output (w, h), split regions uvec4
+/// 112
 /// ```
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
@@ -277,6 +278,9 @@ pub struct FrameParams {
     pub background: Vec3,
     /// The sample's index: sample 0 writes the accumulation buffer, later ones add to it.
     pub sample: u32,
+    /// The output image's width and height (the march may run smaller), and where a split march
+    /// keeps its full-size sums and its mask in the accumulation buffer (elements).
+    pub output: UVec4,
 }
 
 impl FrameParams {
@@ -287,6 +291,7 @@ impl FrameParams {
             resolution_frame_sample: UVec4::new(width, height, 0, 0),
             background,
             sample: 0,
+            output: UVec4::new(width, height, 0, 0),
         }
     }
 }
@@ -326,4 +331,5 @@ crate::record!(FrameParams {
     resolution_frame_sample,
     background,
     sample,
+    output,
 });

@@ -178,11 +178,28 @@ pub fn run(args: Args) -> Result<()> {
         }
         let Some(gpu) = &gpu else { continue };
         let scene = scene_at(1)?;
-        for &fluid_scale in &args.fluid_scale {
+        // with meshes, a reduced pass both ways: depth-aware (the default) and bilinear
+        use nimbus_gpu::frame::Upsampling;
+        let runs = args.fluid_scale.iter().flat_map(|&scale| {
+            let both = scale < 1.0 && !scene.meshes.is_empty();
+            let ways: &[Upsampling] = if both {
+                &[Upsampling::DepthAware, Upsampling::Bilinear]
+            } else {
+                &[Upsampling::DepthAware]
+            };
+            ways.iter().map(move |&way| (scale, way))
+        });
+        for (fluid_scale, upsampling) in runs {
             let start = Instant::now();
             let options = nimbus_gpu::frame::Options {
                 fluid_scale,
+                upsampling,
                 ..Default::default()
+            };
+            let how = match (upsampling, fluid_scale < 1.0 && !scene.meshes.is_empty()) {
+                (Upsampling::Bilinear, true) => " bilinear",
+                (Upsampling::DepthAware, true) => " depth-aware",
+                _ => "",
             };
             let mut prepared = nimbus_gpu::frame::Prepared::new(gpu, &scene, &options)
                 .with_context(|| format!("{name} on the GPU"))?;
@@ -205,7 +222,7 @@ pub fn run(args: Args) -> Result<()> {
             let edit = edit_to_frame(gpu, &mut prepared, &scene)?;
             let speed_up = reference_1spp.map_or("–".into(), |r| format!("{:.0}×", r / wall));
             println!(
-                "| {name} | gpu | 1 spp, scale {fluid_scale} | {:.1} ms | {} | {:.2} s (shadows {:.2} s) | {edit} | {speed_up} | {} | {} |",
+                "| {name} | gpu | 1 spp, scale {fluid_scale}{how} | {:.1} ms | {} | {:.2} s (shadows {:.2} s) | {edit} | {speed_up} | {} | {} |",
                 wall * 1e3,
                 gpu_time.map_or("–".into(), |t| format!("{:.1} ms", t * 1e3)),
                 prepare,
@@ -215,7 +232,7 @@ pub fn run(args: Args) -> Result<()> {
             );
             save(
                 &args,
-                &format!("{name}-gpu-scale{fluid_scale}"),
+                &format!("{name}-gpu-scale{fluid_scale}{}", how.replace(' ', "-")),
                 &image,
                 &scene,
             )?;

@@ -31,6 +31,26 @@ impl From<Renderer> for nimbus_render::Renderer {
     }
 }
 
+/// How a reduced volume pass (`--fluid-scale` < 1) meets the meshes at the image size.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Upsampling {
+    /// Surfaces at the image size, the fluid composited over them by depth, silhouettes marched
+    /// at the image size: no halos.
+    #[default]
+    DepthAware,
+    /// Surfaces and fluid at the reduced size, upsampled bilinearly (halos): for comparison.
+    Bilinear,
+}
+
+impl From<Upsampling> for nimbus_gpu::frame::Upsampling {
+    fn from(u: Upsampling) -> Self {
+        match u {
+            Upsampling::DepthAware => Self::DepthAware,
+            Upsampling::Bilinear => Self::Bilinear,
+        }
+    }
+}
+
 /// Reconstruction filter of the reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Filter {
@@ -81,6 +101,9 @@ pub struct Args {
     /// GPU only: run the volume pass at this fraction of the image size (0.05–1) and upsample it.
     #[arg(long, default_value_t = 1.0)]
     fluid_scale: f32,
+    /// GPU only, with `--fluid-scale` below 1 and meshes: how the fluid meets the surfaces.
+    #[arg(long, value_enum, default_value_t = Upsampling::DepthAware)]
+    upsampling: Upsampling,
     /// Reference only: march this many times finer than the scene's quality asks.
     #[arg(long, default_value_t = Options::default().step_scale)]
     step_scale: f32,
@@ -135,6 +158,7 @@ pub fn run(args: Args) -> Result<()> {
     let options = RenderOptions {
         renderer: args.renderer.into(),
         fluid_scale: args.fluid_scale,
+        upsampling: args.upsampling.into(),
         reference: Options {
             step_scale: args.step_scale,
             shadow_rays: args.shadow_rays,
