@@ -883,8 +883,8 @@ fn depth_aware_upsampling_leaves_no_halos() {
     let over_fluid = |i: usize| fluid.pixels[i][3] > 0.05;
     let rmse = |image: &Image, in_band: bool| {
         let (mut sum, mut n) = (0.0f64, 0usize);
-        for i in 0..band.len() {
-            if band[i] != in_band || !over_fluid(i) {
+        for (i, &b) in band.iter().enumerate() {
+            if b != in_band || !over_fluid(i) {
                 continue;
             }
             for c in 0..3 {
