@@ -281,7 +281,7 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
         .meshes
         .iter()
         .filter(|m| m.visible)
-        .map(|m| m.mesh.clone())
+        .flat_map(|m| m.parts.iter().cloned())
         .collect();
     let chosen = match &overrides.camera {
         Some(name) => maya

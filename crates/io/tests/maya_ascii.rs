@@ -1396,12 +1396,12 @@ fn polygon_meshes_are_read_with_their_materials() {
     assert_eq!(scene.meshes.len(), 1);
     let m = &scene.meshes[0];
     assert!(m.visible);
-    assert_eq!(m.mesh.triangles.len(), 12);
-    assert_eq!(m.mesh.material.name, "shiny");
-    assert!((m.mesh.material.color - glam::Vec3::new(0.2, 0.4, 0.6)).length() < 1e-6);
-    assert!((m.mesh.material.specular - glam::Vec3::splat(0.3)).length() < 1e-6);
+    assert_eq!(m.parts[0].triangles.len(), 12);
+    assert_eq!(m.parts[0].material.name, "shiny");
+    assert!((m.parts[0].material.color - glam::Vec3::new(0.2, 0.4, 0.6)).length() < 1e-6);
+    assert!((m.parts[0].material.specular - glam::Vec3::splat(0.3)).length() < 1e-6);
     // every edge hard: faceted, each face's normal its own; placed by its transform
-    let (lo, hi) = m.mesh.bounds().unwrap();
+    let (lo, hi) = m.parts[0].bounds().unwrap();
     assert!(
         (lo - glam::Vec3::new(-0.5, 1.5, -0.5)).length() < 1e-6,
         "{lo}"
@@ -1410,15 +1410,15 @@ fn polygon_meshes_are_read_with_their_materials() {
         (hi - glam::Vec3::new(0.5, 2.5, 0.5)).length() < 1e-6,
         "{hi}"
     );
-    for (t, tri) in m.mesh.triangles.iter().enumerate() {
-        let face = m.mesh.face_normal(t);
+    for (t, tri) in m.parts[0].triangles.iter().enumerate() {
+        let face = m.parts[0].face_normal(t);
         for &v in tri {
-            assert!((m.mesh.normals[v as usize] - face).length() < 1e-5);
+            assert!((m.parts[0].normals[v as usize] - face).length() < 1e-5);
         }
         // outward: the normal points away from the cube's centre
         let centre = tri
             .iter()
-            .map(|&v| m.mesh.positions[v as usize])
+            .map(|&v| m.parts[0].positions[v as usize])
             .sum::<glam::Vec3>()
             / 3.0;
         assert!(face.dot(centre - glam::Vec3::new(0.0, 2.0, 0.0)) > 0.0);
@@ -1432,6 +1432,65 @@ fn polygon_meshes_are_read_with_their_materials() {
         .unwrap();
     let _ = std::fs::remove_file(&file);
     assert_eq!(scene.meshes.len(), 1);
+}
+
+/// Faces assigned per object group (`instObjGroups[0].objectGroups[k]` with its component list)
+/// take their group's material; the rest the shape's; each material one mesh.
+#[test]
+fn per_face_materials_come_from_object_groups() {
+    let text = CUBE
+        .replace(
+            r#"connectAttr "boxShape.iog" "shinySG.dsm" -na;"#,
+            r#"createNode lambert -n "red";
+	setAttr ".c" -type "float3" 1 0 0 ;
+createNode shadingEngine -n "redSG";
+connectAttr "red.oc" "redSG.ss";
+connectAttr "boxShape.iog" "shinySG.dsm" -na;
+connectAttr "boxShape.iog.og[0]" "redSG.dsm" -na;"#,
+        )
+        .replace(
+            r#"createNode mesh -n "boxShape" -p "box";"#,
+            r#"createNode mesh -n "boxShape" -p "box";
+	setAttr -s 1 ".iog[0].og";
+	setAttr ".iog[0].og[0].gcl" -type "componentList" 2 "f[0:1]" "f[5]";"#,
+        );
+    let scene = parse(&text);
+    let parts = &scene.meshes[0].parts;
+    assert_eq!(
+        parts.len(),
+        2,
+        "{:?}",
+        parts.iter().map(|p| &p.name).collect::<Vec<_>>()
+    );
+    let red = parts.iter().find(|p| p.material.name == "red").unwrap();
+    let shiny = parts.iter().find(|p| p.material.name == "shiny").unwrap();
+    assert_eq!(red.triangles.len(), 6, "faces 0, 1 and 5");
+    assert_eq!(shiny.triangles.len(), 6);
+    assert_eq!(red.name, "boxShape:red");
+    // a face range that is not one is an error naming the line
+    let bad = text.replace(r#""f[5]""#, r#""f[x]""#);
+    let scene = parse(&bad);
+    assert!(scene.meshes.is_empty());
+    // the real file made for this: a cube with a material per face
+    if let Some(root) = shared("per_face_materials_come_from_object_groups") {
+        let path = root.join("maya_ascii/mayausd_UsdExportDisplayColorTest.ma");
+        let scene = maya_ascii::read(&path).unwrap();
+        let cube = scene
+            .meshes
+            .iter()
+            .find(|m| m.name == "UniquePerFaceCubeShape")
+            .unwrap();
+        assert_eq!(cube.parts.len(), 6);
+        assert!(cube.parts.iter().all(|p| p.triangles.len() == 2));
+        let mut colours: Vec<String> = cube
+            .parts
+            .iter()
+            .map(|p| format!("{:?}", p.material.color))
+            .collect();
+        colours.sort();
+        colours.dedup();
+        assert_eq!(colours.len(), 6, "{colours:?}");
+    }
 }
 
 #[test]

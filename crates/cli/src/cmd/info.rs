@@ -440,12 +440,14 @@ fn maya_info(args: &File) -> Result<String> {
     }
     for m in &scene.meshes {
         let hidden = if m.visible { "" } else { ", hidden" };
-        say!(
-            out,
-            "mesh        {}{hidden}: {}",
-            m.name,
-            describe_mesh(&m.mesh)
-        );
+        for part in &m.parts {
+            say!(
+                out,
+                "mesh        {}{hidden}: {}",
+                part.name,
+                describe_mesh(part)
+            );
+        }
     }
     for l in &scene.lights {
         say!(

@@ -2,8 +2,10 @@
 //!
 //! A mesh's vertices are `.vt` (plus the `.pt` tweaks), its edges `.ed` (two vertices and a
 //! smoothing flag each) and its faces `.fc` (`polyFaces`: `f n e₀ … eₙ₋₁`, an edge −(e + 1) taken
-//! backwards); faces are triangulated as fans. The material is the `surfaceShader` of the
-//! `shadingEngine` the shape's `instObjGroups` connect to.
+//! backwards); faces are triangulated as fans. A face's material is the `surfaceShader` of the
+//! `shadingEngine` its object group connects to (`instObjGroups[0].objectGroups[k]`, the faces
+//! of its `objectGrpCompList`), else the one the whole shape connects to (`instObjGroups`), else
+//! lambert1; the faces of each material are one nimbus mesh.
 
 use super::*;
 use glam::Vec3;
@@ -17,8 +19,8 @@ const MAX_ELEMENTS: u64 = 50_000_000;
 pub struct MayaMesh {
     /// The shape's name.
     pub name: String,
-    /// In world space, with its material.
-    pub mesh: Mesh,
+    /// In world space: one mesh per material its faces are assigned.
+    pub parts: Vec<Mesh>,
     /// Whether it and its parents are visible.
     pub visible: bool,
 }
@@ -136,9 +138,24 @@ impl Extractor<'_> {
             }
         }
         let edges = elements(node, &["ed", "edge"], 3)?;
-        let mut triangles = Vec::new();
+        // each face's shading group: its object group's, else the shape's (None: lambert1)
+        let (whole, groups) = self.shading_groups(index);
+        let lists = component_lists(node)?;
+        let mut parts: Vec<(Option<usize>, Vec<[u32; 3]>)> = Vec::new();
         let mut hard = true;
         for (f, face) in faces(node)?.iter().enumerate() {
+            let group = groups
+                .iter()
+                .find(|(k, _)| lists.get(k).is_some_and(|faces| faces.contains(f)))
+                .map_or(whole, |&(_, g)| Some(g));
+            let part = match parts.iter().position(|p| p.0 == group) {
+                Some(i) => i,
+                None => {
+                    parts.push((group, Vec::new()));
+                    parts.len() - 1
+                }
+            };
+            let triangles = &mut parts[part].1;
             let mut ring = Vec::with_capacity(face.len());
             for &e in face {
                 let (edge, backwards) = if e < 0 { (-e - 1, true) } else { (e, false) };
@@ -159,21 +176,47 @@ impl Extractor<'_> {
                 triangles.push([ring[0], ring[k], ring[k + 1]]);
             }
         }
-        let material = self.material_of(index);
-        let mut mesh = Mesh::new(node.name.clone(), positions, None, triangles, material)?;
-        if hard {
-            mesh = faceted(mesh)?;
+        if parts.is_empty() {
+            parts.push((whole, Vec::new()));
         }
-        let mesh = mesh.transformed(world);
+        // groups that come to one material (a shading group without a shader is lambert1, as
+        // unassigned faces are) are one mesh
+        let mut by_material: Vec<(Material, Vec<[u32; 3]>)> = Vec::new();
+        for (group, triangles) in parts {
+            let material = self.material_of(group);
+            match by_material.iter_mut().find(|(m, _)| *m == material) {
+                Some((_, t)) => t.extend(triangles),
+                None => by_material.push((material, triangles)),
+            }
+        }
+        let several = by_material.len() > 1;
+        let mut meshes = Vec::new();
+        for (material, triangles) in by_material {
+            let name = if several {
+                format!("{}:{}", node.name, material.name)
+            } else {
+                node.name.clone()
+            };
+            let mut mesh = Mesh::new(name, positions.clone(), None, triangles, material)?;
+            if hard {
+                mesh = faceted(mesh)?;
+            }
+            meshes.push(mesh.transformed(world));
+        }
+        let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        let materials: Vec<String> = meshes
+            .iter()
+            .map(|m| format!("`{}`", m.material.name))
+            .collect();
         self.push(
             node,
             node.line,
             "(mesh)",
             Status::Read,
             format!(
-                "{} triangles, material `{}`{}",
-                mesh.triangles.len(),
-                mesh.material.name,
+                "{triangles} triangles, material{} {}{}",
+                if several { "s" } else { "" },
+                materials.join(", "),
                 if hard {
                     ", faceted (every edge hard)"
                 } else {
@@ -183,26 +226,48 @@ impl Extractor<'_> {
         );
         Ok(MayaMesh {
             name: node.name.clone(),
-            mesh,
+            parts: meshes,
             visible,
         })
     }
 
-    /// The material of the shading group shape `index`'s instObjGroups connect to (its first,
-    /// where faces go to several), or Maya's default lambert1.
-    fn material_of(&self, index: usize) -> Material {
+    /// The shading groups shape `index` connects to: the whole shape's (`instObjGroups[0]`)
+    /// and each object group's (`instObjGroups[0].objectGroups[k]`, by k).
+    fn shading_groups(&self, index: usize) -> (Option<usize>, Vec<(u32, usize)>) {
         let raw = self.raw;
-        let group = self.links.iter().find_map(|l| {
-            (l.source == Some(index)
-                && (l.source_attr.starts_with("iog") || l.source_attr.starts_with("instObjGroups")))
-            .then_some(l.destination)
-            .flatten()
-            .filter(|&d| {
-                raw.nodes
-                    .get(d)
-                    .is_some_and(|n| n.type_name == "shadingEngine")
-            })
-        });
+        let mut whole = None;
+        let mut groups = Vec::new();
+        for l in self.links {
+            let Some(d) = l.destination.filter(|&d| {
+                l.source == Some(index)
+                    && raw
+                        .nodes
+                        .get(d)
+                        .is_some_and(|n| n.type_name == "shadingEngine")
+            }) else {
+                continue;
+            };
+            let Ok(path) = attr::parse_path(&l.source_attr) else {
+                continue;
+            };
+            match path.as_slice() {
+                [iog] if is_iog(iog.name) => {
+                    whole.get_or_insert(d);
+                }
+                [iog, og] if is_iog(iog.name) && is_og(og.name) => {
+                    if let attr::Index::One(k) = og.index {
+                        groups.push((k, d));
+                    }
+                }
+                _ => {}
+            }
+        }
+        (whole, groups)
+    }
+
+    /// The material of shading group `group` (its surfaceShader), or Maya's default lambert1.
+    fn material_of(&self, group: Option<usize>) -> Material {
+        let raw = self.raw;
         let shader = group.and_then(|g| {
             self.incoming.get(g)?.iter().find_map(|&k| {
                 let l = &self.links[k];
@@ -216,6 +281,72 @@ impl Extractor<'_> {
             None => Material::default(),
         }
     }
+}
+
+fn is_iog(name: &str) -> bool {
+    name == "iog" || name == "instObjGroups"
+}
+
+fn is_og(name: &str) -> bool {
+    name == "og" || name == "objectGroups"
+}
+
+/// Faces named by a component list: `f[i]`, `f[a:b]`, `f[*]` (every face).
+#[derive(Clone, Debug, Default)]
+struct FaceSet(Vec<(usize, usize)>);
+
+impl FaceSet {
+    fn contains(&self, f: usize) -> bool {
+        self.0.iter().any(|&(a, b)| a <= f && f <= b)
+    }
+}
+
+/// The faces each object group of instance 0 holds (`.iog[0].og[k].gcl`, a `componentList`:
+/// its count, then `f[…]` strings; other components are not faces), by k.
+fn component_lists(node: &RawNode) -> Result<std::collections::HashMap<u32, FaceSet>, String> {
+    let mut out = std::collections::HashMap::new();
+    for set in &node.attrs {
+        let Ok(path) = attr::parse_path(&set.attr) else {
+            continue;
+        };
+        let [iog, og, list] = path.as_slice() else {
+            continue;
+        };
+        let instance_0 = matches!(iog.index, attr::Index::One(0) | attr::Index::None);
+        if !(is_iog(iog.name) && instance_0 && is_og(og.name))
+            || !(list.name == "gcl" || list.name == "objectGrpCompList")
+        {
+            continue;
+        }
+        let attr::Index::One(k) = og.index else {
+            continue;
+        };
+        let mut faces = FaceSet::default();
+        for word in set.values.iter().filter_map(Value::text) {
+            let Some(inner) = word.strip_prefix("f[").and_then(|w| w.strip_suffix(']')) else {
+                continue;
+            };
+            let bad = || {
+                format!(
+                    "line {}: .{}: `{word}` is not a face range",
+                    set.line, set.attr
+                )
+            };
+            let range = if inner == "*" {
+                (0, usize::MAX)
+            } else if let Some((a, b)) = inner.split_once(':') {
+                let a: usize = a.parse().map_err(|_| bad())?;
+                let b: usize = b.parse().map_err(|_| bad())?;
+                (a, b)
+            } else {
+                let i: usize = inner.parse().map_err(|_| bad())?;
+                (i, i)
+            };
+            faces.0.push(range);
+        }
+        out.insert(k, faces);
+    }
+    Ok(out)
 }
 
 /// Every triangle with its own three vertices, so the computed normals are the faces'.
