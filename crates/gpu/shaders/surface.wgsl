@@ -134,9 +134,10 @@ fn extra_vec3(i: u32) -> vec3<f32> {
     return vec3<f32>(extra_vec2(i), bitcast<f32>(surface_extra[i + 2u]));
 }
 
-// mirrors mesh::srgb_to_linear
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+// mesh::srgb_to_linear of an 8-bit value: the table at the start of the extra words (the
+// same f32s the reference computes; a table read instead of three powers per texel)
+fn srgb_to_linear(v: u32) -> f32 {
+    return bitcast<f32>(surface_extra[v & 255u]);
 }
 
 // mirrors mesh's wrap_index: texel i along an axis of n, wrapped by mode (0 repeat, 1 clamp,
@@ -160,8 +161,8 @@ fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
 fn map_texel(map: vec4<u32>, x: i32, y: i32) -> vec3<f32> {
     let tx = wrap_index(x, map.y, (map.w >> 2u) & 3u);
     let ty = wrap_index(y, map.z, (map.w >> 4u) & 3u);
-    let texel = unpack4x8unorm(surface_extra[map.x + ty * map.y + tx]);
-    return srgb_to_linear(texel.rgb);
+    let texel = surface_extra[map.x + ty * map.y + tx];
+    return vec3<f32>(srgb_to_linear(texel), srgb_to_linear(texel >> 8u), srgb_to_linear(texel >> 16u));
 }
 
 // mirrors ColorMap::sample: bilinear (or nearest) in linear light

@@ -106,7 +106,10 @@ pub(crate) struct SurfaceData {
 /// The hierarchy, triangles and materials of `meshes`; None without a triangle.
 pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     let mut tris = Vec::new();
-    let mut extra: Vec<u32> = Vec::new();
+    // the extra words open with mesh::srgb_to_linear of every byte (surface.wgsl reads it)
+    let mut extra: Vec<u32> = (0..=255u8)
+        .map(|v| nimbus_scene::mesh::srgb_to_linear(v).to_bits())
+        .collect();
     for (m, mesh) in meshes.iter().enumerate() {
         let attributes = !mesh.uvs.is_empty() || !mesh.colors.is_empty();
         for t in &mesh.triangles {
@@ -189,10 +192,6 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
             },
             &mut materials,
         );
-    }
-    if extra.is_empty() {
-        // a binding cannot be empty
-        extra.push(0);
     }
     words.extend(extra.iter().flat_map(|w| w.to_le_bytes()));
     Some(SurfaceData {

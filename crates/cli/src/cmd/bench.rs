@@ -180,7 +180,10 @@ pub fn run(args: Args) -> Result<()> {
         let scene = scene_at(1)?;
         // with meshes, a reduced pass both ways: depth-aware (the default) and bilinear
         use nimbus_gpu::frame::Upsampling;
-        let runs = args.fluid_scale.iter().flat_map(|&scale| {
+        // without a fluid a reduced scale is the full one (frame.rs): not run twice
+        let fluid = !scene.containers.is_empty();
+        let scales = args.fluid_scale.iter().filter(|&&s| fluid || s >= 1.0);
+        let runs = scales.flat_map(|&scale| {
             let both = scale < 1.0 && !scene.meshes.is_empty();
             let ways: &[Upsampling] = if both {
                 &[Upsampling::DepthAware, Upsampling::Bilinear]
