@@ -788,6 +788,10 @@ fn meshes_with_fluids_agree_with_the_reference() {
     inside.meshes.push(wall);
     cases.push(("mesh wall from inside", inside, 60.0));
     cases.push(("textured meshes in smoke", textured_in_smoke(), 44.0));
+    // and alone, where nothing but the surfaces (their maps, vertex colours, tint) can differ
+    let mut textured = textured_in_smoke();
+    textured.containers.clear();
+    cases.push(("textured meshes", textured, 90.0));
     let mut failures = Vec::new();
     for (name, scene, threshold) in cases {
         let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
