@@ -1434,6 +1434,58 @@ fn polygon_meshes_are_read_with_their_materials() {
     assert_eq!(scene.meshes.len(), 1);
 }
 
+/// Hard and smooth edges as Maya draws them: the vertices split along hard edges only, each
+/// smoothing group's normal the mean of its faces'.
+#[test]
+fn mesh_normals_follow_hard_and_smooth_edges() {
+    let edges = [
+        (0, 1),
+        (2, 3),
+        (4, 5),
+        (6, 7),
+        (0, 2),
+        (1, 3),
+        (2, 4),
+        (3, 5),
+        (4, 6),
+        (5, 7),
+        (6, 0),
+        (7, 1),
+    ];
+    let with = |smooth: &dyn Fn(usize) -> bool| {
+        let ed: Vec<String> = edges
+            .iter()
+            .enumerate()
+            .map(|(i, (a, b))| format!("{a} {b} {}", u8::from(smooth(i))))
+            .collect();
+        let text = CUBE.replace(
+            "0 1 0 2 3 0 4 5 0 6 7 0 0 2 0 1 3 0 2 4 0\n\t\t 3 5 0 4 6 0 5 7 0 6 0 0 7 1 0",
+            &ed.join(" "),
+        );
+        assert_ne!(text, CUBE);
+        parse(&text).meshes[0].parts[0].clone()
+    };
+    // every edge smooth: eight vertices, each normal along its corner's diagonal
+    let smooth = with(&|_| true);
+    assert_eq!(smooth.positions.len(), 8);
+    for (p, n) in smooth.positions.iter().zip(&smooth.normals) {
+        let diagonal = (*p - glam::Vec3::new(0.0, 2.0, 0.0)).normalize();
+        assert!((*n - diagonal).length() < 1e-5, "{p} {n}");
+    }
+    // every edge hard: each face its own four vertices
+    assert_eq!(with(&|_| false).positions.len(), 24);
+    // the ring around the top face (y = 0.5: vertices 2, 3, 4, 5; edges 1, 2, 6, 7) hard: the
+    // top's four corners split from the sides'
+    let top = with(&|i| ![1, 2, 6, 7].contains(&i));
+    assert_eq!(top.positions.len(), 12);
+    let up = top
+        .normals
+        .iter()
+        .filter(|n| (**n - glam::Vec3::Y).length() < 1e-5)
+        .count();
+    assert_eq!(up, 4, "{:?}", top.normals);
+}
+
 /// Faces assigned per object group (`instObjGroups[0].objectGroups[k]` with its component list)
 /// take their group's material; the rest the shape's; each material one mesh.
 #[test]

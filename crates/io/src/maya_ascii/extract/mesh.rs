@@ -1,7 +1,7 @@
 //! Polygon meshes (`mesh` nodes) and the Maya materials assigned to them through shading groups.
 //!
 //! A mesh's vertices are `.vt` (plus the `.pt` tweaks), its edges `.ed` (two vertices and a
-//! smoothing flag each) and its faces `.fc` (`polyFaces`: `f n e₀ … eₙ₋₁`, an edge −(e + 1) taken
+//! smoothing flag each: vertices are split along hard edges) and its faces `.fc` (`polyFaces`: `f n e₀ … eₙ₋₁`, an edge −(e + 1) taken
 //! backwards); faces are triangulated as fans. A face's material is the `surfaceShader` of the
 //! `shadingEngine` its object group connects to (`instObjGroups[0].objectGroups[k]`, the faces
 //! of its `objectGrpCompList`), else the one the whole shape connects to (`instObjGroups`), else
@@ -141,9 +141,36 @@ impl Extractor<'_> {
         // each face's shading group: its object group's, else the shape's (None: lambert1)
         let (whole, groups) = self.shading_groups(index);
         let lists = component_lists(node)?;
-        let mut parts: Vec<(Option<usize>, Vec<[u32; 3]>)> = Vec::new();
-        let mut hard = true;
+        // each face as its corners: (vertex, the edge to the next corner)
+        let mut rings: Vec<Vec<(u32, usize)>> = Vec::new();
         for (f, face) in faces(node)?.iter().enumerate() {
+            let mut ring = Vec::with_capacity(face.len());
+            for &e in face {
+                let (edge, backwards) = if e < 0 { (-e - 1, true) } else { (e, false) };
+                let Some((i, [a, b, _])) = usize::try_from(edge).ok().and_then(|i| {
+                    let v = edges.get(i)?;
+                    Some((i, <[f64; 3]>::try_from(v.as_slice()).ok()?))
+                }) else {
+                    return Err(format!(
+                        "{}: face {f} names edge {edge}, which is not there",
+                        node.name
+                    ));
+                };
+                let v = if backwards { b } else { a };
+                if !(v >= 0.0 && (v as usize) < positions.len()) {
+                    return Err(format!(
+                        "{}: edge {edge} names vertex {v} of {}",
+                        node.name,
+                        positions.len()
+                    ));
+                }
+                ring.push((v as u32, i));
+            }
+            rings.push(ring);
+        }
+        let (corners, hard) = smoothing_groups(&rings, &edges, &positions);
+        let mut parts: Vec<(Option<usize>, Vec<[u32; 3]>)> = Vec::new();
+        for (f, ring) in rings.iter().enumerate() {
             let group = groups
                 .iter()
                 .find(|(k, _)| lists.get(k).is_some_and(|faces| faces.contains(f)))
@@ -155,25 +182,9 @@ impl Extractor<'_> {
                     parts.len() - 1
                 }
             };
-            let triangles = &mut parts[part].1;
-            let mut ring = Vec::with_capacity(face.len());
-            for &e in face {
-                let (edge, backwards) = if e < 0 { (-e - 1, true) } else { (e, false) };
-                let Some([a, b, smooth]) = usize::try_from(edge)
-                    .ok()
-                    .and_then(|i| edges.get(i))
-                    .and_then(|v| <[f64; 3]>::try_from(v.as_slice()).ok())
-                else {
-                    return Err(format!(
-                        "{}: face {f} names edge {edge}, which is not there",
-                        node.name
-                    ));
-                };
-                hard &= smooth == 0.0;
-                ring.push(if backwards { b } else { a } as u32);
-            }
+            let c = &corners.index[f];
             for k in 1..ring.len().saturating_sub(1) {
-                triangles.push([ring[0], ring[k], ring[k + 1]]);
+                parts[part].1.push([c[0], c[k], c[k + 1]]);
             }
         }
         if parts.is_empty() {
@@ -197,10 +208,13 @@ impl Extractor<'_> {
             } else {
                 node.name.clone()
             };
-            let mut mesh = Mesh::new(name, positions.clone(), None, triangles, material)?;
-            if hard {
-                mesh = faceted(mesh)?;
-            }
+            let mesh = Mesh::new(
+                name,
+                corners.positions.clone(),
+                Some(corners.normals.clone()),
+                triangles,
+                material,
+            )?;
             meshes.push(mesh.transformed(world));
         }
         let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
@@ -349,16 +363,111 @@ fn component_lists(node: &RawNode) -> Result<std::collections::HashMap<u32, Face
     Ok(out)
 }
 
-/// Every triangle with its own three vertices, so the computed normals are the faces'.
-fn faceted(mesh: Mesh) -> Result<Mesh, String> {
-    let mut positions = Vec::with_capacity(mesh.triangles.len() * 3);
-    let mut triangles = Vec::with_capacity(mesh.triangles.len());
-    for t in &mesh.triangles {
-        let base = positions.len() as u32;
-        positions.extend(t.map(|i| mesh.positions[i as usize]));
-        triangles.push([base, base + 1, base + 2]);
+/// A mesh's vertices split along its hard edges: one output vertex per vertex and smoothing
+/// group (the corners around a vertex joined across its smooth edges), its normal the
+/// area-weighted mean of its faces' (Newell's normal of each polygon); each face's corners as
+/// output vertices.
+struct Corners {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    index: Vec<Vec<u32>>,
+}
+
+/// The corners of `rings` grouped across smooth edges (`edges[e][2]` ≠ 0), and whether every
+/// edge is hard.
+fn smoothing_groups(
+    rings: &[Vec<(u32, usize)>],
+    edges: &[Vec<f64>],
+    positions: &[Vec3],
+) -> (Corners, bool) {
+    let offsets: Vec<usize> = rings
+        .iter()
+        .scan(0, |n, r| {
+            let o = *n;
+            *n += r.len();
+            Some(o)
+        })
+        .collect();
+    let total: usize = rings.iter().map(Vec::len).sum();
+    let mut parent: Vec<usize> = (0..total).collect();
+    fn root(parent: &mut [usize], mut c: usize) -> usize {
+        while parent[c] != c {
+            parent[c] = parent[parent[c]];
+            c = parent[c];
+        }
+        c
     }
-    Mesh::new(mesh.name, positions, None, triangles, mesh.material)
+    // the corners on each side of every edge: (corner at the edge's start, at its end)
+    let mut uses: std::collections::HashMap<usize, Vec<(usize, usize)>> = Default::default();
+    for (f, ring) in rings.iter().enumerate() {
+        for (k, &(_, e)) in ring.iter().enumerate() {
+            let next = (k + 1) % ring.len();
+            uses.entry(e)
+                .or_default()
+                .push((offsets[f] + k, offsets[f] + next));
+        }
+    }
+    let vertex = |c: usize| {
+        let f = offsets.partition_point(|&o| o <= c) - 1;
+        rings[f][c - offsets[f]].0
+    };
+    let mut hard = true;
+    for (e, sides) in &uses {
+        let smooth = edges
+            .get(*e)
+            .and_then(|v| v.get(2))
+            .is_some_and(|&s| s != 0.0);
+        hard &= !smooth;
+        if !smooth {
+            continue;
+        }
+        let (a0, b0) = sides[0];
+        for &(a, b) in &sides[1..] {
+            // the same vertex on both sides: faces wind opposite ways across a shared edge
+            for (x, y) in [(a0, a), (a0, b), (b0, a), (b0, b)] {
+                if vertex(x) == vertex(y) {
+                    let (rx, ry) = (root(&mut parent, x), root(&mut parent, y));
+                    parent[rx] = ry;
+                }
+            }
+        }
+    }
+    // Newell's normal of each face (its length twice the area)
+    let face_normal: Vec<Vec3> = rings
+        .iter()
+        .map(|ring| {
+            let mut n = Vec3::ZERO;
+            for (k, &(v, _)) in ring.iter().enumerate() {
+                let p = positions[v as usize];
+                let q = positions[ring[(k + 1) % ring.len()].0 as usize];
+                n += Vec3::new(
+                    (p.y - q.y) * (p.z + q.z),
+                    (p.z - q.z) * (p.x + q.x),
+                    (p.x - q.x) * (p.y + q.y),
+                );
+            }
+            n
+        })
+        .collect();
+    let mut out = Corners {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        index: rings.iter().map(|r| vec![0; r.len()]).collect(),
+    };
+    let mut made: std::collections::HashMap<usize, u32> = Default::default();
+    for (f, ring) in rings.iter().enumerate() {
+        for (k, &(v, _)) in ring.iter().enumerate() {
+            let r = root(&mut parent, offsets[f] + k);
+            let i = *made.entry(r).or_insert_with(|| {
+                out.positions.push(positions[v as usize]);
+                out.normals.push(Vec3::ZERO);
+                out.positions.len() as u32 - 1
+            });
+            out.normals[i as usize] += face_normal[f];
+            out.index[f][k] = i;
+        }
+    }
+    (out, hard)
 }
 
 /// A Maya surface material on nimbus's model (docs/shading.md §surfaces): lambert, blinn, phong,
