@@ -50,26 +50,50 @@ const CASES: &[(&str, f64, Mode)] = &[
         50.0,
         Mode::NoJitter,
     ),
+    // meshes alone: one unjittered sample puts a few edge pixels on either side of a triangle
+    // edge in f32 (cornell_box 33.7 dB, TransmissionTest 31.6 dB, its 2048² checker minified with
+    // no mipmaps flipping texels too), so the antialiased images are compared
+    ("mesh/gltf/Box.glb", 60.0, Mode::NoJitter),
+    (
+        "mesh/gltf/BoxTextured/BoxTextured.gltf",
+        80.0,
+        Mode::NoJitter,
+    ),
+    (
+        "mesh/gltf/AlphaBlendModeTest.glb",
+        45.0,
+        Mode::Jittered(256),
+    ),
+    ("mesh/gltf/TransmissionTest.glb", 42.0, Mode::Jittered(256)),
+    ("mesh/obj/cornell_box.obj", 43.0, Mode::Jittered(256)),
+    ("mesh/obj/spot.obj", 100.0, Mode::NoJitter),
 ];
 
 /// The floor for a file not measured yet.
 const DEFAULT_FLOOR: f64 = 40.0;
 
-/// The files of the folders whose formats nimbus renders (OpenVDB, Maya ASCII), sorted.
+/// The files of the folders whose formats nimbus renders (OpenVDB, Maya ASCII, glTF and OBJ
+/// meshes), every level down, sorted.
 fn renderable(data: &Path) -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = [("vdb", "vdb"), ("maya_ascii", "ma")]
-        .iter()
-        .filter_map(|(dir, ext)| {
-            let entries = std::fs::read_dir(data.join(dir)).ok()?;
-            Some(
-                entries
-                    .map(|e| e.unwrap().path())
-                    .filter(|p| p.extension().is_some_and(|e| e == *ext))
-                    .collect::<Vec<_>>(),
-            )
-        })
-        .flatten()
-        .collect();
+    fn walk(dir: &Path, extensions: &[&str], out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for path in entries.map(|e| e.unwrap().path()) {
+            if path.is_dir() {
+                walk(&path, extensions, out);
+            } else if path
+                .extension()
+                .is_some_and(|e| extensions.iter().any(|x| e == *x))
+            {
+                out.push(path);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&data.join("vdb"), &["vdb"], &mut files);
+    walk(&data.join("maya_ascii"), &["ma"], &mut files);
+    walk(&data.join("mesh"), &["gltf", "glb", "obj"], &mut files);
     files.sort();
     files
 }
