@@ -263,3 +263,80 @@ fn a_root_child_moved_far_away_renders_or_is_refused() {
         "{message}"
     );
 }
+
+/// A textured glTF model of the shared data in smoke (issue 11's "textured glTF model in
+/// smoke"), GPU against the reference, unjittered: the smoke composited over the colour-mapped
+/// box, which the smoke shadows.
+#[test]
+fn a_textured_gltf_model_in_smoke_renders_alike() {
+    let Some(data) = std::env::var_os("NIMBUS_SHARED_DATA").map(PathBuf::from) else {
+        say("NIMBUS_SHARED_DATA unset: skipped a_textured_gltf_model_in_smoke_renders_alike");
+        return;
+    };
+    if !nimbus(&["info", "--gpu"]).status.success() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but there is no GPU adapter"
+        );
+        say("NO GPU ADAPTER: skipped a_textured_gltf_model_in_smoke_renders_alike");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-output/textured_smoke");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = data.join("mesh/gltf/BoxTextured/BoxTextured.gltf");
+    let scene = format!(
+        r#"[render]
+resolution = [160, 120]
+background = [0.05, 0.05, 0.08]
+[camera]
+eye = [1.3, 0.5, 1.8]
+target = [0, -0.1, 0]
+[[container]]
+generator = {{ kind = "smoke_plume", resolution = 40 }}
+[container.shading]
+density_scale = 4.0
+self_shadowing = true
+[[mesh]]
+file = "{}"
+scale = [0.3, 0.3, 0.3]
+translate = [0.0, -0.2, 0.05]
+[[light]]
+type = "spot"
+position = [-1.0, 1.5, 1.0]
+target = [0, 0, 0]
+cone_angle = 50
+intensity = 2.5
+[[light]]
+type = "ambient"
+intensity = 0.15
+"#,
+        model.display()
+    );
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let render = |renderer: &str| {
+        let out = dir.join(format!("{renderer}.exr"));
+        let r = nimbus(&[
+            "render",
+            path.to_str().unwrap(),
+            "--renderer",
+            renderer,
+            "--no-jitter",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(r.status.success(), "{renderer}: {}", stderr(&r));
+        out
+    };
+    let (gpu, reference) = (render("gpu"), render("reference"));
+    let compare = nimbus(&[
+        "compare",
+        gpu.to_str().unwrap(),
+        reference.to_str().unwrap(),
+    ]);
+    let p = psnr(&compare);
+    say(&format!(
+        "textured glTF model in smoke: {p:.1} dB (floor 47)"
+    ));
+    assert!(p >= 47.0, "{p} dB < 47 dB (images in {})", dir.display());
+}
