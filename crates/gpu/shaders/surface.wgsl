@@ -187,6 +187,13 @@ fn sample_map(map: vec4<u32>, uv: vec2<f32>) -> vec3<f32> {
     return top + (bottom - top) * ay;
 }
 
+// mirrors Surfaces::occluded: a mesh between surface point q and the light (mesh::shadow_bias)
+fn surface_occluded(q: vec3<f32>, to: ToLight) -> bool {
+    let bias = 1e-4 * (1.0 + max(max(abs(q.x), abs(q.y)), abs(q.z)));
+    let reach = min(to.distance, FAR) - 2.0 * bias;
+    return reach > 0.0 && trace_surfaces(q + to.dir * bias, to.dir, reach).t < reach;
+}
+
 // What the lights add to a surface point: the diffuse and specular sums of mesh::shade.
 struct SurfaceLit {
     diffuse: vec3<f32>,

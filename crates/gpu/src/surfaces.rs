@@ -257,8 +257,12 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         "const NO_CORNERS: u32 = {NO_CORNERS}u;\nconst MAP_ON: u32 = {MAP_ON}u;\nconst MAP_NEAREST: u32 = {MAP_NEAREST}u;"
     );
     s.push_str(include_str!("../shaders/surface.wgsl"));
-    // the lights, each shadowed by the containers that cast shadows where it casts shadows
+    // the lights: ambient ones as they are; the others in one loop, so the walk toward the
+    // light (a mesh in the way) is one call site however many lights (each inlined call costs
+    // lavapipe on every pixel), each through the containers that cast shadows
     s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
+    let mut cases = String::new();
+    let mut count = 0;
     for (j, l) in up.lights.iter().enumerate() {
         if l.kind == nimbus_scene::light::LightKind::Ambient as u32 {
             let _ = writeln!(s, "    lit.diffuse += radiance(L{j}(), q) * m.diffuse;");
@@ -276,9 +280,17 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
             }
         }
         let _ = writeln!(
+            cases,
+            "            case {count}u: {{\n                to = {};\n                e = radiance(L{j}(), q);\n                shadowed = {};\n                if !(shadowed && any(e > vec3<f32>(0.0)) && surface_occluded(q, to)) {{\n                    e *= {shadow};\n                }} else {{\n                    e = vec3<f32>(0.0);\n                }}\n            }}",
+            crate::scene_block::toward_light(j),
+            l.shadows != 0
+        );
+        count += 1;
+    }
+    if count > 0 {
+        let _ = writeln!(
             s,
-            "    {{\n        let to = {};\n        light_surface(&lit, m, n, to_eye, to.dir, radiance(L{j}(), q) * {shadow});\n    }}",
-            crate::scene_block::toward_light(j)
+            "    for (var j = 0u; j < {count}u; j++) {{\n        var to = ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        var e = vec3<f32>(0.0);\n        var shadowed = false;\n        switch j {{\n{cases}            default: {{}}\n        }}\n        light_surface(&lit, m, n, to_eye, to.dir, e);\n    }}"
         );
     }
     s.push_str("    return m.emission + m.color * h.tint * lit.diffuse + (m.specular + m.metal * h.tint) * lit.specular;\n}\n");

@@ -921,3 +921,79 @@ fn depth_aware_upsampling_leaves_no_halos() {
         "bilinear's band ({bb}) is no worse than depth-aware's ({ab})"
     );
 }
+
+/// Meshes shadow meshes (ray-traced, both renderers): a box standing on a floor under a spot
+/// light and a directional one, GPU against the reference; and a lit floor alone is lit the same
+/// everywhere (no shadow acne from the floor shadowing itself).
+#[test]
+fn meshes_shadow_meshes_alike_and_without_acne() {
+    let Some(gpu) = testing::device("meshes_shadow_meshes_alike_and_without_acne") else {
+        return;
+    };
+    use nimbus_scene::mesh::Material;
+    const LIGHTS: &str = r#"
+[camera]
+eye = [1.6, 1.4, 2.2]
+target = [0.0, -0.3, 0.0]
+[[light]]
+type = "spot"
+position = [-1.2, 1.8, 0.8]
+target = [0.0, -0.5, 0.0]
+cone_angle = 60.0
+penumbra_angle = 10.0
+intensity = 3.0
+[[light]]
+type = "directional"
+direction = [0.6, -1.0, -0.3]
+intensity = 0.5
+[[light]]
+type = "ambient"
+intensity = 0.1
+"#;
+    let grey = Material {
+        color: glam::Vec3::splat(0.7),
+        diffuse: 1.0,
+        ..Material::default()
+    };
+    let mut boxed = scene("box on a floor", LIGHTS);
+    boxed.meshes.push(floor(-0.5, 3.0, grey.clone()));
+    boxed.meshes.push(cube(
+        glam::Vec3::new(-0.2, -0.5, -0.2),
+        glam::Vec3::new(0.2, 0.1, 0.2),
+        grey.clone(),
+    ));
+    let reference = nimbus_reference::render(&boxed, &Options::default(), &|_| {});
+    // the box's shadow is in the picture: floor pixels at the ambient level alone
+    let ambient = 0.1 * 0.7;
+    let dark = reference
+        .pixels
+        .iter()
+        .filter(|p| p[3] == 1.0 && (p[0] - ambient).abs() < 1e-3)
+        .count();
+    assert!(dark > 200, "no shadow on the floor ({dark} pixels at the ambient level)");
+    let mut failures = Vec::new();
+    failures.extend(compare(&gpu, "box on a floor", &boxed, &reference, 75.0));
+
+    // the floor alone under the directional light: n·l is the same everywhere, so every floor
+    // pixel has one value, on both renderers
+    let mut alone = scene("a lit floor", LIGHTS);
+    alone.lights.retain(|l| l.kind != nimbus_scene::light::LightKind::Spot);
+    alone.meshes.push(floor(-0.5, 3.0, grey));
+    let d = glam::Vec3::new(0.6, -1.0, -0.3).normalize();
+    let expected = 0.7 * (0.5 * -d.y + 0.1);
+    for (who, image) in [
+        ("reference", nimbus_reference::render(&alone, &Options::default(), &|_| {})),
+        ("gpu", frame::render(&gpu, &alone, &frame::Options::default()).unwrap()),
+    ] {
+        let lit: Vec<f32> = image
+            .pixels
+            .iter()
+            .filter(|p| p[3] == 1.0)
+            .map(|p| p[0])
+            .collect();
+        assert!(lit.len() > 1000, "{who}: the floor is not in the picture");
+        let worst = lit.iter().map(|v| (v - expected).abs()).fold(0.0, f32::max);
+        assert!(worst < 1e-4, "{who}: shadow acne, a floor pixel {worst} off {expected}");
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

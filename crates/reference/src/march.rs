@@ -140,7 +140,8 @@ impl Integrator<'_> {
     }
 
     /// The radiance a surface hit sends back along `ray`: its material lit by every light, each
-    /// through the fluids that cast shadows (where the light casts shadows), exactly.
+    /// (where the light casts shadows) blocked by any mesh between and through the fluids that
+    /// cast shadows, exactly.
     fn surface_radiance(&self, ray: &Ray, hit: &Hit, sampler: &mut Sampler, jitter: bool) -> Vec3 {
         let Some(surfaces) = &self.surfaces else {
             return Vec3::ZERO;
@@ -155,7 +156,13 @@ impl Integrator<'_> {
                     to_light: None,
                 };
             }
-            let shadow = if light.shadows && incident.radiance.max_element() > 0.0 {
+            // the meshes first (a blocked light needs no march), then the fluids
+            let shadowed = light.shadows && incident.radiance.max_element() > 0.0;
+            let shadow = if !shadowed {
+                Vec3::ONE
+            } else if surfaces.occluded(point, incident.to_light, incident.distance) {
+                Vec3::ZERO
+            } else {
                 self.transmittance_toward(
                     point,
                     incident.to_light,
@@ -164,8 +171,6 @@ impl Integrator<'_> {
                     sampler,
                     jitter,
                 )
-            } else {
-                Vec3::ONE
             };
             SurfaceLight {
                 radiance: incident.radiance * shadow,

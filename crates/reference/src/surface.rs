@@ -89,6 +89,14 @@ impl<'a> Surfaces<'a> {
         })
     }
 
+    /// Whether a mesh stands between surface point `point` and a light `distance` away along
+    /// unit `to_light` (mesh::shadow_bias says where the ray starts and stops).
+    pub fn occluded(&self, point: Vec3, to_light: Vec3, distance: f32) -> bool {
+        let bias = nimbus_scene::mesh::shadow_bias(point);
+        let reach = distance - 2.0 * bias;
+        reach > 0.0 && self.hit(point + to_light * bias, to_light, reach).is_some()
+    }
+
     /// The meshes.
     pub fn meshes(&self) -> &[Mesh] {
         self.meshes

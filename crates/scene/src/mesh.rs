@@ -404,6 +404,14 @@ pub fn intersect(
     (t > t_min && t < t_max).then_some((t, b1, b2))
 }
 
+/// How far a shadow ray from a surface point starts along it (and stops short of the light):
+/// 10⁻⁴ of the point's largest coordinate plus one, so the surface it leaves does not shadow
+/// itself through rounding **[choice]**. Both renderers call a point shadowed by the meshes when
+/// any triangle meets `point + t·to_light` for t in (bias, distance − bias).
+pub fn shadow_bias(point: Vec3) -> f32 {
+    1e-4 * (1.0 + point.abs().max_element())
+}
+
 /// Light arriving at a surface point: its radiance (colour · intensity · decay · cone, times the
 /// fluids' transmittance toward the light) and the unit direction to it (None: an ambient
 /// light, which has no direction).
