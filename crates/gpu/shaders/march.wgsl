@@ -30,12 +30,15 @@ struct Gather {
 }
 
 // Where a camera ray meets its nearest surface (shaders/surface.wgsl; t = FAR: none), the mesh
-// , the unit shading normal there and what tints its material (vertex colour × colour map).
+// , the unit shading normal there, what tints its material (vertex colour × colour map) and
+// which lights the meshes block there.
 struct SurfaceHit {
     t: f32,
     mesh: u32,
     normal: vec3<f32>,
     tint: vec3<f32>,
+    // bit k: a mesh blocks shadowed light k there (trace_scene; 0 from trace_surfaces)
+    blocked: u32,
 }
 
 // The light l sends towards world point q, unshadowed (mirrors Light::incident).
@@ -256,7 +259,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let offset = sample_offset(id.xy);
     let ray = camera_ray(id.xy, size, offset.xy);
-    let hit = trace_surfaces(ray.origin, ray.dir, ray.t_far);
+    let hit = trace_scene(ray.origin, ray.dir, ray.t_far);
     accumulate(id.y * size.x + id.x, composite(march_ray(ray, offset.z, hit), ray));
 }
 
@@ -332,7 +335,7 @@ fn split_full(@builtin(global_invocation_id) id: vec3<u32>) {
     let mask = frame.output.w + pixel;
     let offset = sample_offset(id.xy);
     let ray = camera_ray(id.xy, size, offset.xy);
-    let hit = trace_surfaces(ray.origin, ray.dir, ray.t_far);
+    let hit = trace_scene(ray.origin, ray.dir, ray.t_far);
     if frame.sample == 0u {
         // the first sample's surface stands for the pixel's (one trace fewer than its centre's)
         let ax = reduced_axis(size.x, reduced.x, id.x);

@@ -44,7 +44,7 @@ fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: 
 // The nearest surface along o + t·d for t in (0, t_max): the hierarchy walked near child first,
 // a child skipped once the nearest hit so far is in front of it.
 fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
-    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0));
+    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
     var best = t_max;
     var best_b = vec2<f32>(0.0);
     var best_tri = 0u;
@@ -103,7 +103,7 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
         if dot(n, n) > 0.0 {
             normal = normalize(n);
         }
-        hit = SurfaceHit(best, tri.mesh, normal, surface_tint(tri, best_b));
+        hit = SurfaceHit(best, tri.mesh, normal, surface_tint(tri, best_b), 0u);
     }
     return hit;
 }
@@ -187,11 +187,40 @@ fn sample_map(map: vec4<u32>, uv: vec2<f32>) -> vec3<f32> {
     return top + (bottom - top) * ay;
 }
 
-// mirrors Surfaces::occluded: a mesh between surface point q and the light (mesh::shadow_bias)
-fn surface_occluded(q: vec3<f32>, to: ToLight) -> bool {
-    let bias = 1e-4 * (1.0 + max(max(abs(q.x), abs(q.y)), abs(q.z)));
-    let reach = min(to.distance, FAR) - 2.0 * bias;
-    return reach > 0.0 && trace_surfaces(q + to.dir * bias, to.dir, reach).t < reach;
+// The nearest surface along o + t·d (t < t_max) and, where there is one, which of the
+// SHADOW_LIGHTS lights a mesh blocks there (mirrors Surfaces::occluded, mesh::shadow_bias: each
+// shadow ray starts and stops `bias` away). Every ray goes through the one walk below: each
+// inlined call of trace_surfaces costs lavapipe on every pixel.
+fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
+    var first = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
+    var ro = o;
+    var rd = d;
+    var reach = t_max;
+    var q = vec3<f32>(0.0);
+    var facing = vec3<f32>(0.0);
+    for (var k = 0u; k <= SHADOW_LIGHTS; k++) {
+        let h = trace_surfaces(ro, rd, reach);
+        if k == 0u {
+            first = h;
+            if !(h.t < t_max) {
+                break;
+            }
+            q = o + h.t * d;
+            facing = select(h.normal, -h.normal, dot(h.normal, d) > 0.0);
+        } else if h.t < reach {
+            first.blocked |= 1u << (k - 1u);
+        }
+        if k < SHADOW_LIGHTS {
+            let to = shadow_light(k, q);
+            let bias = 1e-4 * (1.0 + max(max(abs(q.x), abs(q.y)), abs(q.z)));
+            ro = q + to.dir * bias;
+            rd = to.dir;
+            reach = max(min(to.distance, FAR) - 2.0 * bias, 0.0);
+            // a light behind the surface adds nothing (light_surface): no ray toward it
+            reach = select(0.0, reach, dot(facing, to.dir) > 0.0);
+        }
+    }
+    return first;
 }
 
 // What the lights add to a surface point: the diffuse and specular sums of mesh::shade.

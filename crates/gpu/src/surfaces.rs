@@ -240,7 +240,7 @@ fn split(
 /// docs/shading.md §surfaces each through the fluids that cast shadows from it.
 pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     if !has_meshes {
-        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0));\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
+        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
     }
     let mut s = String::from("const SURFACES: bool = true;\n");
     s.push_str(&record::wgsl(&BvhNode::default()));
@@ -257,9 +257,29 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         "const NO_CORNERS: u32 = {NO_CORNERS}u;\nconst MAP_ON: u32 = {MAP_ON}u;\nconst MAP_NEAREST: u32 = {MAP_NEAREST}u;"
     );
     s.push_str(include_str!("../shaders/surface.wgsl"));
-    // the lights: ambient ones as they are; the others in one loop, so the walk toward the
-    // light (a mesh in the way) is one call site however many lights (each inlined call costs
-    // lavapipe on every pixel), each through the containers that cast shadows
+    // the lights whose shadows meshes cast, numbered for trace_scene's shadow rays
+    let shadowed: Vec<usize> = up
+        .lights
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.shadows != 0 && l.kind != nimbus_scene::light::LightKind::Ambient as u32)
+        .map(|(j, _)| j)
+        // one bit each in SurfaceHit.blocked
+        .take(32)
+        .collect();
+    let _ = writeln!(s, "const SHADOW_LIGHTS: u32 = {}u;", shadowed.len());
+    s.push_str("fn shadow_light(k: u32, q: vec3<f32>) -> ToLight {\n    switch k {\n");
+    for (k, &j) in shadowed.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "        case {k}u: {{\n            return {};\n        }}",
+            crate::scene_block::toward_light(j)
+        );
+    }
+    s.push_str("        default: {\n            return ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        }\n    }\n}\n");
+    // the lights: ambient ones as they are; the others in one loop, each (where it casts
+    // shadows) blocked where trace_scene found a mesh toward it, else through the containers
+    // that cast shadows
     s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
     let mut cases = String::new();
     let mut count = 0;
@@ -269,7 +289,9 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
             continue;
         }
         let mut shadow = String::from("vec3<f32>(1.0)");
-        if l.shadows != 0 {
+        let mut blocked = String::from("false");
+        if let Some(k) = shadowed.iter().position(|&x| x == j) {
+            blocked = format!("(h.blocked & {}u) != 0u", 1u32 << k);
             for (i, p) in up.params.iter().enumerate() {
                 if p.has(flags::CASTS_SHADOWS) {
                     let _ = write!(
@@ -281,16 +303,15 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         }
         let _ = writeln!(
             cases,
-            "            case {count}u: {{\n                to = {};\n                e = radiance(L{j}(), q);\n                shadowed = {};\n                if !(shadowed && any(e > vec3<f32>(0.0)) && surface_occluded(q, to)) {{\n                    e *= {shadow};\n                }} else {{\n                    e = vec3<f32>(0.0);\n                }}\n            }}",
+            "            case {count}u: {{\n                to = {};\n                if !({blocked}) {{\n                    e = radiance(L{j}(), q) * {shadow};\n                }}\n            }}",
             crate::scene_block::toward_light(j),
-            l.shadows != 0
         );
         count += 1;
     }
     if count > 0 {
         let _ = writeln!(
             s,
-            "    for (var j = 0u; j < {count}u; j++) {{\n        var to = ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        var e = vec3<f32>(0.0);\n        var shadowed = false;\n        switch j {{\n{cases}            default: {{}}\n        }}\n        light_surface(&lit, m, n, to_eye, to.dir, e);\n    }}"
+            "    for (var j = 0u; j < {count}u; j++) {{\n        var to = ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        var e = vec3<f32>(0.0);\n        switch j {{\n{cases}            default: {{}}\n        }}\n        light_surface(&lit, m, n, to_eye, to.dir, e);\n    }}"
         );
     }
     s.push_str("    return m.emission + m.color * h.tint * lit.diffuse + (m.specular + m.metal * h.tint) * lit.specular;\n}\n");

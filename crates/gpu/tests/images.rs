@@ -970,20 +970,31 @@ intensity = 0.1
         .iter()
         .filter(|p| p[3] == 1.0 && (p[0] - ambient).abs() < 1e-3)
         .count();
-    assert!(dark > 200, "no shadow on the floor ({dark} pixels at the ambient level)");
+    assert!(
+        dark > 200,
+        "no shadow on the floor ({dark} pixels at the ambient level)"
+    );
     let mut failures = Vec::new();
     failures.extend(compare(&gpu, "box on a floor", &boxed, &reference, 75.0));
 
     // the floor alone under the directional light: n·l is the same everywhere, so every floor
     // pixel has one value, on both renderers
     let mut alone = scene("a lit floor", LIGHTS);
-    alone.lights.retain(|l| l.kind != nimbus_scene::light::LightKind::Spot);
+    alone
+        .lights
+        .retain(|l| l.kind != nimbus_scene::light::LightKind::Spot);
     alone.meshes.push(floor(-0.5, 3.0, grey));
     let d = glam::Vec3::new(0.6, -1.0, -0.3).normalize();
     let expected = 0.7 * (0.5 * -d.y + 0.1);
     for (who, image) in [
-        ("reference", nimbus_reference::render(&alone, &Options::default(), &|_| {})),
-        ("gpu", frame::render(&gpu, &alone, &frame::Options::default()).unwrap()),
+        (
+            "reference",
+            nimbus_reference::render(&alone, &Options::default(), &|_| {}),
+        ),
+        (
+            "gpu",
+            frame::render(&gpu, &alone, &frame::Options::default()).unwrap(),
+        ),
     ] {
         let lit: Vec<f32> = image
             .pixels
@@ -993,7 +1004,10 @@ intensity = 0.1
             .collect();
         assert!(lit.len() > 1000, "{who}: the floor is not in the picture");
         let worst = lit.iter().map(|v| (v - expected).abs()).fold(0.0, f32::max);
-        assert!(worst < 1e-4, "{who}: shadow acne, a floor pixel {worst} off {expected}");
+        assert!(
+            worst < 1e-4,
+            "{who}: shadow acne, a floor pixel {worst} off {expected}"
+        );
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -157,7 +157,15 @@ impl Integrator<'_> {
                 };
             }
             // the meshes first (a blocked light needs no march), then the fluids
-            let shadowed = light.shadows && incident.radiance.max_element() > 0.0;
+            // (a light behind the surface adds nothing: no shadow ray toward it)
+            let facing = if hit.normal.dot(ray.direction) > 0.0 {
+                -hit.normal
+            } else {
+                hit.normal
+            };
+            let shadowed = light.shadows
+                && incident.radiance.max_element() > 0.0
+                && facing.dot(incident.to_light) > 0.0;
             let shadow = if !shadowed {
                 Vec3::ONE
             } else if surfaces.occluded(point, incident.to_light, incident.distance) {
