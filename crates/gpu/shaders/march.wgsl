@@ -287,7 +287,7 @@ fn split_reduced(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let offset = sample_offset(id.xy);
     let ray = camera_ray(id.xy, size, offset.xy);
-    let m = march_ray(ray, offset.z, trace_surfaces(ray.origin, ray.dir, ray.t_far));
+    let m = march_ray(ray, offset.z, trace_surfaces(ray.origin, ray.dir, ray.t_far, false));
     let index = 2u * (id.y * size.x + id.x);
     if frame.sample != 0u {
         accumulation[index] += vec4<f32>(m.c, 0.0);
@@ -308,7 +308,7 @@ fn split_depth(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let ray = camera_ray(id.xy, size, vec2<f32>(0.5));
-    accumulation[2u * (id.y * size.x + id.x)].w = trace_surfaces(ray.origin, ray.dir, ray.t_far).t;
+    accumulation[2u * (id.y * size.x + id.x)].w = trace_surfaces(ray.origin, ray.dir, ray.t_far, false).t;
 }
 
 // Output pixel i's reduced pixel below-left of it along an axis and the weight of the next

@@ -42,8 +42,9 @@ fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: 
 }
 
 // The nearest surface along o + t·d for t in (0, t_max): the hierarchy walked near child first,
-// a child skipped once the nearest hit so far is in front of it.
-fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
+// a child skipped once the nearest hit so far is in front of it. A `shadow` ray sees only the
+// triangles of meshes that cast shadows.
+fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {
     var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
     var best = t_max;
     var best_b = vec2<f32>(0.0);
@@ -87,6 +88,9 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
         }
         for (var i = node.first; i < node.first + node.count; i++) {
             let tri = surface_triangles[i];
+            if !ALL_CAST && shadow && tri.casts == 0u {
+                continue;
+            }
             let h = intersect_triangle(tri.a, tri.b, tri.c, o, d, best);
             if h.x < best {
                 best = h.x;
@@ -199,7 +203,7 @@ fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
     var q = vec3<f32>(0.0);
     var facing = vec3<f32>(0.0);
     for (var k = 0u; k <= SHADOW_LIGHTS; k++) {
-        let h = trace_surfaces(ro, rd, reach);
+        let h = trace_surfaces(ro, rd, reach, k > 0u);
         if k == 0u {
             first = h;
             if !(h.t < t_max) {

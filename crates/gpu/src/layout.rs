@@ -50,6 +50,8 @@ pub(crate) struct Layout {
     pub cache_cells: Vec<UVec3>,
     /// Whether the scene has meshes (the march then traces them: crate::surfaces).
     pub has_meshes: bool,
+    /// Whether every mesh casts shadows (else shadow rays test each triangle's flag).
+    pub all_cast: bool,
 }
 
 impl Layout {
@@ -160,6 +162,7 @@ impl Layout {
             .collect();
         Self {
             has_meshes: scene.meshes.iter().any(|m| !m.triangles.is_empty()),
+            all_cast: scene.meshes.iter().all(|m| m.casts_shadows),
             dense,
             cache_cells: containers
                 .iter()

@@ -32,8 +32,8 @@ nimbus_scene::record!(BvhNode {
 });
 
 /// A triangle (`SurfaceTriangle` in WGSL): its corners, its mesh, where its corners' texture
-/// coordinates and colours start in the extra words (NO_CORNERS: the mesh has neither), its
-/// corner normals.
+/// coordinates and colours start in the extra words (NO_CORNERS: the mesh has neither), whether
+/// it blocks lights (1) or not (0), its corner normals.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct SurfaceTriangle {
     a: Vec3,
@@ -41,6 +41,7 @@ pub(crate) struct SurfaceTriangle {
     b: Vec3,
     corners: u32,
     c: Vec3,
+    casts: u32,
     na: Vec3,
     nb: Vec3,
     nc: Vec3,
@@ -51,13 +52,15 @@ nimbus_scene::record!(SurfaceTriangle {
     b,
     corners,
     c,
+    casts,
     na,
     nb,
     nc
 });
 
-/// A mesh's material (`SurfaceMaterial` in WGSL; nimbus_scene::mesh::Material). `map`: its
-/// colour map's first texel in the extra words, width, height and MAP_* flags (0: no map).
+/// A mesh's material (`SurfaceMaterial` in WGSL; nimbus_scene::mesh::Material), with whether the
+/// mesh is shadowed (`receives`, 1 or 0). `map`: its colour map's first texel in the extra
+/// words, width, height and MAP_* flags (0: no map).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct SurfaceMaterial {
     color: Vec3,
@@ -65,6 +68,7 @@ pub(crate) struct SurfaceMaterial {
     specular: Vec3,
     shininess: f32,
     emission: Vec3,
+    receives: u32,
     ambient: Vec3,
     metal: Vec3,
     map: UVec4,
@@ -75,6 +79,7 @@ nimbus_scene::record!(SurfaceMaterial {
     specular,
     shininess,
     emission,
+    receives,
     ambient,
     metal,
     map
@@ -133,6 +138,7 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
                 b,
                 corners,
                 c,
+                casts: u32::from(mesh.casts_shadows),
                 na,
                 nb,
                 nc,
@@ -186,6 +192,7 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
                 specular: m.specular,
                 shininess: m.shininess,
                 emission: m.emission,
+                receives: u32::from(mesh.receives_shadows),
                 ambient: m.ambient,
                 metal: m.metal,
                 map,
@@ -240,7 +247,7 @@ fn split(
 /// docs/shading.md §surfaces each through the fluids that cast shadows from it.
 pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     if !has_meshes {
-        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
+        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max, false);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
     }
     let mut s = String::from("const SURFACES: bool = true;\n");
     s.push_str(&record::wgsl(&BvhNode::default()));
@@ -256,6 +263,8 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         s,
         "const NO_CORNERS: u32 = {NO_CORNERS}u;\nconst MAP_ON: u32 = {MAP_ON}u;\nconst MAP_NEAREST: u32 = {MAP_NEAREST}u;"
     );
+    // every mesh casts shadows (the usual case): shadow rays test every triangle unasked
+    let _ = writeln!(s, "const ALL_CAST: bool = {};", up.all_cast);
     s.push_str(include_str!("../shaders/surface.wgsl"));
     // the lights whose shadows meshes cast, numbered for trace_scene's shadow rays
     let shadowed: Vec<usize> = up
@@ -280,7 +289,7 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     // the lights: ambient ones as they are; the others in one loop, each (where it casts
     // shadows) blocked where trace_scene found a mesh toward it, else through the containers
     // that cast shadows
-    s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
+    s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    let receives = m.receives != 0u;\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
     let mut cases = String::new();
     let mut count = 0;
     for (j, l) in up.lights.iter().enumerate() {
@@ -303,7 +312,7 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         }
         let _ = writeln!(
             cases,
-            "            case {count}u: {{\n                to = {};\n                if !({blocked}) {{\n                    e = radiance(L{j}(), q) * {shadow};\n                }}\n            }}",
+            "            case {count}u: {{\n                to = {};\n                if !receives {{\n                    e = radiance(L{j}(), q);\n                }} else if !({blocked}) {{\n                    e = radiance(L{j}(), q) * {shadow};\n                }}\n            }}",
             crate::scene_block::toward_light(j),
         );
         count += 1;

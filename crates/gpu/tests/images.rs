@@ -974,8 +974,29 @@ intensity = 0.1
         dark > 200,
         "no shadow on the floor ({dark} pixels at the ambient level)"
     );
+    let shadowed = dark;
     let mut failures = Vec::new();
     failures.extend(compare(&gpu, "box on a floor", &boxed, &reference, 75.0));
+    // a box that casts no shadow, and a floor that receives none: no pixel at the ambient level
+    // alone, on both renderers
+    for (what, box_casts, floor_receives) in [("no cast", false, true), ("no receive", true, false)]
+    {
+        let mut scene = boxed.clone();
+        scene.meshes[0].receives_shadows = floor_receives;
+        scene.meshes[1].casts_shadows = box_casts;
+        let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+        let dark = reference
+            .pixels
+            .iter()
+            .filter(|p| p[3] == 1.0 && (p[0] - ambient).abs() < 1e-3)
+            .count();
+        // the box's own unlit sides stay at the ambient level; the floor's shadow goes
+        assert!(
+            dark + 150 < shadowed,
+            "{what}: {dark} pixels at the ambient level, {shadowed} with the shadow"
+        );
+        failures.extend(compare(&gpu, what, &scene, &reference, 75.0));
+    }
 
     // the floor alone under the directional light: n·l is the same everywhere, so every floor
     // pixel has one value, on both renderers

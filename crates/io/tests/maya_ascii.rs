@@ -1520,6 +1520,19 @@ connectAttr "boxShape.iog.og[0]" "redSG.dsm" -na;"#,
     assert_eq!(shiny.triangles.len(), 6);
     assert_eq!(red.name, "boxShape:red");
     // a face range that is not one is an error naming the line
+    // castsShadows / receiveShadows off reach every part
+    let quiet = text.replace(
+        r#"setAttr -s 1 ".iog[0].og";"#,
+        "setAttr -s 1 \".iog[0].og\";\n\tsetAttr \".csh\" no;\n\tsetAttr \".rcsh\" off;",
+    );
+    let scene = parse(&quiet);
+    assert!(
+        scene.meshes[0]
+            .parts
+            .iter()
+            .all(|p| !p.casts_shadows && !p.receives_shadows)
+    );
+    assert!(parts.iter().all(|p| p.casts_shadows && p.receives_shadows));
     let bad = text.replace(r#""f[5]""#, r#""f[x]""#);
     let scene = parse(&bad);
     assert!(scene.meshes.is_empty());

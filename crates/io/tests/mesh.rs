@@ -400,3 +400,29 @@ fn a_gltf_camera_frames_the_file_rendered_on_its_own() {
     std::fs::write(&path, gltf_with(3, 2)).unwrap();
     assert!(mesh::gltf_camera(&path).is_none());
 }
+
+/// `[[mesh]]`'s `casts_shadows` and `receive_shadows` reach every mesh of its file.
+#[test]
+fn scene_file_meshes_take_their_shadow_switches() {
+    let obj = temp("switch.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let scene = temp("switch.toml");
+    std::fs::write(
+        &scene,
+        "[[mesh]]\nfile = \"switch.obj\"\ncasts_shadows = false\nreceive_shadows = false\n[[mesh]]\nfile = \"switch.obj\"\n",
+    )
+    .unwrap();
+    let resolved = nimbus_io::scene::open(&scene)
+        .unwrap()
+        .resolve(
+            1,
+            &Default::default(),
+            &nimbus_io::scene::FileLoader::default(),
+        )
+        .unwrap();
+    let [a, b] = &resolved.meshes[..] else {
+        panic!("{} meshes", resolved.meshes.len());
+    };
+    assert!(!a.casts_shadows && !a.receives_shadows);
+    assert!(b.casts_shadows && b.receives_shadows);
+}

@@ -146,7 +146,8 @@ impl Integrator<'_> {
         let Some(surfaces) = &self.surfaces else {
             return Vec3::ZERO;
         };
-        let material = &surfaces.meshes()[hit.mesh].material;
+        let mesh = &surfaces.meshes()[hit.mesh];
+        let material = &mesh.material;
         let point = ray.origin + hit.t * ray.direction;
         let lights = self.lights.iter().map(|light| {
             let incident = light.incident(point);
@@ -164,6 +165,7 @@ impl Integrator<'_> {
                 hit.normal
             };
             let shadowed = light.shadows
+                && mesh.receives_shadows
                 && incident.radiance.max_element() > 0.0
                 && facing.dot(incident.to_light) > 0.0;
             let shadow = if !shadowed {

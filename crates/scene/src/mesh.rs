@@ -72,6 +72,11 @@ pub struct Mesh {
     pub colors: Vec<Vec3>,
     /// Its material.
     pub material: Material,
+    /// It blocks lights from other surfaces (Maya `castsShadows`, on).
+    pub casts_shadows: bool,
+    /// Other surfaces and fluids shadow it (Maya `receiveShadows`, on): off, every light reaches
+    /// it unshadowed.
+    pub receives_shadows: bool,
 }
 
 impl Mesh {
@@ -120,6 +125,8 @@ impl Mesh {
             uvs: Vec::new(),
             colors: Vec::new(),
             material,
+            casts_shadows: true,
+            receives_shadows: true,
         })
     }
 
@@ -265,6 +272,8 @@ pub fn uv_sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, material:
         uvs: Vec::new(),
         colors: Vec::new(),
         material,
+        casts_shadows: true,
+        receives_shadows: true,
     }
 }
 

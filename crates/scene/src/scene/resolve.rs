@@ -135,6 +135,12 @@ impl MeshSpec {
             .into_iter()
             .map(|mesh| {
                 let mut mesh = mesh.transformed(world);
+                if let Some(casts) = self.casts_shadows {
+                    mesh.casts_shadows = casts;
+                }
+                if let Some(receives) = self.receive_shadows {
+                    mesh.receives_shadows = receives;
+                }
                 let mat = &mut mesh.material;
                 if let Some(c) = color {
                     mat.color = c;

@@ -37,6 +37,10 @@ pub struct MeshSpec {
     pub rotate_order: Option<RotateOrder>,
     /// `scale`.
     pub scale: Option<[f64; 3]>,
+    /// Maya `castsShadows`: its meshes block lights from other surfaces (true).
+    pub casts_shadows: Option<bool>,
+    /// Maya `receiveShadows`: its meshes are shadowed (true).
+    pub receive_shadows: Option<bool>,
     /// Overrides of every material of the file.
     pub material: MaterialSpec,
 }

@@ -208,13 +208,15 @@ impl Extractor<'_> {
             } else {
                 node.name.clone()
             };
-            let mesh = Mesh::new(
+            let mut mesh = Mesh::new(
                 name,
                 corners.positions.clone(),
                 Some(corners.normals.clone()),
                 triangles,
                 material,
             )?;
+            mesh.casts_shadows = flag(node, &["csh", "castsShadows"]);
+            mesh.receives_shadows = flag(node, &["rcsh", "receiveShadows"]);
             meshes.push(mesh.transformed(world));
         }
         let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
@@ -295,6 +297,17 @@ impl Extractor<'_> {
             None => Material::default(),
         }
     }
+}
+
+/// A boolean shape attribute that is on unless the file sets it off (castsShadows,
+/// receiveShadows).
+fn flag(node: &RawNode, names: &[&str]) -> bool {
+    node.attrs
+        .iter()
+        .rev()
+        .find(|s| names.contains(&s.attr.as_str()))
+        .and_then(|s| attr::boolean(s).ok())
+        .unwrap_or(true)
 }
 
 fn is_iog(name: &str) -> bool {
