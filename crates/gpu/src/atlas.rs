@@ -25,6 +25,9 @@ pub(crate) struct Uploaded {
     ramp_atlas: wgpu::Texture,
     pub ramps: wgpu::TextureView,
     pub sampler: wgpu::Sampler,
+    /// The meshes' hierarchy, triangles, materials and extra words (crate::surfaces; empty
+    /// without meshes), read by the march and, for meshes shadowing fluids, the light cache.
+    pub surfaces: Vec<wgpu::Buffer>,
 }
 
 fn texels(data: &[[f32; 4]]) -> Vec<u8> {
@@ -245,6 +248,11 @@ impl Uploaded {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
+        let surfaces = if layout.has_meshes {
+            crate::surfaces::upload(gpu, &scene.meshes)?
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             layout,
             values,
@@ -254,7 +262,19 @@ impl Uploaded {
             ramp_atlas,
             ramps,
             sampler,
+            surfaces,
         })
+    }
+
+    /// The bind group entries of the surfaces' buffers (none without meshes).
+    pub fn surface_entries(&self) -> impl Iterator<Item = wgpu::BindGroupEntry<'_>> {
+        crate::surfaces::BINDINGS
+            .into_iter()
+            .zip(&self.surfaces)
+            .map(|(binding, buffer)| wgpu::BindGroupEntry {
+                binding,
+                resource: buffer.as_entire_binding(),
+            })
     }
 
     /// Takes the values of `scene` (laid out as `layout`), an edit of the scene this was uploaded
@@ -262,7 +282,12 @@ impl Uploaded {
     /// in place. False
     /// (and nothing written) where the edit moves the atlas layout (containers, lights, the
     /// grids a shader reads) and needs a fresh upload.
-    pub(crate) fn rewrite(&mut self, gpu: &Gpu, scene: &Scene, layout: Layout) -> bool {
+    pub(crate) fn rewrite(
+        &mut self,
+        gpu: &Gpu,
+        scene: &Scene,
+        layout: Layout,
+    ) -> Result<bool, Error> {
         let old = &self.layout;
         let same_place = layout.atlas == old.atlas
             && layout.density_only == old.density_only
@@ -274,8 +299,12 @@ impl Uploaded {
                 .iter()
                 .zip(&old.slots)
                 .all(|(a, b)| a.origin_z == b.origin_z);
-        if !same_place {
-            return false;
+        if !same_place || layout.has_meshes != old.has_meshes {
+            return Ok(false);
+        }
+        // the meshes' buffers are built again (an edit may move or change any mesh)
+        if layout.has_meshes {
+            self.surfaces = crate::surfaces::upload(gpu, &scene.meshes)?;
         }
         let queue = &gpu.queue;
         queue.write_buffer(&self.values, 0, &values(&layout));
@@ -292,7 +321,7 @@ impl Uploaded {
             size,
         );
         self.layout = layout;
-        true
+        Ok(true)
     }
 
     /// A pass's bind group entries: its uniform (bindings::UNIFORM), the volume data, then `extra`.

@@ -154,7 +154,7 @@ impl<'g> Prepared<'g> {
         let output = (scene.render.width, scene.render.height);
         let layout = crate::layout::Layout::new(scene);
         let shadow_inputs = crate::layout::shadow_inputs(&layout, scene);
-        if output != self.output || !self.atlas.rewrite(gpu, scene, layout) {
+        if output != self.output || !self.atlas.rewrite(gpu, scene, layout)? {
             return Ok(false);
         }
         checked(gpu, || {

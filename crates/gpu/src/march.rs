@@ -229,40 +229,6 @@ impl MarchPass {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let surfaces = if up.layout.has_meshes {
-            crate::surfaces::build(&scene.meshes)
-        } else {
-            None
-        };
-        if let Some(s) = &surfaces {
-            let limit = gpu.limits.max_storage_buffer_binding_size;
-            let [_, triangles, _, extra] = &s.buffers;
-            let largest = s.buffers.iter().map(|b| b.len() as u64).max().unwrap_or(0);
-            if largest > limit {
-                let count: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
-                let what = if extra.len() > triangles.len() {
-                    format!("the textures and vertex attributes of the scene's {count} triangles")
-                } else {
-                    format!("the {count} triangles of the scene's meshes")
-                };
-                return Err(Error::OutOfMemory {
-                    what,
-                    bytes: largest,
-                    limit,
-                });
-            }
-        }
-        let surface_buffers: Vec<wgpu::Buffer> = surfaces
-            .iter()
-            .flat_map(|s| &s.buffers)
-            .map(|bytes| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("march surfaces"),
-                    contents: bytes,
-                    usage: wgpu::BufferUsages::STORAGE,
-                })
-            })
-            .collect();
         let all = up.bind_entries(
             &uniform,
             [
@@ -277,13 +243,7 @@ impl MarchPass {
             ]
             .into_iter()
             .chain(
-                crate::surfaces::BINDINGS
-                    .into_iter()
-                    .zip(&surface_buffers)
-                    .map(|(binding, buffer)| wgpu::BindGroupEntry {
-                        binding,
-                        resource: buffer.as_entire_binding(),
-                    }),
+                up.surface_entries(),
             ),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {

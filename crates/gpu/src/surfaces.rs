@@ -108,6 +108,42 @@ pub(crate) struct SurfaceData {
     pub buffers: [Vec<u8>; 4],
 }
 
+/// The surfaces' buffers on the GPU (empty without a triangle), in BINDINGS' order; refused
+/// naming what overflows where a buffer is past the adapter's storage-buffer limit.
+pub(crate) fn upload(gpu: &crate::device::Gpu, meshes: &[Mesh]) -> Result<Vec<wgpu::Buffer>, crate::error::Error> {
+    use wgpu::util::DeviceExt;
+    let Some(s) = build(meshes) else {
+        return Ok(Vec::new());
+    };
+    let limit = gpu.limits.max_storage_buffer_binding_size;
+    let [_, triangles, _, extra] = &s.buffers;
+    let largest = s.buffers.iter().map(|b| b.len() as u64).max().unwrap_or(0);
+    if largest > limit {
+        let count: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        let what = if extra.len() > triangles.len() {
+            format!("the textures and vertex attributes of the scene's {count} triangles")
+        } else {
+            format!("the {count} triangles of the scene's meshes")
+        };
+        return Err(crate::error::Error::OutOfMemory {
+            what,
+            bytes: largest,
+            limit,
+        });
+    }
+    Ok(s.buffers
+        .iter()
+        .map(|bytes| {
+            gpu.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("surfaces"),
+                    contents: bytes,
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+        })
+        .collect())
+}
+
 /// The hierarchy, triangles and materials of `meshes`; None without a triangle.
 pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     let mut tris = Vec::new();
