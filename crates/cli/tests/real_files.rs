@@ -266,7 +266,8 @@ fn a_root_child_moved_far_away_renders_or_is_refused() {
 
 /// A textured glTF model of the shared data in smoke (issue 11's "textured glTF model in
 /// smoke"), GPU against the reference, unjittered: the smoke composited over the colour-mapped
-/// box, which the smoke shadows.
+/// box; the smoke shadows the box (exactly on both) and the box shadows the smoke (through the
+/// light cache on the GPU: 38.9 dB, 50.1 before meshes shadowed fluids).
 #[test]
 fn a_textured_gltf_model_in_smoke_renders_alike() {
     let Some(data) = std::env::var_os("NIMBUS_SHARED_DATA").map(PathBuf::from) else {
@@ -336,7 +337,7 @@ intensity = 0.15
     ]);
     let p = psnr(&compare);
     say(&format!(
-        "textured glTF model in smoke: {p:.1} dB (floor 47)"
+        "textured glTF model in smoke: {p:.1} dB (floor 35)"
     ));
-    assert!(p >= 47.0, "{p} dB < 47 dB (images in {})", dir.display());
+    assert!(p >= 35.0, "{p} dB < 35 dB (images in {})", dir.display());
 }

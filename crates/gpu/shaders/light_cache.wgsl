@@ -17,6 +17,13 @@
 // outside the container (the first K slices, and where the light enters through a side face)
 // marches its whole ray.
 //
+// Meshes that cast shadows (nimbus_gpu::surfaces::trace_source, `layer_meshes()`) block a
+// vertex's light where `surface_blocked` finds one toward it — along the whole ray, or, in the
+// sweep, along the segment to the upstream point (whose own value has the rest): the cache's
+// fourth channel holds that, 1 blocked, 0 not, apart from the fluids' τ, so the march blends the
+// mesh shadow linearly between vertices (exp(−τ)·(1 − blocked)) and it does not bleed the way an
+// interpolated τ would.
+//
 // The scene block ahead of this file defines the constant records C<i>, S<i>, K<i> and the glue
 // `layer_tau(q)` and `layer_sigma(q, dir)`: switches on the pipeline-overridable LAYER that sum
 // `caster_tau` (a whole shadow ray) or `caster_sigma` (extinction at a point) over the layer's
@@ -66,9 +73,14 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
     let up = vec3<f32>(v) + layer.jump;
     let lateral = vec2<f32>(up[b], up[c]);
     var tau: vec3<f32>;
+    // the meshes' shadow (1: blocked) upstream, and what a mesh must block here: the whole ray,
+    // or the segment to the upstream point
+    var blocked = 0.0;
+    var reach = FAR;
     if up[a] < 0.0 || up[a] > nf[a] || any(lateral < vec2<f32>(0.0)) || lateral.x > nf[b] || lateral.y > nf[c] {
         tau = layer_tau(q);
     } else {
+        reach = layer.segment;
         let s = u32(round(up[a]));
         let f = floor(lateral);
         let w = lateral - f;
@@ -76,11 +88,13 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
         let y0 = u32(f.y);
         let x1 = min(x0 + 1u, vb - 1u);
         let y1 = min(y0 + 1u, vc - 1u);
-        let t00 = ring[ring_index(s, x0, y0, vb, vc)].xyz;
-        let t10 = ring[ring_index(s, x1, y0, vb, vc)].xyz;
-        let t01 = ring[ring_index(s, x0, y1, vb, vc)].xyz;
-        let t11 = ring[ring_index(s, x1, y1, vb, vc)].xyz;
-        tau = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
+        let t00 = ring[ring_index(s, x0, y0, vb, vc)];
+        let t10 = ring[ring_index(s, x1, y0, vb, vc)];
+        let t01 = ring[ring_index(s, x0, y1, vb, vc)];
+        let t11 = ring[ring_index(s, x1, y1, vb, vc)];
+        let upstream = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
+        tau = upstream.xyz;
+        blocked = upstream.w;
         if min(min(tau.x, tau.y), tau.z) < TAU_CAP {
             let q_up = world(up / nf);
             var sum = vec3<f32>(0.0);
@@ -90,9 +104,12 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
             tau += sum * (layer.segment / f32(layer.samples));
         }
     }
+    if layer_meshes() && blocked < 1.0 && surface_blocked(q, ToLight(layer.to_light, reach)) {
+        blocked = 1.0;
+    }
     tau = min(tau, vec3<f32>(TAU_CAP));
-    ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = vec4<f32>(tau, 0.0);
-    textureStore(light_cache, vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, 0.0));
+    ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = vec4<f32>(tau, blocked);
+    textureStore(light_cache, vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, blocked));
 }
 
 // One invocation per lateral vertex fills it in each of the dispatch's slices (they are
@@ -118,5 +135,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let q = world(vec3<f32>(id) / vec3<f32>(layer.resolution));
     let tau = min(layer_tau(q), vec3<f32>(TAU_CAP));
-    textureStore(light_cache, vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, 0.0));
+    // a mesh between the vertex and the light
+    let blocked = select(0.0, 1.0, layer_meshes() && surface_blocked(q, layer_toward(q)));
+    textureStore(light_cache, vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, blocked));
 }

@@ -29,17 +29,6 @@ struct Gather {
     next: f32,
 }
 
-// Where a camera ray meets its nearest surface (shaders/surface.wgsl; t = FAR: none), the mesh
-// , the unit shading normal there, what tints its material (vertex colour × colour map) and
-// which lights the meshes block there.
-struct SurfaceHit {
-    t: f32,
-    mesh: u32,
-    normal: vec3<f32>,
-    tint: vec3<f32>,
-    // bit k: a mesh blocks shadowed light k there (trace_scene; 0 from trace_surfaces)
-    blocked: u32,
-}
 
 // The light l sends towards world point q, unshadowed (mirrors Light::incident).
 fn radiance(light: LightParams, q: vec3<f32>) -> vec3<f32> {
@@ -60,14 +49,16 @@ fn radiance(light: LightParams, q: vec3<f32>) -> vec3<f32> {
     }
 }
 
-// The transmittance towards a shadowed light at texture position u: the optical depth of the
-// light cache's vertex-centred layer (z origin `origin_z`, `cells` cells per axis; vertex i of n
+// The transmittance towards a shadowed light at texture position u, the meshes' shadow in it:
+// the optical depth of the light cache's vertex-centred layer (z origin `origin_z`, `cells` cells per axis; vertex i of n
 // at u = i / n) interpolated trilinearly, then exp(−τ) (light_cache.wgsl says why τ and not the
 // transmittance).
 fn cached_transmittance(cells: vec3<f32>, origin_z: f32, u: vec3<f32>) -> vec3<f32> {
     let size = vec3<f32>(textureDimensions(light_cache));
     let x = clamp(u * cells, vec3<f32>(0.0), cells) + vec3<f32>(0.5, 0.5, 0.5 + origin_z);
-    return exp(-textureSampleLevel(light_cache, linear_clamp, x / size, 0.0).xyz);
+    let cached = textureSampleLevel(light_cache, linear_clamp, x / size, 0.0);
+    // the fluids' optical depth, and how much a mesh blocks (light_cache.wgsl)
+    return exp(-cached.xyz) * (1.0 - cached.w);
 }
 
 // shadow_diffusion d > 0 ([choice], Maya renders none): the cached transmittance averaged with

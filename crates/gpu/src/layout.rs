@@ -52,6 +52,8 @@ pub(crate) struct Layout {
     pub has_meshes: bool,
     /// Whether every mesh casts shadows (else shadow rays test each triangle's flag).
     pub all_cast: bool,
+    /// Whether any mesh with triangles casts shadows (into fluids too: the light cache).
+    pub mesh_casters: bool,
 }
 
 impl Layout {
@@ -163,6 +165,10 @@ impl Layout {
         Self {
             has_meshes: scene.meshes.iter().any(|m| !m.triangles.is_empty()),
             all_cast: scene.meshes.iter().all(|m| m.casts_shadows),
+            mesh_casters: scene
+                .meshes
+                .iter()
+                .any(|m| m.casts_shadows && !m.triangles.is_empty()),
             dense,
             cache_cells: containers
                 .iter()
@@ -233,8 +239,8 @@ pub(crate) fn values(up: &Layout) -> Vec<u8> {
 
 /// Everything the light cache is made from besides the grids and the shaders: the values with
 /// the colours zeroed (a shadow is an optical depth; colours, light colours and the ambient
-/// light scale it later), and the opacity ramps. An edit that leaves these as they are keeps the
-/// cache.
+/// light scale it later), the opacity ramps, and where the meshes that cast shadows are. An edit
+/// that leaves these as they are keeps the cache.
 pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
     let mut out = Vec::new();
     for p in &up.params {
@@ -261,6 +267,18 @@ pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
         for v in c.shading.opacity.bake(RAMP_TEXELS as usize) {
             out.extend(v.to_le_bytes());
         }
+    }
+    // the meshes that cast shadows into the fluids: where their triangles are (a hash)
+    if up.mesh_casters {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for m in scene.meshes.iter().filter(|m| m.casts_shadows) {
+            m.triangles.hash(&mut h);
+            for p in &m.positions {
+                p.to_array().map(f32::to_bits).hash(&mut h);
+            }
+        }
+        out.extend(h.finish().to_le_bytes());
     }
     out
 }

@@ -185,13 +185,36 @@ fn glue(plan: &Plan) -> String {
             .iter()
             .map(|c| format!("caster_tau(C{c}(), S{c}, K{c}(), TS{c}(), q, l)"))
             .collect();
+        let sum = if sum.is_empty() {
+            "vec3<f32>(0.0)".to_owned()
+        } else {
+            sum.join(" + ")
+        };
         let _ = writeln!(
             s,
-            "        case {n}u: {{\n            let l = {toward};\n            return {};\n        }}",
-            sum.join(" + ")
+            "        case {n}u: {{\n            let l = {toward};\n            return {sum};\n        }}"
         );
     }
     s.push_str("        default: {\n            return vec3<f32>(0.0);\n        }\n    }\n}\n");
+    // whether the layer's meshes block, and which way its light is from q
+    s.push_str("fn layer_meshes() -> bool {\n    switch LAYER {\n");
+    for (n, bake) in plan.bakes.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "        case {n}u: {{\n            return {};\n        }}",
+            bake.meshes
+        );
+    }
+    s.push_str("        default: {\n            return false;\n        }\n    }\n}\n");
+    s.push_str("fn layer_toward(q: vec3<f32>) -> ToLight {\n    switch LAYER {\n");
+    for (n, bake) in plan.bakes.iter().enumerate() {
+        let toward = scene_block::toward(bake.receiver, bake.light);
+        let _ = writeln!(
+            s,
+            "        case {n}u: {{\n            return {toward};\n        }}"
+        );
+    }
+    s.push_str("        default: {\n            return ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        }\n    }\n}\n");
     s.push_str("fn layer_sigma(q: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {\n    switch LAYER {\n");
     for (n, bake) in plan.bakes.iter().enumerate() {
         let sum: Vec<String> = bake
@@ -199,10 +222,14 @@ fn glue(plan: &Plan) -> String {
             .iter()
             .map(|c| format!("caster_sigma(C{c}(), S{c}, K{c}(), TS{c}(), q, dir)"))
             .collect();
+        let sum = if sum.is_empty() {
+            "vec3<f32>(0.0)".to_owned()
+        } else {
+            sum.join(" + ")
+        };
         let _ = writeln!(
             s,
-            "        case {n}u: {{\n            return {};\n        }}",
-            sum.join(" + ")
+            "        case {n}u: {{\n            return {sum};\n        }}"
         );
     }
     s.push_str("        default: {\n            return vec3<f32>(0.0);\n        }\n    }\n}\n");
@@ -220,6 +247,7 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
         shaders::SAMPLE,
         &scene_block::constants(up),
         &glue(plan),
+        &crate::surfaces::trace_source(up),
         &record::wgsl(&<CacheLayer as bytemuck::Zeroable>::zeroed()),
         &record::wgsl(&SweepSlice::new(0, 0, 0)),
         shaders::LIGHT_CACHE,
@@ -240,20 +268,30 @@ pub(crate) fn encode(
         return Ok(());
     }
     let device = &gpu.device;
-    let entries = atlas::pass_layout_entries([
-        atlas::cache_storage_entry(bindings::LIGHT_CACHE),
-        atlas::storage_entry(bindings::RING, false),
-        wgpu::BindGroupLayoutEntry {
-            binding: bindings::SWEEP_SLICE,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: true,
-                min_binding_size: std::num::NonZeroU64::new(16),
+    let entries = atlas::pass_layout_entries(
+        [
+            atlas::cache_storage_entry(bindings::LIGHT_CACHE),
+            atlas::storage_entry(bindings::RING, false),
+            wgpu::BindGroupLayoutEntry {
+                binding: bindings::SWEEP_SLICE,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: std::num::NonZeroU64::new(16),
+                },
+                count: None,
             },
-            count: None,
-        },
-    ]);
+        ]
+        .into_iter()
+        .chain(
+            up.layout
+                .has_meshes
+                .then(crate::surfaces::layout_entries)
+                .into_iter()
+                .flatten(),
+        ),
+    );
     let program = gpu.program("light cache", source(&up.layout, plan), &entries);
     let stride = std::mem::size_of::<SweepSlice>() as u64;
     for (n, bake) in plan.bakes.iter().enumerate() {
@@ -326,7 +364,9 @@ pub(crate) fn encode(
                         size: std::num::NonZeroU64::new(16),
                     }),
                 },
-            ],
+            ]
+            .into_iter()
+            .chain(up.surface_entries()),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("light cache"),

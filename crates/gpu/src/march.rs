@@ -32,7 +32,7 @@ pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
         shaders::SAMPLE,
         &scene_block::constants(up),
         &scene_block::glue(up, layers),
-        &crate::surfaces::source(up, up.has_meshes),
+        &crate::surfaces::source(up),
         shaders::MARCH,
     ]
     .concat()
@@ -242,9 +242,7 @@ impl MarchPass {
                 },
             ]
             .into_iter()
-            .chain(
-                up.surface_entries(),
-            ),
+            .chain(up.surface_entries()),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("march"),

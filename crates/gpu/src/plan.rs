@@ -37,6 +37,8 @@ pub(crate) struct Bake {
     pub receiver: usize,
     pub light: LightRef,
     pub casters: Vec<usize>,
+    /// Whether the meshes shadow the receiver from the light (params::meshes_shadow).
+    pub meshes: bool,
     /// First z texel of the layer in the cache (a layer is the receiver's voxels + 1 deep).
     pub origin_z: u32,
 }
@@ -69,7 +71,10 @@ impl Plan {
                     .filter(|&c| !ambient && params::shadows(&up.params, c, i, shadow_flag))
                     .filter(|&c| up.params[c].shadow_scale > 0.0)
                     .collect();
-                if casters.is_empty() {
+                let meshes = !ambient
+                    && up.mesh_casters
+                    && params::meshes_shadow(&up.params, i, shadow_flag);
+                if casters.is_empty() && !meshes {
                     layers[i].push((light, None));
                 } else {
                     layers[i].push((light, Some(origin_z)));
@@ -77,6 +82,7 @@ impl Plan {
                         receiver: i,
                         light,
                         casters,
+                        meshes,
                         origin_z,
                     });
                     origin_z = origin_z.saturating_add(up.cache_cells[i].z + 1);

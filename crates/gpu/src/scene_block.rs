@@ -206,8 +206,19 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
                 LightRef::Builtin => format!("C{i}().builtin_light"),
                 LightRef::Scene(j) => format!("radiance(L{j}(), q)"),
             };
+            // the near march reads the cache beyond its own samples, past any mesh between:
+            // where meshes shadow this layer the cache at the sample itself is read **[choice]**
+            let meshes = up.mesh_casters
+                && match light {
+                    LightRef::Builtin => false,
+                    LightRef::Scene(j) => nimbus_scene::params::meshes_shadow(
+                        &up.params,
+                        i,
+                        Some(up.lights[j].shadows != 0),
+                    ),
+                };
             match origin_z {
-                Some(z) if up.near_steps[i] > 0 => {
+                Some(z) if up.near_steps[i] > 0 && !meshes => {
                     let _ = writeln!(
                         s,
                         "    total += {incident} * near_transmittance(C{i}(), S{i}, K{i}(), TS{i}(), CELLS{i}, {}, {}u, q, u, {});",

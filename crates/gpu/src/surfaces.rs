@@ -110,7 +110,10 @@ pub(crate) struct SurfaceData {
 
 /// The surfaces' buffers on the GPU (empty without a triangle), in BINDINGS' order; refused
 /// naming what overflows where a buffer is past the adapter's storage-buffer limit.
-pub(crate) fn upload(gpu: &crate::device::Gpu, meshes: &[Mesh]) -> Result<Vec<wgpu::Buffer>, crate::error::Error> {
+pub(crate) fn upload(
+    gpu: &crate::device::Gpu,
+    meshes: &[Mesh],
+) -> Result<Vec<wgpu::Buffer>, crate::error::Error> {
     use wgpu::util::DeviceExt;
     let Some(s) = build(meshes) else {
         return Ok(Vec::new());
@@ -278,14 +281,31 @@ fn split(
     split(tris, order, mid, end, nodes);
 }
 
-/// The WGSL the march reads surfaces with: without meshes, a trace that never hits; with them,
-/// the records, their bindings, shaders/surface.wgsl and `surface_radiance`, the lights of
-/// docs/shading.md §surfaces each through the fluids that cast shadows from it.
-pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
+/// SurfaceHit (WGSL), what a pass learns of a ray's nearest surface.
+const SURFACE_HIT: &str = r#"// Where a camera ray meets its nearest surface (shaders/surface.wgsl; t = FAR: none), the mesh
+// , the unit shading normal there, what tints its material (vertex colour × colour map) and
+// which lights the meshes block there.
+struct SurfaceHit {
+    t: f32,
+    mesh: u32,
+    normal: vec3<f32>,
+    tint: vec3<f32>,
+    // bit k: a mesh blocks shadowed light k there (trace_scene; 0 from trace_surfaces)
+    blocked: u32,
+}
+"#;
+
+/// The WGSL every pass that traces surfaces reads them with: SurfaceHit; without meshes, a
+/// trace that never hits; with them, the records, their bindings and shaders/surface.wgsl
+/// (`trace_surfaces`, `surface_blocked`).
+pub(crate) fn trace_source(up: &Layout) -> String {
+    let has_meshes = up.has_meshes;
+    let mut s = String::from(SURFACE_HIT);
     if !has_meshes {
-        return "const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max, false);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".into();
+        s.push_str("const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {\n    return false;\n}\n");
+        return s;
     }
-    let mut s = String::from("const SURFACES: bool = true;\n");
+    s.push_str("const SURFACES: bool = true;\n");
     s.push_str(&record::wgsl(&BvhNode::default()));
     s.push_str(&record::wgsl(&SurfaceTriangle::default()));
     s.push_str(&record::wgsl(&SurfaceMaterial::default()));
@@ -302,6 +322,19 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
     // every mesh casts shadows (the usual case): shadow rays test every triangle unasked
     let _ = writeln!(s, "const ALL_CAST: bool = {};", up.all_cast);
     s.push_str(include_str!("../shaders/surface.wgsl"));
+    s
+}
+
+/// The WGSL the march reads surfaces with: [`trace_source`], then without meshes a shading
+/// that is never asked; with them shaders/surface_shading.wgsl (`trace_scene`) and
+/// `surface_radiance`, the lights of docs/shading.md §surfaces, each blocked by the meshes and
+/// dimmed by the fluids that cast shadows from it.
+pub(crate) fn source(up: &Layout) -> String {
+    let mut s = trace_source(up);
+    if !up.has_meshes {
+        s.push_str("fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max, false);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n");
+        return s;
+    }
     // the lights whose shadows meshes cast, numbered for trace_scene's shadow rays
     let shadowed: Vec<usize> = up
         .lights
@@ -322,6 +355,7 @@ pub(crate) fn source(up: &Layout, has_meshes: bool) -> String {
         );
     }
     s.push_str("        default: {\n            return ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        }\n    }\n}\n");
+    s.push_str(include_str!("../shaders/surface_shading.wgsl"));
     // the lights: ambient ones as they are; the others in one loop, each (where it casts
     // shadows) blocked where trace_scene found a mesh toward it, else through the containers
     // that cast shadows

@@ -770,7 +770,9 @@ fn meshes_with_fluids_agree_with_the_reference() {
         glam::Vec3::new(0.45, -0.1, 0.45),
         shiny.clone(),
     ));
-    cases.push(("mesh smoke floor", smoke, 44.0));
+    // the box shadows the smoke through the light cache: the shadow's edges are blended over a
+    // voxel of the cache (47.2 dB before meshes shadowed fluids, 45.6 after)
+    cases.push(("mesh smoke floor", smoke, 42.0));
     let mut fire = scene("mesh in fire", FIRE_SHADOWED);
     fire.meshes.push(cube(
         glam::Vec3::new(-0.15, -0.3, -0.15),
@@ -778,7 +780,7 @@ fn meshes_with_fluids_agree_with_the_reference() {
         grey.clone(),
     ));
     fire.meshes.push(floor(-0.5, 2.0, grey.clone()));
-    cases.push(("mesh in fire", fire, 54.0));
+    cases.push(("mesh in fire", fire, 48.0));
     let mut inside = scene("mesh wall from inside", INSIDE);
     let mut wall = floor(0.0, 4.0, shiny);
     wall = wall.transformed(
@@ -787,7 +789,23 @@ fn meshes_with_fluids_agree_with_the_reference() {
     );
     inside.meshes.push(wall);
     cases.push(("mesh wall from inside", inside, 60.0));
-    cases.push(("textured meshes in smoke", textured_in_smoke(), 44.0));
+    cases.push(("textured meshes in smoke", textured_in_smoke(), 42.0));
+    // a pillar in smoke, lit from the side by a spot (the cache's rays) and a sun (its sweep):
+    // a shadow shaft through the smoke
+    let mut pillar = scene("pillar in smoke", LIGHTS_SHADOWED);
+    pillar.lights.push(nimbus_scene::light::Light {
+        kind: nimbus_scene::light::LightKind::Directional,
+        direction: glam::Vec3::new(-1.0, -0.3, -0.2).normalize(),
+        intensity: 0.6,
+        ..pillar.lights[0]
+    });
+    pillar.meshes.push(cube(
+        glam::Vec3::new(0.25, -0.6, -0.05),
+        glam::Vec3::new(0.35, 0.6, 0.05),
+        grey.clone(),
+    ));
+    pillar.meshes.push(floor(-0.6, 3.0, grey.clone()));
+    cases.push(("pillar in smoke", pillar, 39.0));
     // and alone, where nothing but the surfaces (their maps, vertex colours, tint) can differ
     let mut textured = textured_in_smoke();
     textured.containers.clear();
@@ -839,11 +857,11 @@ fn depth_aware_upsampling_leaves_no_halos() {
         ([0.12, -0.5, -0.05], [0.2, 0.5, 0.03]),
         ([-0.1, -0.15, 0.05], [0.08, 0.0, 0.2]),
     ] {
-        smoke.meshes.push(cube(
-            glam::Vec3::from(lo),
-            glam::Vec3::from(hi),
-            grey.clone(),
-        ));
+        // casting no shadow: the test is of halos, not of the reduced fluid's own detail (a
+        // shadow shaft along each post is sharp where the band is)
+        let mut post = cube(glam::Vec3::from(lo), glam::Vec3::from(hi), grey.clone());
+        post.casts_shadows = false;
+        smoke.meshes.push(post);
     }
     let render = |scene: &Scene, scale: f32, upsampling| {
         let options = frame::Options {

@@ -345,9 +345,22 @@ impl Integrator<'_> {
         direct
     }
 
-    /// Whether any container shadows `receiver` from `light` (`None`: the built-in light).
+    /// Whether any container, or a mesh, shadows `receiver` from `light` (`None`: the built-in
+    /// light).
     fn casts_any(&self, receiver: usize, light: Option<usize>) -> bool {
-        (0..self.volumes.len()).any(|caster| self.casts(caster, receiver, light))
+        self.meshes_shadow(receiver, light)
+            || (0..self.volumes.len()).any(|caster| self.casts(caster, receiver, light))
+    }
+
+    /// Whether the meshes that cast shadows shadow `receiver` from `light`
+    /// (params::meshes_shadow), and there are such meshes.
+    fn meshes_shadow(&self, receiver: usize, light: Option<usize>) -> bool {
+        self.surfaces.as_ref().is_some_and(Surfaces::any_casts)
+            && params::meshes_shadow(
+                &self.params,
+                receiver,
+                light.map(|l| self.lights[l].shadows),
+            )
     }
 
     /// Whether `caster` shadows `receiver` from `light`: a fluid shadows itself when
@@ -400,8 +413,9 @@ impl Integrator<'_> {
         }
     }
 
-    /// Transmittance from a candidate's point towards its light through every container that
-    /// shadows the candidate's container, extinction scaled by each caster's shadow_scale.
+    /// Transmittance from a candidate's point towards its light: 0 where a mesh that casts
+    /// shadows is in the way, else through every container that shadows the candidate's
+    /// container, extinction scaled by each caster's shadow_scale.
     fn transmittance(&self, c: &Candidate, sampler: &mut Sampler, jitter: bool) -> Vec3 {
         let (to_light, distance) = match c.light {
             None => (
@@ -413,6 +427,12 @@ impl Integrator<'_> {
                 (i.to_light, i.distance)
             }
         };
+        if let Some(surfaces) = &self.surfaces
+            && self.meshes_shadow(c.volume, c.light)
+            && surfaces.occluded(c.point, to_light, distance)
+        {
+            return Vec3::ZERO;
+        }
         self.transmittance_toward(
             c.point,
             to_light,

@@ -27,6 +27,8 @@ pub struct Surfaces<'a> {
     primitives: Vec<(u32, u32)>,
     triangles: Vec<Triangle>,
     bvh: CwBvh,
+    /// Whether any mesh casts shadows.
+    casts: bool,
 }
 
 impl<'a> Surfaces<'a> {
@@ -58,6 +60,9 @@ impl<'a> Surfaces<'a> {
             primitives,
             triangles,
             bvh,
+            casts: meshes
+                .iter()
+                .any(|m| m.casts_shadows && !m.triangles.is_empty()),
         })
     }
 
@@ -115,6 +120,11 @@ impl<'a> Surfaces<'a> {
                     m.casts_shadows
                 })
                 .is_some()
+    }
+
+    /// Whether any of the meshes casts shadows.
+    pub fn any_casts(&self) -> bool {
+        self.casts
     }
 
     /// The meshes.

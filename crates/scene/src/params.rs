@@ -183,6 +183,17 @@ pub fn shadows(
         && containers[receiver].has(flags::RECEIVES_SHADOWS)
 }
 
+/// Whether the meshes that cast shadows shadow container `receiver` from a light (its `shadows`
+/// flag; `None`: the built-in light, which meshes do not block **[choice]**): when the flag is on
+/// and the receiver receives shadows. Both renderers ask this one function.
+pub fn meshes_shadow(
+    containers: &[ContainerParams],
+    receiver: usize,
+    light_shadows: Option<bool>,
+) -> bool {
+    light_shadows == Some(true) && containers[receiver].has(flags::RECEIVES_SHADOWS)
+}
+
 /// One light, resolved.
 ///
 /// ```text
