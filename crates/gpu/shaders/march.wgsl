@@ -49,6 +49,12 @@ fn radiance(light: LightParams, q: vec3<f32>) -> vec3<f32> {
     }
 }
 
+// What passes a shadow of transmittance t from light l, tinted by its shadowColor (mirrors
+// Light::shadowed).
+fn shadowed(l: LightParams, t: vec3<f32>) -> vec3<f32> {
+    return t + (vec3<f32>(1.0) - t) * l.shadow_color;
+}
+
 // The transmittance towards a shadowed light at texture position u, the meshes' shadow in it:
 // the optical depth of the light cache's vertex-centred layer (z origin `origin_z`, `cells` cells per axis; vertex i of n
 // at u = i / n) interpolated trilinearly, then exp(−τ) (light_cache.wgsl says why τ and not the

@@ -206,6 +206,11 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
                 LightRef::Builtin => format!("C{i}().builtin_light"),
                 LightRef::Scene(j) => format!("radiance(L{j}(), q)"),
             };
+            // a scene light's shadow lets its shadowColor through (Light::shadowed)
+            let through = |t: String| match light {
+                LightRef::Builtin => t,
+                LightRef::Scene(j) => format!("shadowed(L{j}(), {t})"),
+            };
             // the near march reads the cache beyond its own samples, past any mesh between:
             // where meshes shadow this layer the cache at the sample itself is read **[choice]**
             let meshes = up.mesh_casters
@@ -219,27 +224,24 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
                 };
             match origin_z {
                 Some(z) if up.near_steps[i] > 0 && !meshes => {
-                    let _ = writeln!(
-                        s,
-                        "    total += {incident} * near_transmittance(C{i}(), S{i}, K{i}(), TS{i}(), CELLS{i}, {}, {}u, q, u, {});",
+                    let t = format!(
+                        "near_transmittance(C{i}(), S{i}, K{i}(), TS{i}(), CELLS{i}, {}, {}u, q, u, {})",
                         float(z as f32),
                         up.near_steps[i],
                         toward(i, light)
                     );
+                    let _ = writeln!(s, "    total += {incident} * {};", through(t));
                 }
                 Some(z) if up.diffusion[i] > 0.0 => {
-                    let _ = writeln!(
-                        s,
-                        "    total += {incident} * diffused_transmittance(CELLS{i}, {}, u, C{i}().shadow_diffusion);",
+                    let t = format!(
+                        "diffused_transmittance(CELLS{i}, {}, u, C{i}().shadow_diffusion)",
                         float(z as f32),
                     );
+                    let _ = writeln!(s, "    total += {incident} * {};", through(t));
                 }
                 Some(z) => {
-                    let _ = writeln!(
-                        s,
-                        "    total += {incident} * cached_transmittance(CELLS{i}, {}, u);",
-                        float(z as f32)
-                    );
+                    let t = format!("cached_transmittance(CELLS{i}, {}, u)", float(z as f32));
+                    let _ = writeln!(s, "    total += {incident} * {};", through(t));
                 }
                 None => {
                     let _ = writeln!(s, "    total += {incident};");

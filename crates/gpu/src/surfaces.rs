@@ -382,7 +382,7 @@ pub(crate) fn source(up: &Layout) -> String {
         }
         let _ = writeln!(
             cases,
-            "            case {count}u: {{\n                to = {};\n                if !receives {{\n                    e = radiance(L{j}(), q);\n                }} else if !({blocked}) {{\n                    e = radiance(L{j}(), q) * {shadow};\n                }}\n            }}",
+            "            case {count}u: {{\n                to = {};\n                var t = vec3<f32>(1.0);\n                if receives {{\n                    if {blocked} {{\n                        t = vec3<f32>(0.0);\n                    }} else {{\n                        t = {shadow};\n                    }}\n                }}\n                e = radiance(L{j}(), q) * shadowed(L{j}(), t);\n            }}",
             crate::scene_block::toward_light(j),
         );
         count += 1;

@@ -1016,6 +1016,52 @@ intensity = 0.1
         failures.extend(compare(&gpu, what, &scene, &reference, 75.0));
     }
 
+    // Maya's shadowColor: the shadow lets it through, on meshes and in smoke alike
+    let tinted = LIGHTS.replace(
+        "intensity = 0.5\n",
+        "intensity = 0.5\nshadow_color = [0.3, 0.15, 0.6]\n",
+    );
+    assert_ne!(tinted, LIGHTS);
+    let mut coloured = scene("box with a coloured shadow", &tinted);
+    coloured.meshes = boxed.meshes.clone();
+    let sun = coloured
+        .lights
+        .iter()
+        .find(|l| l.kind == nimbus_scene::light::LightKind::Directional)
+        .unwrap();
+    assert_eq!(sun.shadow_color, glam::Vec3::new(0.3, 0.15, 0.6));
+    let plain = nimbus_reference::render(&boxed, &Options::default(), &|_| {});
+    let reference = nimbus_reference::render(&coloured, &Options::default(), &|_| {});
+    // the shadowed floor lets 0.5 · (0.3, 0.15, 0.6) of the sun through, times n·l and colour
+    let d = reference.difference(&plain).unwrap();
+    assert!(d.max_abs > 0.02, "the shadow colour changed nothing: {d:?}");
+    failures.extend(compare(
+        &gpu,
+        "box with a coloured shadow",
+        &coloured,
+        &reference,
+        75.0,
+    ));
+    let mut smoke = scene("smoke with coloured shadows", LIGHTS_SHADOWED);
+    for l in &mut smoke.lights {
+        l.shadow_color = glam::Vec3::new(0.2, 0.05, 0.3);
+    }
+    let plain = nimbus_reference::render(
+        &scene("smoke", LIGHTS_SHADOWED),
+        &Options::default(),
+        &|_| {},
+    );
+    let reference = nimbus_reference::render(&smoke, &Options::default(), &|_| {});
+    let d = reference.difference(&plain).unwrap();
+    assert!(d.max_abs > 0.01, "the shadow colour changed nothing: {d:?}");
+    failures.extend(compare(
+        &gpu,
+        "smoke with coloured shadows",
+        &smoke,
+        &reference,
+        44.0,
+    ));
+
     // the floor alone under the directional light: n·l is the same everywhere, so every floor
     // pixel has one value, on both renderers
     let mut alone = scene("a lit floor", LIGHTS);

@@ -591,6 +591,7 @@ fn mapping_scene() -> String {
          \tsetAttr \".pa\" -5;\n\
          \tsetAttr \".dro\" 2;\n\
          \tsetAttr \".urs\" yes;\n\
+         \tsetAttr \".sc\" -type \"float3\" 0.2 0.1 0.3 ;\n\
          createNode transform -n \"cam\";\n\
          \tsetAttr \".t\" -type \"double3\" 0 0 20 ;\n\
          createNode camera -n \"camShape\" -p \"cam\";\n\
@@ -683,8 +684,10 @@ fn spot_light_and_camera() {
         penumbra_angle: (-5f32).to_radians(),
         dropoff: 2.0,
         shadows: true,
+        shadow_color: Vec3::new(0.2, 0.1, 0.3),
     };
     assert!((l.light.direction - expected.direction).length() < 1e-6);
+    assert!((l.light.shadow_color - expected.shadow_color).length() < 1e-6);
     assert!((l.light.position - expected.position).length() < 1e-6);
     assert!((l.light.cone_angle - expected.cone_angle).abs() < 1e-6);
     assert!((l.light.penumbra_angle - expected.penumbra_angle).abs() < 1e-6);

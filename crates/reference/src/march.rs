@@ -183,7 +183,7 @@ impl Integrator<'_> {
                 )
             };
             SurfaceLight {
-                radiance: incident.radiance * shadow,
+                radiance: incident.radiance * light.shadowed(shadow),
                 to_light: Some(incident.to_light),
             }
         });
@@ -387,7 +387,7 @@ impl Integrator<'_> {
         match self.shadow_rays {
             ShadowRays::All => candidates
                 .iter()
-                .map(|c| c.weight * self.transmittance(c, sampler, jitter))
+                .map(|c| c.weight * self.light_through(c, sampler, jitter))
                 .sum(),
             ShadowRays::PerRay(k) => {
                 let k = k.max(1);
@@ -406,10 +406,20 @@ impl Integrator<'_> {
                     let c = &candidates[j];
                     // weight / probability, probability = weight_sum / total
                     let scale = total / (k as f32 * c.weight.element_sum());
-                    sum += c.weight * scale * self.transmittance(c, sampler, jitter);
+                    sum += c.weight * scale * self.light_through(c, sampler, jitter);
                 }
                 sum
             }
+        }
+    }
+
+    /// What of a candidate's light reaches its point: the transmittance, tinted by the light's
+    /// shadowColor (Light::shadowed; the built-in light has none).
+    fn light_through(&self, c: &Candidate, sampler: &mut Sampler, jitter: bool) -> Vec3 {
+        let t = self.transmittance(c, sampler, jitter);
+        match c.light {
+            Some(l) => self.lights[l].shadowed(t),
+            None => t,
         }
     }
 

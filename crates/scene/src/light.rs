@@ -41,6 +41,8 @@ pub struct Light {
     pub dropoff: f32,
     /// Whether fluids block this light (their self_shadowing and casts_shadows still decide).
     pub shadows: bool,
+    /// Maya `shadowColor` (black): what a shadow lets through, [`Light::shadowed`].
+    pub shadow_color: Vec3,
 }
 
 impl Default for Light {
@@ -56,6 +58,7 @@ impl Default for Light {
             penumbra_angle: 0.0,
             dropoff: 0.0,
             shadows: true,
+            shadow_color: Vec3::ZERO,
         }
     }
 }
@@ -72,6 +75,12 @@ pub struct Incident {
 }
 
 impl Light {
+    /// Light that passes a shadow of transmittance `t` (1: unshadowed, 0: fully shadowed), as
+    /// Maya's shadowColor tints it: t + (1 − t) ⊙ shadowColor (docs/shading.md §lights).
+    pub fn shadowed(&self, t: Vec3) -> Vec3 {
+        t + (Vec3::ONE - t) * self.shadow_color
+    }
+
     /// The light arriving at world point `p`, unshadowed (docs/shading.md §lights).
     pub fn incident(&self, p: Vec3) -> Incident {
         let emitted = self.color * self.intensity;
@@ -158,5 +167,19 @@ mod tests {
         let i = l.incident(Vec3::new(3.0, 4.0, 5.0));
         assert_eq!(i.to_light, Vec3::Y);
         assert_eq!(i.radiance, Vec3::new(2.0, 1.0, 0.5));
+    }
+
+    #[test]
+    fn a_shadow_lets_its_colour_through() {
+        let l = Light {
+            shadow_color: Vec3::new(0.5, 0.25, 0.0),
+            ..Light::default()
+        };
+        assert_eq!(l.shadowed(Vec3::ONE), Vec3::ONE);
+        assert_eq!(l.shadowed(Vec3::ZERO), Vec3::new(0.5, 0.25, 0.0));
+        assert_eq!(
+            Light::default().shadowed(Vec3::splat(0.3)),
+            Vec3::splat(0.3)
+        );
     }
 }

@@ -201,7 +201,8 @@ pub fn meshes_shadow(
 /// 16 position                 vec3   28 decay exponent
 /// 32 direction (travel)       vec3   44 casts_shadows (0/1)
 /// 48 cone_angle, penumbra_angle, dropoff, _pad0
-/// 64
+/// 64 shadow_color             vec3   76 _pad1
+/// 80
 /// ```
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
@@ -226,6 +227,10 @@ pub struct LightParams {
     pub dropoff: f32,
     /// Padding.
     pub _pad0: f32,
+    /// Maya `shadowColor`: what a shadow lets through.
+    pub shadow_color: Vec3,
+    /// Padding.
+    pub _pad1: f32,
 }
 
 impl LightParams {
@@ -242,6 +247,8 @@ impl LightParams {
             penumbra_angle: light.penumbra_angle,
             dropoff: light.dropoff,
             _pad0: 0.0,
+            shadow_color: light.shadow_color,
+            _pad1: 0.0,
         }
     }
 
@@ -265,6 +272,7 @@ impl LightParams {
             penumbra_angle: self.penumbra_angle,
             dropoff: self.dropoff,
             shadows: self.shadows != 0,
+            shadow_color: self.shadow_color,
         }
     }
 }
@@ -336,6 +344,7 @@ crate::record!(LightParams {
     cone_angle,
     penumbra_angle,
     dropoff,
+    shadow_color,
 });
 crate::record!(FrameParams {
     world_from_clip,

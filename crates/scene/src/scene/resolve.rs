@@ -451,6 +451,12 @@ impl LightSpec {
         if !(self.intensity.is_finite() && self.color.iter().all(|c| c.is_finite())) {
             return Err("color and intensity must be finite".into());
         }
+        if !self.shadow_color.iter().all(|c| c.is_finite() && *c >= 0.0) {
+            return Err(format!(
+                "shadow_color {:?} must be finite and not negative",
+                self.shadow_color
+            ));
+        }
         Ok(Light {
             kind: self.kind,
             color: Vec3::from(self.color),
@@ -462,6 +468,7 @@ impl LightSpec {
             penumbra_angle: self.penumbra_angle.to_radians(),
             dropoff: self.dropoff,
             shadows: self.shadows,
+            shadow_color: Vec3::from(self.shadow_color),
         })
     }
 }

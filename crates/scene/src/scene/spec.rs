@@ -245,6 +245,8 @@ pub struct LightSpec {
     pub dropoff: f32,
     /// Whether fluids cast shadows from this light (true).
     pub shadows: bool,
+    /// `shadowColor` (black): what a shadow lets through.
+    pub shadow_color: [f32; 3],
 }
 
 impl Default for LightSpec {
@@ -262,6 +264,7 @@ impl Default for LightSpec {
             penumbra_angle: 0.0,
             dropoff: 0.0,
             shadows: true,
+            shadow_color: [0.0; 3],
         }
     }
 }

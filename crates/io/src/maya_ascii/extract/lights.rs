@@ -11,6 +11,7 @@ pub(super) struct LightBuilder {
     pub(super) dropoff: f64,
     pub(super) ray_trace_shadows: bool,
     pub(super) depth_map_shadows: bool,
+    pub(super) shadow_color: [f64; 3],
     pub(super) visible: bool,
 }
 
@@ -26,6 +27,7 @@ impl Default for LightBuilder {
             dropoff: 0.0,
             ray_trace_shadows: false,
             depth_map_shadows: false,
+            shadow_color: [0.0; 3],
             visible: true,
         }
     }
@@ -38,6 +40,13 @@ pub(super) const LIGHT_COLOR: [(&str, &str, [&str; 3], [&str; 3]); 1] = [(
     ["cr", "cg", "cb"],
 )];
 
+pub(super) const SHADOW_COLOR: [(&str, &str, [&str; 3], [&str; 3]); 1] = [(
+    "shadowColor",
+    "sc",
+    ["shadowColorR", "shadowColorG", "shadowColorB"],
+    ["scr", "scg", "scb"],
+)];
+
 impl LightBuilder {
     pub(super) fn apply(&mut self, path: &[Segment<'_>], set: &SetAttr) -> Applied {
         let Ok(name) = simple(path) else {
@@ -45,6 +54,10 @@ impl LightBuilder {
         };
         if let Some((_, component)) = vec3_name(name, &LIGHT_COLOR) {
             attr::set_vec3(&mut self.color, component, set)?;
+            return read();
+        }
+        if let Some((_, component)) = vec3_name(name, &SHADOW_COLOR) {
+            attr::set_vec3(&mut self.shadow_color, component, set)?;
             return read();
         }
         match name {
@@ -69,7 +82,6 @@ impl LightBuilder {
             "ed" | "emitDiffuse" | "sn" | "emitSpecular" => {
                 return ignored("nimbus lights always light the fluid");
             }
-            "sc" | "shadowColor" => return ignored("shadow colour is not used"),
             _ => return ignored(UNKNOWN),
         }
         read()

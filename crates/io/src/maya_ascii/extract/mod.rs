@@ -581,6 +581,7 @@ impl<'a> Extractor<'a> {
                 penumbra_angle: l.penumbra_angle as f32,
                 dropoff: l.dropoff as f32,
                 shadows: l.ray_trace_shadows || l.depth_map_shadows,
+                shadow_color: Vec3::from(l.shadow_color.map(|c| (c as f32).max(0.0))),
             },
             ray_trace_shadows: l.ray_trace_shadows,
             depth_map_shadows: l.depth_map_shadows,
