@@ -54,6 +54,8 @@ pub(crate) struct Layout {
     pub all_cast: bool,
     /// Whether any mesh with triangles casts shadows (into fluids too: the light cache).
     pub mesh_casters: bool,
+    /// Per container, the lights (by index) that do not light it (light linking).
+    pub unlit: Vec<Vec<usize>>,
 }
 
 impl Layout {
@@ -165,6 +167,11 @@ impl Layout {
         Self {
             has_meshes: scene.meshes.iter().any(|m| !m.triangles.is_empty()),
             all_cast: scene.meshes.iter().all(|m| m.casts_shadows),
+            unlit: scene
+                .containers
+                .iter()
+                .map(|c| c.unlit_by.clone())
+                .collect(),
             mesh_casters: scene
                 .meshes
                 .iter()
@@ -266,6 +273,13 @@ pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
     for c in &scene.containers {
         for v in c.shading.opacity.bake(RAMP_TEXELS as usize) {
             out.extend(v.to_le_bytes());
+        }
+    }
+    // light linking decides which layers the cache has
+    for unlit in &up.unlit {
+        out.extend((unlit.len() as u32).to_le_bytes());
+        for &j in unlit {
+            out.extend((j as u32).to_le_bytes());
         }
     }
     // the meshes that cast shadows into the fluids: where their triangles are (a hash)

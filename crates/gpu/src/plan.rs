@@ -62,6 +62,8 @@ impl Plan {
                 up.lights
                     .iter()
                     .enumerate()
+                    // a light not linked to the container does not light it
+                    .filter(|(j, _)| !up.unlit[i].contains(j))
                     .map(|(j, l)| (LightRef::Scene(j), Some(l.shadows != 0)))
                     .collect()
             };

@@ -70,6 +70,7 @@ pub(crate) struct SurfaceMaterial {
     emission: Vec3,
     receives: u32,
     ambient: Vec3,
+    lights: u32,
     metal: Vec3,
     map: UVec4,
 }
@@ -81,6 +82,7 @@ nimbus_scene::record!(SurfaceMaterial {
     emission,
     receives,
     ambient,
+    lights,
     metal,
     map
 });
@@ -233,6 +235,10 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
                 emission: m.emission,
                 receives: u32::from(mesh.receives_shadows),
                 ambient: m.ambient,
+                // bit j: light j lights it (light linking; lights from 32 on light everything)
+                lights: (0..32u32)
+                    .filter(|j| !mesh.unlit_by.contains(&(*j as usize)))
+                    .fold(0, |bits, j| bits | 1 << j),
                 metal: m.metal,
                 map,
             },
@@ -363,8 +369,17 @@ pub(crate) fn source(up: &Layout) -> String {
     let mut cases = String::new();
     let mut count = 0;
     for (j, l) in up.lights.iter().enumerate() {
+        // light linking: the mesh's bit for this light (lights from 32 on light every mesh)
+        let linked = if j < 32 {
+            format!("(m.lights & {}u) != 0u", 1u32 << j)
+        } else {
+            "true".to_owned()
+        };
         if l.kind == nimbus_scene::light::LightKind::Ambient as u32 {
-            let _ = writeln!(s, "    lit.diffuse += radiance(L{j}(), q) * m.diffuse;");
+            let _ = writeln!(
+                s,
+                "    if {linked} {{\n        lit.diffuse += radiance(L{j}(), q) * m.diffuse;\n    }}"
+            );
             continue;
         }
         let mut shadow = String::from("vec3<f32>(1.0)");
@@ -382,7 +397,7 @@ pub(crate) fn source(up: &Layout) -> String {
         }
         let _ = writeln!(
             cases,
-            "            case {count}u: {{\n                to = {};\n                var t = vec3<f32>(1.0);\n                if receives {{\n                    if {blocked} {{\n                        t = vec3<f32>(0.0);\n                    }} else {{\n                        t = {shadow};\n                    }}\n                }}\n                e = radiance(L{j}(), q) * shadowed(L{j}(), t);\n            }}",
+            "            case {count}u: {{\n                to = {};\n                var t = vec3<f32>(1.0);\n                if receives {{\n                    if {blocked} {{\n                        t = vec3<f32>(0.0);\n                    }} else {{\n                        t = {shadow};\n                    }}\n                }}\n                if {linked} {{\n                    e = radiance(L{j}(), q) * shadowed(L{j}(), t);\n                }}\n            }}",
             crate::scene_block::toward_light(j),
         );
         count += 1;

@@ -1096,3 +1096,69 @@ intensity = 0.1
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Light linking: a light lights only what links name; GPU against the reference, and a fluid
+/// no light is linked to is dark.
+#[test]
+fn light_links_decide_what_each_light_lights() {
+    let Some(gpu) = testing::device("light_links_decide_what_each_light_lights") else {
+        return;
+    };
+    use nimbus_scene::mesh::Material;
+    let grey = Material {
+        color: glam::Vec3::splat(0.7),
+        diffuse: 1.0,
+        ..Material::default()
+    };
+    let mut linked = scene("light links", LIGHTS_SHADOWED);
+    linked.meshes.push(floor(-0.55, 3.0, grey.clone()));
+    linked.meshes.push(cube(
+        glam::Vec3::new(0.1, -0.55, 0.1),
+        glam::Vec3::new(0.45, -0.1, 0.45),
+        grey,
+    ));
+    let all = nimbus_reference::render(&linked, &Options::default(), &|_| {});
+    // the orange point light does not light the smoke; the spot does not light the floor
+    linked.containers[0].unlit_by = vec![0];
+    linked.meshes[0].unlit_by = vec![1];
+    let reference = nimbus_reference::render(&linked, &Options::default(), &|_| {});
+    let d = reference.difference(&all).unwrap();
+    assert!(d.max_abs > 0.05, "the links changed nothing: {d:?}");
+    let mut failures = Vec::new();
+    failures.extend(compare(&gpu, "light links", &linked, &reference, 45.0));
+    // no light linked to the smoke: it looks as it does with every light switched off
+    let mut dark = scene("unlit smoke", LIGHTS_SHADOWED);
+    dark.containers[0].unlit_by = (0..dark.lights.len()).collect();
+    let mut off = dark.clone();
+    off.containers[0].unlit_by.clear();
+    for l in &mut off.lights {
+        l.intensity = 0.0;
+    }
+    let lights_off = nimbus_reference::render(&off, &Options::default(), &|_| {});
+    for (who, image) in [
+        (
+            "reference",
+            nimbus_reference::render(&dark, &Options::default(), &|_| {}),
+        ),
+        (
+            "gpu",
+            frame::render(&gpu, &dark, &frame::Options::default()).unwrap(),
+        ),
+    ] {
+        let d = image.difference(&lights_off).unwrap();
+        assert!(
+            d.max_abs < 1e-3,
+            "{who}: unlinked lights still light the smoke: {d:?}"
+        );
+    }
+    let lit = nimbus_reference::render(
+        &scene("smoke", LIGHTS_SHADOWED),
+        &Options::default(),
+        &|_| {},
+    );
+    assert!(
+        lit.difference(&lights_off).unwrap().max_abs > 0.05,
+        "the lights light nothing"
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -267,6 +267,7 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
             dimensions: DVec3::from(fluid.dimensions),
             world_from_local,
             shading: fluid.shading.clone(),
+            unlit_by: Vec::new(),
         });
     }
     let mut render = RenderSettings::default();

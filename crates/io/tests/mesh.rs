@@ -426,3 +426,45 @@ fn scene_file_meshes_take_their_shadow_switches() {
     assert!(!a.casts_shadows && !a.receives_shadows);
     assert!(b.casts_shadows && b.receives_shadows);
 }
+
+/// Light links in a scene file: `[[light]] links` names containers and meshes (a `[[mesh]]`
+/// entry's `name`, or the file's own mesh names); what it does not name it does not light; a
+/// name that is nothing is an error naming it.
+#[test]
+fn scene_file_light_links_name_what_each_light_lights() {
+    let obj = temp("links.obj");
+    std::fs::write(
+        &obj,
+        "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no b\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 4 5 6\n",
+    )
+    .unwrap();
+    let scene = temp("links.toml");
+    let text = "[[mesh]]\nfile = \"links.obj\"\nname = \"props\"\n[[mesh]]\nfile = \"links.obj\"\n[[light]]\ntype = \"directional\"\nlinks = [\"props\", \"b\"]\n[[light]]\ntype = \"ambient\"\n";
+    std::fs::write(&scene, text).unwrap();
+    let resolve = || {
+        nimbus_io::scene::open(&scene).unwrap().resolve(
+            1,
+            &Default::default(),
+            &nimbus_io::scene::FileLoader::default(),
+        )
+    };
+    let resolved = resolve().unwrap();
+    let unlit: Vec<(&str, &[usize])> = resolved
+        .meshes
+        .iter()
+        .map(|m| (m.name.as_str(), m.unlit_by.as_slice()))
+        .collect();
+    assert_eq!(
+        unlit,
+        [
+            ("props/a", &[][..]),
+            ("props/b", &[][..]),
+            ("a", &[0][..]),
+            ("b", &[][..])
+        ],
+        "{unlit:?}"
+    );
+    std::fs::write(&scene, text.replace("\"b\"]", "\"nothing\"]")).unwrap();
+    let e = resolve().unwrap_err().to_string();
+    assert!(e.contains("links `nothing`"), "{e}");
+}

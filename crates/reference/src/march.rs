@@ -149,7 +149,13 @@ impl Integrator<'_> {
         let mesh = &surfaces.meshes()[hit.mesh];
         let material = &mesh.material;
         let point = ray.origin + hit.t * ray.direction;
-        let lights = self.lights.iter().map(|light| {
+        let lights = self.lights.iter().enumerate().map(|(index, light)| {
+            if mesh.unlit_by.contains(&index) {
+                return SurfaceLight {
+                    radiance: Vec3::ZERO,
+                    to_light: None,
+                };
+            }
             let incident = light.incident(point);
             if light.kind == LightKind::Ambient {
                 return SurfaceLight {
@@ -337,7 +343,11 @@ impl Integrator<'_> {
             };
             add(incident, None, true);
         } else {
+            let unlit = self.volumes[volume].unlit_by;
             for (index, light) in self.lights.iter().enumerate() {
+                if unlit.contains(&index) {
+                    continue;
+                }
                 let incident = light.incident(point);
                 add(incident, Some(index), light.kind != LightKind::Ambient);
             }

@@ -31,6 +31,8 @@ pub struct Volume<'a> {
     /// The built-in texture, where it touches anything.
     texture: Option<TextureParams>,
     dimensions: Vec3,
+    /// The lights (by index) that do not light it (light linking).
+    pub unlit_by: &'a [usize],
 }
 
 impl<'a> Volume<'a> {
@@ -55,6 +57,7 @@ impl<'a> Volume<'a> {
             occupancy: Occupancy::new(container, interpolation),
             texture: s.texture.active().then(|| s.texture.params()),
             dimensions: container.dimensions.as_vec3(),
+            unlit_by: &container.unlit_by,
         }
     }
 
@@ -232,6 +235,7 @@ mod tests {
                 }),
                 dimensions: DVec3::ONE,
                 world_from_local: DMat4::IDENTITY,
+                unlit_by: Vec::new(),
                 shading: nimbus_scene::fluid::FluidShading {
                     render_interpolator: interpolation,
                     ..Default::default()

@@ -23,6 +23,7 @@ fn slab(alpha: f32, tau: f32, d: f64) -> Container {
         grids: Arc::new(Grids::default()),
         dimensions: DVec3::new(1.0, 1.0, d),
         world_from_local: DMat4::IDENTITY,
+        unlit_by: Vec::new(),
         shading: FluidShading {
             opacity_input: Input::Constant,
             opacity: Ramp::constant(alpha),

@@ -138,6 +138,8 @@ pub struct Container {
     pub world_from_local: DMat4,
     /// The shading attributes.
     pub shading: FluidShading,
+    /// The scene's lights (by index) that do not light it (light linking; none by default).
+    pub unlit_by: Vec<usize>,
 }
 
 impl Container {

@@ -77,6 +77,8 @@ pub struct Mesh {
     /// Other surfaces and fluids shadow it (Maya `receiveShadows`, on): off, every light reaches
     /// it unshadowed.
     pub receives_shadows: bool,
+    /// The scene's lights (by index) that do not light it (light linking; none by default).
+    pub unlit_by: Vec<usize>,
 }
 
 impl Mesh {
@@ -127,6 +129,7 @@ impl Mesh {
             material,
             casts_shadows: true,
             receives_shadows: true,
+            unlit_by: Vec::new(),
         })
     }
 
@@ -274,6 +277,7 @@ pub fn uv_sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, material:
         material,
         casts_shadows: true,
         receives_shadows: true,
+        unlit_by: Vec::new(),
     }
 }
 

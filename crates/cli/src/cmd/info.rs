@@ -228,10 +228,30 @@ fn scene_info(args: &File) -> Result<String> {
     for warning in &scene.warnings {
         say!(out, "warning: {warning}");
     }
-    for l in &scene.lights {
+    for (j, l) in scene.lights.iter().enumerate() {
+        // light linking: what the light does not light
+        let unlit: Vec<String> = scene
+            .containers
+            .iter()
+            .filter(|c| c.unlit_by.contains(&j))
+            .map(|c| format!("`{}`", c.name))
+            .chain(
+                scene
+                    .meshes
+                    .iter()
+                    .filter(|m| m.unlit_by.contains(&j))
+                    .map(|m| format!("`{}`", m.name)),
+            )
+            .collect();
+        let links = if unlit.is_empty() {
+            String::new()
+        } else {
+            format!(", does not light {}", unlit.join(", "))
+        };
         say!(
             out,
-            "light {:?}: intensity {}, colour {:?}",
+            "light {} {:?}: intensity {}, colour {:?}{links}",
+            j + 1,
             l.kind,
             l.intensity,
             l.color.to_array()

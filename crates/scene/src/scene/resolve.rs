@@ -83,6 +83,41 @@ impl SceneFile {
         if lights.is_empty() && self.render.default_light {
             lights.push(key_light(&camera));
         }
+        // light linking: what a light does not name, it does not light
+        for (j, spec) in self.lights.iter().enumerate() {
+            let Some(names) = &spec.links else {
+                continue;
+            };
+            let named = |name: &str| {
+                names.iter().any(|n| {
+                    n == name
+                        || name
+                            .strip_prefix(n.as_str())
+                            .is_some_and(|r| r.starts_with('/'))
+                })
+            };
+            for n in names {
+                let known = containers.iter().any(|c| c.name == *n)
+                    || meshes.iter().any(|m| {
+                        m.name == *n
+                            || m.name
+                                .strip_prefix(n.as_str())
+                                .is_some_and(|r| r.starts_with('/'))
+                    });
+                if !known {
+                    return Err(invalid(format!(
+                        "light {}: links `{n}`, which names no container or mesh",
+                        j + 1
+                    )));
+                }
+            }
+            for c in containers.iter_mut().filter(|c| !named(&c.name)) {
+                c.unlit_by.push(j);
+            }
+            for m in meshes.iter_mut().filter(|m| !named(&m.name)) {
+                m.unlit_by.push(j);
+            }
+        }
         Ok(Scene {
             containers,
             meshes,
@@ -129,7 +164,17 @@ impl MeshSpec {
         let color = colour(m.color, "color").map_err(|e| fail(e.into()))?;
         let specular = colour(m.specular, "specular").map_err(|e| fail(e.into()))?;
         let emission = colour(m.emission, "emission").map_err(|e| fail(e.into()))?;
-        let (meshes, warnings) = loader.load_meshes(&base.join(file)).map_err(&fail)?;
+        let (mut meshes, warnings) = loader.load_meshes(&base.join(file)).map_err(&fail)?;
+        if let Some(n) = &self.name {
+            let several = meshes.len() > 1;
+            for m in &mut meshes {
+                m.name = if several {
+                    format!("{n}/{}", m.name)
+                } else {
+                    n.clone()
+                };
+            }
+        }
         let world = transform.matrix();
         let meshes = meshes
             .into_iter()
@@ -298,6 +343,7 @@ impl ContainerSpec {
             dimensions,
             world_from_local: transform.matrix() * source.world_from_local,
             shading,
+            unlit_by: Vec::new(),
         })
     }
 }

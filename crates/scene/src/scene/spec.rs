@@ -29,6 +29,9 @@ pub struct SceneFile {
 pub struct MeshSpec {
     /// The mesh file, relative to the scene file.
     pub file: Option<PathBuf>,
+    /// A name for its meshes (light links name it): the one mesh's, or `name/part` for each of
+    /// several; the file's own names when absent.
+    pub name: Option<String>,
     /// `translate`.
     pub translate: Option<[f64; 3]>,
     /// `rotate`, degrees.
@@ -247,6 +250,8 @@ pub struct LightSpec {
     pub shadows: bool,
     /// `shadowColor` (black): what a shadow lets through.
     pub shadow_color: [f32; 3],
+    /// Light linking: the names of the containers and meshes it lights (all when absent).
+    pub links: Option<Vec<String>>,
 }
 
 impl Default for LightSpec {
@@ -265,6 +270,7 @@ impl Default for LightSpec {
             dropoff: 0.0,
             shadows: true,
             shadow_color: [0.0; 3],
+            links: None,
         }
     }
 }
