@@ -286,13 +286,8 @@ fn split_reduced(@builtin(global_invocation_id) id: vec3<u32>) {
     let ray = camera_ray(id.xy, size, offset.xy);
     let m = march_ray(ray, offset.z, trace_surfaces(ray.origin, ray.dir, ray.t_far, false));
     let index = 2u * (id.y * size.x + id.x);
-    if frame.sample != 0u {
-        accumulation[index] += vec4<f32>(m.c, 0.0);
-        accumulation[index + 1u] += vec4<f32>(m.t, 0.0);
-    } else {
-        accumulation[index] = vec4<f32>(m.c, 0.0);
-        accumulation[index + 1u] = vec4<f32>(m.t, 0.0);
-    }
+    accumulate(index, vec4<f32>(m.c, 0.0));
+    accumulate(index + 1u, vec4<f32>(m.t, 0.0));
 }
 
 // After the first reduced sample: the depth of the surface each reduced pixel's centre sees
@@ -306,14 +301,6 @@ fn split_depth(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let ray = camera_ray(id.xy, size, vec2<f32>(0.5));
     accumulation[2u * (id.y * size.x + id.x)].w = trace_surfaces(ray.origin, ray.dir, ray.t_far, false).t;
-}
-
-// Output pixel i's reduced pixel below-left of it along an axis and the weight of the next
-// (upsample.wgsl's `axis`).
-fn reduced_axis(out: u32, src: u32, i: u32) -> vec2<f32> {
-    let x = max((f32(i) + 0.5) * f32(src) / f32(out) - 0.5, 0.0);
-    let i0 = min(u32(x), src - 1u);
-    return vec2<f32>(f32(i0), x - f32(i0));
 }
 
 // The full-size pass: at the first sample, each output pixel is marked for a full-size march
@@ -335,8 +322,8 @@ fn split_full(@builtin(global_invocation_id) id: vec3<u32>) {
     let hit = trace_scene(ray.origin, ray.dir, ray.t_far);
     if frame.sample == 0u {
         // the first sample's surface stands for the pixel's (one trace fewer than its centre's)
-        let ax = reduced_axis(size.x, reduced.x, id.x);
-        let ay = reduced_axis(size.y, reduced.y, id.y);
+        let ax = resample_axis(size.x, reduced.x, id.x);
+        let ay = resample_axis(size.y, reduced.y, id.y);
         var same = true;
         for (var j = -1; j <= 2; j++) {
             for (var i = -1; i <= 2; i++) {

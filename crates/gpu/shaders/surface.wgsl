@@ -43,7 +43,7 @@ fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: 
 
 // The nearest surface along o + t·d for t in (0, t_max): the hierarchy walked near child first,
 // a child skipped once the nearest hit so far is in front of it. A `shadow` ray sees only the
-// triangles of meshes that cast shadows.
+// triangles of meshes that cast shadows, and ends at the first (its normal and tint unset).
 fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {
     var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
     var best = t_max;
@@ -92,6 +92,10 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Surfa
                 continue;
             }
             let h = intersect_triangle(tri.a, tri.b, tri.c, o, d, best);
+            if shadow && h.x < best {
+                // a shadow ray asks only whether something is in the way
+                return SurfaceHit(h.x, tri.mesh, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
+            }
             if h.x < best {
                 best = h.x;
                 best_b = h.yz;
@@ -191,10 +195,15 @@ fn sample_map(map: vec4<u32>, uv: vec2<f32>) -> vec3<f32> {
     return top + (bottom - top) * ay;
 }
 
+// mirrors mesh::shadow_bias: how far a shadow ray from q starts along it, and stops short
+fn shadow_bias(q: vec3<f32>) -> f32 {
+    return 1e-4 * (1.0 + max(max(abs(q.x), abs(q.y)), abs(q.z)));
+}
+
 // Whether a mesh that casts shadows stands between q and the light `l` points to (mirrors
 // Surfaces::occluded, mesh::shadow_bias): for a point in a fluid, the light cache's vertices.
 fn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {
-    let bias = 1e-4 * (1.0 + max(max(abs(q.x), abs(q.y)), abs(q.z)));
+    let bias = shadow_bias(q);
     let reach = min(l.distance, FAR) - 2.0 * bias;
     return reach > 0.0 && trace_surfaces(q + l.dir * bias, l.dir, reach, true).t < reach;
 }

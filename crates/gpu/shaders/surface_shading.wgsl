@@ -27,7 +27,7 @@ fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
         }
         if k < SHADOW_LIGHTS {
             let to = shadow_light(k, q);
-            let bias = 1e-4 * (1.0 + max(max(abs(q.x), abs(q.y)), abs(q.z)));
+            let bias = shadow_bias(q);
             ro = q + to.dir * bias;
             rd = to.dir;
             reach = max(min(to.distance, FAR) - 2.0 * bias, 0.0);

@@ -9,12 +9,6 @@
 @group(0) @binding(BINDING_UPSAMPLE_SOURCE) var<storage, read> source: array<vec4<f32>>;
 @group(0) @binding(BINDING_UPSAMPLE_OUTPUT) var<storage, read_write> output: array<vec4<f32>>;
 
-// Output pixel i's two source pixels along an axis and the weight of the second.
-fn axis(out: u32, src: u32, i: u32) -> vec3<f32> {
-    let x = max((f32(i) + 0.5) * f32(src) / f32(out) - 0.5, 0.0);
-    let i0 = min(u32(x), src - 1u);
-    return vec3<f32>(f32(i0), f32(min(i0 + 1u, src - 1u)), x - f32(i0));
-}
 
 fn at(x: f32, y: f32) -> vec4<f32> {
     return source[u32(y) * params.sizes.x + u32(x)] * params.scale;
@@ -26,8 +20,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= dst.x || id.y >= dst.y {
         return;
     }
-    let ay = axis(dst.y, params.sizes.y, id.y);
-    let ax = axis(dst.x, params.sizes.x, id.x);
+    let ay = resample_axis(dst.y, params.sizes.y, id.y);
+    let ax = resample_axis(dst.x, params.sizes.x, id.x);
     let a = at(ax.x, ay.x);
     let b = at(ax.y, ay.x);
     let c = at(ax.x, ay.y);
@@ -67,8 +61,8 @@ fn composite(@builtin(global_invocation_id) id: vec3<u32>) {
         output[pixel] = full;
         return;
     }
-    let ay = axis(dst.y, params.sizes.y, id.y);
-    let ax = axis(dst.x, params.sizes.x, id.x);
+    let ay = resample_axis(dst.y, params.sizes.y, id.y);
+    let ax = resample_axis(dst.x, params.sizes.x, id.x);
     let c = reduced_bilinear(ax, ay, 0u);
     let t = reduced_bilinear(ax, ay, 1u);
     let h = full.w;

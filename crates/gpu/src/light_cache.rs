@@ -284,13 +284,7 @@ pub(crate) fn encode(
             },
         ]
         .into_iter()
-        .chain(
-            up.layout
-                .has_meshes
-                .then(crate::surfaces::layout_entries)
-                .into_iter()
-                .flatten(),
-        ),
+        .chain(crate::surfaces::layout_entries(&up.layout)),
     );
     let program = gpu.program("light cache", source(&up.layout, plan), &entries);
     let stride = std::mem::size_of::<SweepSlice>() as u64;

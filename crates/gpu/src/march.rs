@@ -33,6 +33,7 @@ pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
         &scene_block::constants(up),
         &scene_block::glue(up, layers),
         &crate::surfaces::source(up),
+        shaders::RESAMPLE,
         shaders::MARCH,
     ]
     .concat()
@@ -178,13 +179,7 @@ impl MarchPass {
                 storage_entry(bindings::ACCUMULATION, false),
             ]
             .into_iter()
-            .chain(
-                up.layout
-                    .has_meshes
-                    .then(crate::surfaces::layout_entries)
-                    .into_iter()
-                    .flatten(),
-            ),
+            .chain(crate::surfaces::layout_entries(&up.layout)),
         );
         let compile = std::time::Instant::now();
         let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);

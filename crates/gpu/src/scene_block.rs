@@ -9,7 +9,8 @@
 //! feels (lavapipe, S1a: 172 ms a frame with them in the buffer, 141 ms as structure, 135 ms with
 //! every value compiled in): a bias of 0 (no power per sample), a texture gain of 0 (no texture
 //! for that channel), an implode of 0 (no warp of the texture's point), and a ramp that is black
-//! whatever its input (RampForm `RAMP_ZERO`: an emission-only fluid computes no lighting).
+//! whatever its input (RampForm `RAMP_ZERO`: an emission-only fluid computes no lighting), and a
+//! light's black shadowColor (no tint per shadowed sample).
 //! Moving one of them off zero compiles once; every later edit of it is a value.
 //!
 //! The accessors `C<i>()`, `T<i>()`, `TS<i>()`, `K<i>()` and `L<j>()` read a container's record,
@@ -206,10 +207,11 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
                 LightRef::Builtin => format!("C{i}().builtin_light"),
                 LightRef::Scene(j) => format!("radiance(L{j}(), q)"),
             };
-            // a scene light's shadow lets its shadowColor through (Light::shadowed)
+            // a scene light's shadow lets its shadowColor through (Light::shadowed); black, the
+            // usual, is structure: no work per sample
             let through = |t: String| match light {
-                LightRef::Builtin => t,
-                LightRef::Scene(j) => format!("shadowed(L{j}(), {t})"),
+                LightRef::Scene(j) if shadow_coloured(up, j) => format!("shadowed(L{j}(), {t})"),
+                _ => t,
             };
             // the near march reads the cache beyond its own samples, past any mesh between:
             // where meshes shadow this layer the cache at the sample itself is read **[choice]**
@@ -270,6 +272,11 @@ pub(crate) fn toward(receiver: usize, light: LightRef) -> String {
 }
 
 /// The WGSL `ToLight` from world point `q` towards scene light `j`.
+/// Whether light `j`'s shadows let a colour through (a black shadowColor is structure).
+pub(crate) fn shadow_coloured(up: &Layout, j: usize) -> bool {
+    up.lights[j].shadow_color != glam::Vec3::ZERO
+}
+
 pub(crate) fn toward_light(j: usize) -> String {
     format!("toward(L{j}(), q)")
 }

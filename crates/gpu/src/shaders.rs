@@ -20,6 +20,8 @@ pub const TEXTURE: &str = include_str!("../shaders/lib/texture.inc.wgsl");
 pub const SAMPLE: &str = include_str!("../shaders/lib/sample.inc.wgsl");
 /// The volume as every pass reads it (`lib/volume.inc.wgsl`).
 pub const VOLUME: &str = include_str!("../shaders/lib/volume.inc.wgsl");
+/// Resampling a reduced image to the output size (the upsample pass, the split march).
+pub const RESAMPLE: &str = include_str!("../shaders/lib/resample.inc.wgsl");
 /// The volume pass (`march.wgsl`), after the scene block.
 pub const MARCH: &str = include_str!("../shaders/march.wgsl");
 /// Fourier opacity maps: records and lookups (`shadow.wgsl`).

@@ -395,9 +395,14 @@ pub(crate) fn source(up: &Layout) -> String {
                 }
             }
         }
+        let tinted = if crate::scene_block::shadow_coloured(up, j) {
+            format!("shadowed(L{j}(), t)")
+        } else {
+            "t".to_owned()
+        };
         let _ = writeln!(
             cases,
-            "            case {count}u: {{\n                to = {};\n                var t = vec3<f32>(1.0);\n                if receives {{\n                    if {blocked} {{\n                        t = vec3<f32>(0.0);\n                    }} else {{\n                        t = {shadow};\n                    }}\n                }}\n                if {linked} {{\n                    e = radiance(L{j}(), q) * shadowed(L{j}(), t);\n                }}\n            }}",
+            "            case {count}u: {{\n                to = {};\n                // unlinked, or behind the surface: nothing (light_surface), nothing to march\n                if {linked} && dot(n, to.dir) > 0.0 {{\n                    var t = vec3<f32>(1.0);\n                    if receives {{\n                        if {blocked} {{\n                            t = vec3<f32>(0.0);\n                        }} else {{\n                            t = {shadow};\n                        }}\n                    }}\n                    e = radiance(L{j}(), q) * {tinted};\n                }}\n            }}",
             crate::scene_block::toward_light(j),
         );
         count += 1;
@@ -412,7 +417,13 @@ pub(crate) fn source(up: &Layout) -> String {
     s
 }
 
-/// The march pass's layout entries for the surface buffers.
-pub(crate) fn layout_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
-    BINDINGS.map(|b| crate::atlas::storage_entry(b, true))
+/// The layout entries of the surface buffers a pass reads (none without meshes; they mirror
+/// `Uploaded::surface_entries`).
+pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
+    if !up.has_meshes {
+        return Vec::new();
+    }
+    BINDINGS
+        .map(|b| crate::atlas::storage_entry(b, true))
+        .to_vec()
 }

@@ -32,6 +32,7 @@ pub(crate) fn shader() -> String {
     [
         crate::shaders::prelude().as_str(),
         &nimbus_scene::record::wgsl(&<Params as bytemuck::Zeroable>::zeroed()),
+        crate::shaders::RESAMPLE,
         include_str!("../shaders/upsample.wgsl"),
     ]
     .concat()

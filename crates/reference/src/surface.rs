@@ -73,25 +73,10 @@ impl<'a> Surfaces<'a> {
 
     /// The nearest surface along `origin + t·dir` for t in (0, t_max).
     pub fn hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
-        self.hit_of(origin, dir, t_max, |_| true)
-    }
-
-    /// The nearest surface of the meshes `keep` names along `origin + t·dir`, t in (0, t_max).
-    fn hit_of(
-        &self,
-        origin: Vec3,
-        dir: Vec3,
-        t_max: f32,
-        keep: impl Fn(&Mesh) -> bool,
-    ) -> Option<Hit> {
         let ray = Ray::new(origin.into(), dir.into(), 0.0, t_max);
         let mut hit = RayHit::none();
         let found = self.bvh.ray_traverse(ray, &mut hit, |_, id| {
-            let p = self.bvh.primitive_indices[id] as usize;
-            if !keep(&self.meshes[self.primitives[p].0 as usize]) {
-                return f32::INFINITY;
-            }
-            intersect(self.corners(p), origin, dir, 0.0, t_max).map_or(f32::INFINITY, |h| h.0)
+            self.distance(self.bvh.primitive_indices[id] as usize, origin, dir, t_max)
         });
         if !found {
             return None;
@@ -108,18 +93,29 @@ impl<'a> Surfaces<'a> {
         })
     }
 
+    /// Where the ray meets primitive `p`, or infinity.
+    fn distance(&self, p: usize, origin: Vec3, dir: Vec3, t_max: f32) -> f32 {
+        intersect(self.corners(p), origin, dir, 0.0, t_max).map_or(f32::INFINITY, |h| h.0)
+    }
+
     /// Whether a mesh that casts shadows stands between surface point `point` and a light
     /// `distance` away along unit `to_light` (mesh::shadow_bias says where the ray starts and
-    /// stops).
+    /// stops): the walk ends at the first such triangle.
     pub fn occluded(&self, point: Vec3, to_light: Vec3, distance: f32) -> bool {
         let bias = nimbus_scene::mesh::shadow_bias(point);
         let reach = distance - 2.0 * bias;
-        reach > 0.0
-            && self
-                .hit_of(point + to_light * bias, to_light, reach, |m| {
-                    m.casts_shadows
-                })
-                .is_some()
+        if reach.is_nan() || reach <= 0.0 {
+            return false;
+        }
+        let origin = point + to_light * bias;
+        let ray = Ray::new(origin.into(), to_light.into(), 0.0, reach);
+        !self.bvh.ray_traverse_miss(ray, |_, id| {
+            let p = self.bvh.primitive_indices[id] as usize;
+            if !self.meshes[self.primitives[p].0 as usize].casts_shadows {
+                return f32::INFINITY;
+            }
+            self.distance(p, origin, to_light, reach)
+        })
     }
 
     /// Whether any of the meshes casts shadows.

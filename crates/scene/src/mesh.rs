@@ -119,7 +119,21 @@ impl Mesh {
             }
             None => face_normals(&positions, &triangles),
         };
-        Ok(Self {
+        Ok(Self::from_parts(
+            name, positions, normals, triangles, material,
+        ))
+    }
+
+    /// A mesh from parts already checked: no texture coordinates or vertex colours, casting and
+    /// receiving shadows, lit by every light.
+    fn from_parts(
+        name: String,
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+        material: Material,
+    ) -> Self {
+        Self {
             name,
             positions,
             normals,
@@ -130,7 +144,7 @@ impl Mesh {
             casts_shadows: true,
             receives_shadows: true,
             unlit_by: Vec::new(),
-        })
+        }
     }
 
     /// The mesh with texture coordinates, one per position (checked: the count and finite).
@@ -267,18 +281,7 @@ pub fn uv_sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, material:
             triangles.push([b, c, d]);
         }
     }
-    Mesh {
-        name: "sphere".into(),
-        positions,
-        normals,
-        triangles,
-        uvs: Vec::new(),
-        colors: Vec::new(),
-        material,
-        casts_shadows: true,
-        receives_shadows: true,
-        unlit_by: Vec::new(),
-    }
+    Mesh::from_parts("sphere".into(), positions, normals, triangles, material)
 }
 
 /// An 8-bit RGBA image: sRGB-encoded colour and linear alpha (PNG's and glTF's convention), rows

@@ -83,41 +83,7 @@ impl SceneFile {
         if lights.is_empty() && self.render.default_light {
             lights.push(key_light(&camera));
         }
-        // light linking: what a light does not name, it does not light
-        for (j, spec) in self.lights.iter().enumerate() {
-            let Some(names) = &spec.links else {
-                continue;
-            };
-            let named = |name: &str| {
-                names.iter().any(|n| {
-                    n == name
-                        || name
-                            .strip_prefix(n.as_str())
-                            .is_some_and(|r| r.starts_with('/'))
-                })
-            };
-            for n in names {
-                let known = containers.iter().any(|c| c.name == *n)
-                    || meshes.iter().any(|m| {
-                        m.name == *n
-                            || m.name
-                                .strip_prefix(n.as_str())
-                                .is_some_and(|r| r.starts_with('/'))
-                    });
-                if !known {
-                    return Err(invalid(format!(
-                        "light {}: links `{n}`, which names no container or mesh",
-                        j + 1
-                    )));
-                }
-            }
-            for c in containers.iter_mut().filter(|c| !named(&c.name)) {
-                c.unlit_by.push(j);
-            }
-            for m in meshes.iter_mut().filter(|m| !named(&m.name)) {
-                m.unlit_by.push(j);
-            }
-        }
+        link_lights(&self.lights, &mut containers, &mut meshes).map_err(invalid)?;
         Ok(Scene {
             containers,
             meshes,
@@ -127,6 +93,44 @@ impl SceneFile {
             warnings,
         })
     }
+}
+
+/// Whether a light's link `link` names the container or mesh `name`: itself, or a part of a
+/// `[[mesh]]` entry's (`link/part`).
+fn links(link: &str, name: &str) -> bool {
+    name.strip_prefix(link)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with('/'))
+}
+
+/// Light linking: what a light's `links` do not name, it does not light (the light's index in
+/// its `unlit_by`); a link naming nothing is an error.
+fn link_lights(
+    specs: &[LightSpec],
+    containers: &mut [Container],
+    meshes: &mut [Mesh],
+) -> Result<(), String> {
+    for (j, spec) in specs.iter().enumerate() {
+        let Some(names) = &spec.links else {
+            continue;
+        };
+        let named = |name: &str| names.iter().any(|n| links(n, name));
+        if let Some(n) = names.iter().find(|n| {
+            !containers.iter().any(|c| links(n, &c.name))
+                && !meshes.iter().any(|m| links(n, &m.name))
+        }) {
+            return Err(format!(
+                "light {}: links `{n}`, which names no container or mesh",
+                j + 1
+            ));
+        }
+        for c in containers.iter_mut().filter(|c| !named(&c.name)) {
+            c.unlit_by.push(j);
+        }
+        for m in meshes.iter_mut().filter(|m| !named(&m.name)) {
+            m.unlit_by.push(j);
+        }
+    }
+    Ok(())
 }
 
 impl MeshSpec {

@@ -72,30 +72,23 @@ fn faces(node: &RawNode) -> Result<Vec<Vec<i64>>, String> {
         let mut it = set.values.iter().peekable();
         while let Some(v) = it.next() {
             let word = v.text().unwrap_or_default();
-            let n = it
-                .next()
-                .and_then(Value::number)
-                .filter(|n| *n >= 0.0 && n.fract() == 0.0 && *n < 1e6)
-                .ok_or_else(|| {
-                    format!(
-                        "line {}: .{}: `{word}` without its count",
-                        set.line, set.attr
-                    )
-                })? as usize;
-            // `mu` and `mc` lead with a set index before their count
-            let n = if word == "mu" || word == "mc" {
+            let mut count = || {
                 it.next()
                     .and_then(Value::number)
                     .filter(|n| *n >= 0.0 && n.fract() == 0.0 && *n < 1e6)
+                    .map(|n| n as usize)
                     .ok_or_else(|| {
                         format!(
                             "line {}: .{}: `{word}` without its count",
                             set.line, set.attr
                         )
-                    })? as usize
-            } else {
-                n
+                    })
             };
+            // `mu` and `mc` lead with a set index before their count
+            let mut n = count()?;
+            if word == "mu" || word == "mc" {
+                n = count()?;
+            }
             let mut list = Vec::with_capacity(n.min(64));
             for _ in 0..n {
                 let e = it

@@ -1,230 +1,19 @@
-//! Mesh files: glTF 2.0 (`.gltf` with its buffers, `.glb`) through the `gltf` crate, and
-//! Wavefront OBJ (`.obj` with its `.mtl`) through `tobj`, read into nimbus meshes in the file's
-//! own space (a glTF node hierarchy applied). Every size a file declares is checked against the
-//! bytes it has before anything is read from them; each error names the file.
+//! glTF 2.0 (`.gltf` with its buffers, `.glb`) through the `gltf` crate's JSON and GLB parsing:
+//! the node hierarchy, every triangle primitive, metallic–roughness materials with their base
+//! colour textures, vertex colours, and the first camera. Every accessor, buffer view and image
+//! is checked against the bytes it has before it is read.
 
+use super::{Loaded, Textures};
 use glam::{Mat4, Vec2, Vec3};
 use nimbus_scene::camera::FilmFit;
 use nimbus_scene::mesh::{ColorMap, Material, Mesh, Texture, Wrap};
 use nimbus_scene::scene::CameraSpec;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
-/// A mesh file that could not be read: the file and why.
-#[derive(Debug, thiserror::Error)]
-#[error("{}: {message}", .path.display())]
-pub struct Error {
-    /// The file.
-    pub path: PathBuf,
-    /// What went wrong.
-    pub message: String,
-}
-
-/// The meshes a file holds, and what it asks for that is not drawn (transparency, …).
-#[derive(Clone, Debug, Default)]
-pub struct Loaded {
-    /// The meshes, in the file's space.
-    pub meshes: Vec<Mesh>,
-    /// What is drawn differently from what the file asks, one line each.
-    pub warnings: Vec<String>,
-}
-
-/// Reads every mesh of `path` (by its extension: `.gltf`, `.glb`, `.obj`).
-pub fn read(path: &Path) -> Result<Loaded, Error> {
-    let bytes = std::fs::read(path).map_err(|e| Error {
-        path: path.to_owned(),
-        message: format!("cannot read the file: {e}"),
-    })?;
-    parse(path, &bytes)
-}
-
-/// The meshes of `bytes`, the contents of `path` (its extension says the format; the files it
-/// names, buffers and material libraries, are read beside it).
-pub fn parse(path: &Path, bytes: &[u8]) -> Result<Loaded, Error> {
-    let fail = |message: String| Error {
-        path: path.to_owned(),
-        message,
-    };
-    let loaded = match crate::scene::extension(path).as_deref() {
-        Some("gltf" | "glb") => read_gltf(path, bytes).map_err(fail)?,
-        Some("obj") => read_obj(path, bytes).map_err(fail)?,
-        _ => {
-            return Err(fail(
-                "not a mesh file (nimbus reads .gltf, .glb and .obj)".into(),
-            ));
-        }
-    };
-    if loaded.meshes.iter().all(|m| m.triangles.is_empty()) {
-        return Err(fail("holds no triangles".into()));
-    }
-    Ok(loaded)
-}
-
-/// Whether `path` names a mesh file nimbus reads.
-pub fn is_mesh_file(path: &Path) -> bool {
-    matches!(
-        crate::scene::extension(path).as_deref(),
-        Some("gltf" | "glb" | "obj")
-    )
-}
-
-fn read_obj(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let base = path.parent().unwrap_or(Path::new("."));
-    let (models, materials) =
-        tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |mtl| {
-            tobj::load_mtl(base.join(mtl))
-        })
-        .map_err(|e| format!("not a valid OBJ file: {e}"))?;
-    let mut warnings = Vec::new();
-    let mut textures = Textures::default();
-    let materials: Vec<Material> = match materials {
-        Ok(m) => m
-            .iter()
-            .map(|m| obj_material(m, base, &mut textures, &mut warnings))
-            .collect(),
-        Err(e) => {
-            warnings.push(format!(
-                "{}: its material library could not be read ({e}); drawn with the default material",
-                path.display()
-            ));
-            Vec::new()
-        }
-    };
-    let mut meshes = Vec::new();
-    for model in models {
-        let m = &model.mesh;
-        if m.indices.is_empty() {
-            continue;
-        }
-        let positions: Vec<Vec3> = m
-            .positions
-            .chunks_exact(3)
-            .map(|p| Vec3::new(p[0], p[1], p[2]))
-            .collect();
-        let normals = (m.normals.len() == m.positions.len()).then(|| {
-            m.normals
-                .chunks_exact(3)
-                .map(|n| Vec3::new(n[0], n[1], n[2]))
-                .collect()
-        });
-        let triangles = m
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect();
-        let material = m
-            .material_id
-            .and_then(|i| materials.get(i).cloned())
-            .unwrap_or_default();
-        if material.transparent {
-            warnings.push(format!(
-                "{}: material `{}` is transparent (d < 1); drawn opaque",
-                path.display(),
-                material.name
-            ));
-        }
-        let mut mesh = Mesh::new(model.name.clone(), positions, normals, triangles, material)?;
-        if m.texcoords.len() / 2 == mesh.positions.len() {
-            // OBJ's v runs up the image, glTF's (nimbus's) down it
-            let uvs = m
-                .texcoords
-                .chunks_exact(2)
-                .map(|t| Vec2::new(t[0], 1.0 - t[1]))
-                .collect();
-            mesh = mesh.with_uvs(uvs)?;
-        }
-        meshes.push(mesh);
-    }
-    Ok(Loaded { meshes, warnings })
-}
-
-/// The textures a file's materials name, each decoded once.
-#[derive(Default)]
-struct Textures(std::collections::HashMap<String, Option<Arc<Texture>>>);
-
-impl Textures {
-    /// The texture called `name`, from the bytes `load` finds, or None with a warning: a missing
-    /// or bad texture draws the material's own colour, as Maya and glTF viewers do **[choice]**.
-    fn get(
-        &mut self,
-        name: String,
-        warnings: &mut Vec<String>,
-        load: impl FnOnce() -> Result<Vec<u8>, String>,
-    ) -> Option<Arc<Texture>> {
-        self.0
-            .entry(name)
-            .or_insert_with_key(|name| {
-                let texture = load().and_then(|bytes| crate::texture::decode(name, &bytes));
-                texture
-                    .map(Arc::new)
-                    .map_err(|e| warnings.push(format!("{name}: {e}; drawn without this texture")))
-                    .ok()
-            })
-            .clone()
-    }
-}
-
-/// An MTL material: Kd, Ks, Ns, Ke, `map_Kd` (its file beside the OBJ, bilinear, repeating),
-/// `d` < 1 as transparent.
-fn obj_material(
-    m: &tobj::Material,
-    base: &Path,
-    textures: &mut Textures,
-    warnings: &mut Vec<String>,
-) -> Material {
-    // map_Kd's options (`-s 1 1 1`, `-clamp on`, …) come before the file name
-    let color_map = m
-        .diffuse_texture
-        .as_deref()
-        .and_then(|t| t.split_whitespace().last())
-        .and_then(|file| {
-            let path = base.join(file.replace('\\', "/"));
-            let name = path.display().to_string();
-            textures.get(name, warnings, || {
-                std::fs::read(&path).map_err(|e| e.to_string())
-            })
-        })
-        .map(|texture| ColorMap {
-            texture,
-            wrap: [Wrap::Repeat; 2],
-            nearest: false,
-        });
-    let v = |c: Option<[f32; 3]>, or: Vec3| c.map_or(or, Vec3::from);
-    let d = Material::default();
-    Material {
-        name: m.name.clone(),
-        color: v(m.diffuse, d.color),
-        diffuse: 1.0,
-        specular: v(m.specular, Vec3::ZERO),
-        shininess: m.shininess.unwrap_or(d.shininess),
-        emission: m
-            .unknown_param
-            .get("Ke")
-            .and_then(|s| parse3(s))
-            .unwrap_or(Vec3::ZERO),
-        ambient: Vec3::ZERO,
-        transparent: m.dissolve.is_some_and(|d| d < 1.0),
-        color_map,
-        ..Material::default()
-    }
-}
-
-fn parse3(s: &str) -> Option<Vec3> {
-    let v: Vec<f32> = s
-        .split_whitespace()
-        .map(str::parse)
-        .collect::<Result<_, _>>()
-        .ok()?;
-    (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
-}
-
-fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
+/// The meshes of the glTF or GLB `bytes`, the contents of `path` (its buffers and images read
+/// beside it).
+pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
     // the GLB header's declared length, checked before the gltf crate subtracts from it
     if let Some(header) = bytes.strip_prefix(b"glTF") {
         let length = header
@@ -274,17 +63,8 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
                 .blob
                 .clone()
                 .ok_or("buffer 0 is the binary chunk, which the file does not have")?,
-            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
-                let (_, b64) = uri.split_once(";base64,").ok_or_else(|| {
-                    format!("buffer {}: a data URI that is not base64", buffer.index())
-                })?;
-                base64(b64).ok_or_else(|| format!("buffer {}: bad base64", buffer.index()))?
-            }
             gltf::buffer::Source::Uri(uri) => {
-                let file = base.join(percent_decode(uri));
-                std::fs::read(&file).map_err(|e| {
-                    format!("buffer {} names {}: {e}", buffer.index(), file.display())
-                })?
+                uri_bytes(uri, base).map_err(|e| format!("buffer {}: {e}", buffer.index()))?
             }
         };
         if data.len() < buffer.length() {
@@ -326,7 +106,7 @@ fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded, String> {
                             (gltf::image::Source::Uri { uri, .. }, _)
                                 if !uri.starts_with("data:") =>
                             {
-                                base.join(percent_decode(uri)).display().to_string()
+                                uri_file(uri, base).display().to_string()
                             }
                             (_, Some(n)) => format!("{} image `{n}`", path.display()),
                             (_, None) => format!("{} image {}", path.display(), source.index()),
@@ -502,17 +282,25 @@ fn image_bytes(
                     )
                 })
         }
-        gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
-            let (_, b64) = uri
-                .split_once(";base64,")
-                .ok_or("a data URI that is not base64")?;
-            base64(b64).ok_or_else(|| "a data URI with bad base64".into())
-        }
-        gltf::image::Source::Uri { uri, .. } => {
-            let file = base.join(percent_decode(uri));
-            std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
-        }
+        gltf::image::Source::Uri { uri, .. } => uri_bytes(uri, base),
     }
+}
+
+/// The file a relative URI names, beside the glTF (percent-decoded).
+fn uri_file(uri: &str, base: &Path) -> std::path::PathBuf {
+    base.join(percent_decode(uri))
+}
+
+/// The bytes a buffer's or image's URI holds: a base64 data URI's, or its file's.
+fn uri_bytes(uri: &str, base: &Path) -> Result<Vec<u8>, String> {
+    if uri.starts_with("data:") {
+        let (_, b64) = uri
+            .split_once(";base64,")
+            .ok_or("a data URI that is not base64")?;
+        return base64(b64).ok_or_else(|| "a data URI with bad base64".into());
+    }
+    let file = uri_file(uri, base);
+    std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
 }
 
 /// A primitive's vertices: positions, normals, triangles, and the texture coordinates (of the
@@ -752,8 +540,8 @@ mod tests {
 
     #[test]
     fn base64_and_percent_decoding() {
-        assert_eq!(base64("aGVsbG8=").unwrap(), b"hello");
-        assert_eq!(base64("AAECAw==").unwrap(), [0, 1, 2, 3]);
+        assert_eq!(base64("aGVsbG8=").as_deref(), Some(&b"hello"[..]));
+        assert_eq!(base64("AAECAw==").as_deref(), Some(&[0u8, 1, 2, 3][..]));
         assert!(base64("a*b").is_none());
         assert_eq!(percent_decode("a%20b.bin"), "a b.bin");
         assert_eq!(percent_decode("50%"), "50%");
