@@ -591,6 +591,9 @@ fn mapping_scene() -> String {
          \tsetAttr \".pa\" -5;\n\
          \tsetAttr \".dro\" 2;\n\
          \tsetAttr \".urs\" yes;\n\
+         \tsetAttr \".dms\" yes;\n\
+         \tsetAttr \".lr\" 0.25;\n\
+         \tsetAttr \".shr\" 4;\n\
          \tsetAttr \".sc\" -type \"float3\" 0.2 0.1 0.3 ;\n\
          createNode transform -n \"cam\";\n\
          \tsetAttr \".t\" -type \"double3\" 0 0 20 ;\n\
@@ -685,6 +688,10 @@ fn spot_light_and_camera() {
         dropoff: 2.0,
         shadows: true,
         shadow_color: Vec3::new(0.2, 0.1, 0.3),
+        // ray-traced shadows win over the depth map
+        depth_map: None,
+        size: 0.25,
+        shadow_rays: 4,
     };
     assert!((l.light.direction - expected.direction).length() < 1e-6);
     assert!((l.light.shadow_color - expected.shadow_color).length() < 1e-6);
@@ -701,7 +708,7 @@ fn spot_light_and_camera() {
         },
         expected
     );
-    assert!(l.ray_trace_shadows && !l.depth_map_shadows && l.visible);
+    assert!(l.ray_trace_shadows && l.depth_map_shadows && l.visible);
 
     // persp is a default camera: camShape renders
     assert_eq!(scene.cameras.len(), 2);
@@ -1614,4 +1621,39 @@ createNode camera -n "otherCamShape" -p "otherCam";
     let resolved = input.resolve(1, &other, &Default::default()).unwrap();
     let _ = std::fs::remove_file(&file);
     assert_eq!(resolved.render.background, [0.0; 3]);
+}
+
+#[test]
+fn depth_map_shadow_attributes() {
+    let ma = "createNode transform -n \"sun\";\n\
+              createNode directionalLight -n \"sunShape\" -p \"sun\";\n\
+              \tsetAttr \".dms\" yes;\n\
+              \tsetAttr \".dr\" 2048;\n\
+              \tsetAttr \".df\" 3;\n\
+              \tsetAttr \".db\" 0.01;\n\
+              \tsetAttr \".lang\" 2;\n";
+    let scene = parse(ma);
+    let l = &scene.lights[0].light;
+    assert!(l.shadows);
+    assert_eq!(
+        l.depth_map,
+        Some(nimbus_scene::light::DepthMap {
+            resolution: 2048,
+            filter_size: 3,
+            bias: 0.01,
+            ..Default::default()
+        })
+    );
+    assert!((l.size - 2f32.to_radians()).abs() < 1e-7);
+    // out of range: not parsed, the report says why, the default stays
+    for (attr, value) in [("dr", "0"), ("df", "2.5"), ("db", "-1"), ("shr", "100000")] {
+        let bad = format!(
+            "createNode directionalLight -n \"sunShape\";\n\tsetAttr \".{attr}\" {value};\n"
+        );
+        let scene = parse(&bad);
+        let s = status(&scene, "sunShape", attr);
+        assert_eq!(s[0].0, Status::NotParsed, "{attr}");
+        assert!(s[0].1.contains("must be"), "{attr}: {}", s[0].1);
+        assert_eq!(scene.lights[0].light.shadow_rays, 1);
+    }
 }

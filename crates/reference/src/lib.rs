@@ -19,6 +19,7 @@ use glam::Vec3;
 use march::{Integrator, Scratch};
 use nimbus_scene::camera::RayGenerator;
 use nimbus_scene::image::Image;
+use nimbus_scene::light::Light;
 use nimbus_scene::params::LightParams;
 use nimbus_scene::scene::Scene;
 use rayon::prelude::*;
@@ -81,7 +82,11 @@ pub fn render_samples(
         lights: scene
             .lights
             .iter()
-            .map(|l| LightParams::new(l).light())
+            .map(|l| Light {
+                depth_map: l.depth_map,
+                shadow_rays: l.shadow_rays,
+                ..LightParams::new(l).light()
+            })
             .collect(),
         step_scale: options.step_scale.max(1e-3),
         shadow_rays: if r.jitter {

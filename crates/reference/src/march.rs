@@ -14,7 +14,7 @@ use crate::surface::{Hit, Surfaces};
 use crate::volume::{Sample, Volume};
 use glam::Vec3;
 use nimbus_scene::camera::Ray;
-use nimbus_scene::light::{Incident, Light, LightKind};
+use nimbus_scene::light::{Incident, Light, LightKind, source_point};
 use nimbus_scene::mesh::{SurfaceLight, shade};
 use nimbus_scene::params::{self, ContainerParams, flags};
 use nimbus_scene::shading::{T_MIN, integration_step};
@@ -174,12 +174,17 @@ impl Integrator<'_> {
                 && mesh.receives_shadows
                 && incident.radiance.max_element() > 0.0
                 && facing.dot(incident.to_light) > 0.0;
+            let seen = if shadowed {
+                mesh_visibility(surfaces, light, point, sampler, jitter)
+            } else {
+                1.0
+            };
             let shadow = if !shadowed {
                 Vec3::ONE
-            } else if surfaces.occluded(point, incident.to_light, incident.distance) {
+            } else if seen == 0.0 {
                 Vec3::ZERO
             } else {
-                self.transmittance_toward(
+                seen * self.transmittance_toward(
                     point,
                     incident.to_light,
                     incident.distance,
@@ -447,13 +452,16 @@ impl Integrator<'_> {
                 (i.to_light, i.distance)
             }
         };
-        if let Some(surfaces) = &self.surfaces
+        let mut seen = 1.0;
+        if let (Some(surfaces), Some(l)) = (&self.surfaces, c.light)
             && self.meshes_shadow(c.volume, c.light)
-            && surfaces.occluded(c.point, to_light, distance)
         {
-            return Vec3::ZERO;
+            seen = mesh_visibility(surfaces, &self.lights[l], c.point, sampler, jitter);
+            if seen == 0.0 {
+                return Vec3::ZERO;
+            }
         }
-        self.transmittance_toward(
+        seen * self.transmittance_toward(
             c.point,
             to_light,
             distance,
@@ -504,6 +512,33 @@ impl Integrator<'_> {
         }
         (-tau).exp()
     }
+}
+
+/// The fraction of `light`'s source that no mesh casting shadows hides from `point`: the
+/// centre alone for a light without a size; else `shadow_rays` rays toward points spread over
+/// it (Light::toward_source, light::source_point), each moved within its stratum at random
+/// where the samples are jittered — the area light PCSS approximates. The fluids' shadow stays
+/// toward the centre (docs/shading.md §shadows).
+fn mesh_visibility(
+    surfaces: &Surfaces<'_>,
+    light: &Light,
+    point: Vec3,
+    sampler: &mut Sampler,
+    jitter: bool,
+) -> f32 {
+    let n = if light.is_area() {
+        light.shadow_rays
+    } else {
+        1
+    };
+    let seen = (0..n)
+        .filter(|&i| {
+            let u = (jitter && light.is_area()).then(|| [sampler.uniform(), sampler.uniform()]);
+            let (dir, distance) = light.toward_source(point, source_point(i, n, u));
+            !surfaces.occluded(point, dir, distance)
+        })
+        .count();
+    seen as f32 / n as f32
 }
 
 #[cfg(test)]

@@ -200,7 +200,7 @@ pub fn meshes_shadow(
 ///  0 color (colour·intensity) vec3   12 kind
 /// 16 position                 vec3   28 decay exponent
 /// 32 direction (travel)       vec3   44 casts_shadows (0/1)
-/// 48 cone_angle, penumbra_angle, dropoff, _pad0
+/// 48 cone_angle, penumbra_angle, dropoff, size
 /// 64 shadow_color             vec3   76 _pad1
 /// 80
 /// ```
@@ -225,8 +225,8 @@ pub struct LightParams {
     pub penumbra_angle: f32,
     /// Spot dropoff exponent.
     pub dropoff: f32,
-    /// Padding.
-    pub _pad0: f32,
+    /// The source's size (Light::size).
+    pub size: f32,
     /// Maya `shadowColor`: what a shadow lets through.
     pub shadow_color: Vec3,
     /// Padding.
@@ -246,13 +246,14 @@ impl LightParams {
             cone_angle: light.cone_angle,
             penumbra_angle: light.penumbra_angle,
             dropoff: light.dropoff,
-            _pad0: 0.0,
+            size: light.size,
             shadow_color: light.shadow_color,
             _pad1: 0.0,
         }
     }
 
-    /// Back to the model type, for the CPU's exact evaluation.
+    /// Back to the model type, for the CPU's exact evaluation (no depth map, one shadow ray:
+    /// those are not values).
     pub fn light(&self) -> Light {
         use crate::shading::Decay;
         Light {
@@ -273,6 +274,8 @@ impl LightParams {
             dropoff: self.dropoff,
             shadows: self.shadows != 0,
             shadow_color: self.shadow_color,
+            size: self.size,
+            ..Light::default()
         }
     }
 }
@@ -344,6 +347,7 @@ crate::record!(LightParams {
     cone_angle,
     penumbra_angle,
     dropoff,
+    size,
     shadow_color,
 });
 crate::record!(FrameParams {

@@ -10,7 +10,10 @@ use crate::fluid::{Container, FluidShading};
 use crate::frames::{FrameExpr, substitute_frame};
 use crate::generate::{GeneratorKind, generate};
 use crate::grid::Grids;
-use crate::light::{Light, LightKind};
+use crate::light::{
+    DepthMap, Light, LightKind, MAX_DEPTH_MAP, MAX_FILTER, MAX_SHADOW_RAYS, ShadowFilter,
+    ShadowSampling,
+};
 use crate::mesh::Mesh;
 use crate::shading::Decay;
 use crate::transform::{RotateOrder, Transform};
@@ -210,6 +213,64 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("frame:"), "{e}");
+    }
+
+    #[test]
+    fn light_shadow_keys_take_maya_names_and_are_checked() {
+        let resolve = |light: &str| {
+            let text = format!("[[light]]\n{light}\n");
+            SceneFile::parse(&text, Path::new("s.toml"))
+                .map_err(|e| e.to_string())
+                .and_then(|f| {
+                    f.resolve(Path::new("s.toml"), &NoFiles)
+                        .map_err(|e| e.to_string())
+                })
+        };
+        let scene = resolve(
+            "type = \"spot\"\nuse_depth_map_shadows = true\ndmap_resolution = 1024\n\
+             dmap_filter_size = 2\ndmap_bias = 0.002\nshadow_filter = \"pcss\"\n\
+             shadow_sampling = \"rotated\"\nlight_radius = 0.3\nshadow_rays = 8",
+        )
+        .unwrap();
+        let l = &scene.lights[0];
+        assert_eq!(
+            l.depth_map,
+            Some(DepthMap {
+                resolution: 1024,
+                filter_size: 2,
+                bias: 0.002,
+                filter: ShadowFilter::Pcss,
+                sampling: ShadowSampling::Rotated,
+            })
+        );
+        assert_eq!((l.size, l.shadow_rays), (0.3, 8));
+        // ray tracing wins; a sun's size is its angle
+        let scene =
+            resolve("use_depth_map_shadows = true\nuse_ray_trace_shadows = true\nlight_angle = 90")
+                .unwrap();
+        assert_eq!(scene.lights[0].depth_map, None);
+        assert!((scene.lights[0].size - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+        for (bad, says) in [
+            ("dmap_resolution = 0", "dmap_resolution"),
+            ("dmap_resolution = 100000", "dmap_resolution"),
+            ("dmap_filter_size = 99", "dmap_filter_size"),
+            ("dmap_bias = -0.1", "dmap_bias"),
+            ("shadow_rays = 0", "shadow_rays"),
+            ("light_radius = 1", "light_angle, not light_radius"),
+            (
+                "type = \"point\"\nlight_angle = 3",
+                "light_radius, not light_angle",
+            ),
+            ("light_angle = 200", "light_angle"),
+            (
+                "shadows = false\nuse_depth_map_shadows = true",
+                "shadows = false",
+            ),
+            ("shadow_filter = \"soft\"", "shadow_filter"),
+        ] {
+            let e = resolve(bad).unwrap_err();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
     }
 
     #[test]

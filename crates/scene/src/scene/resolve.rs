@@ -519,6 +519,74 @@ impl LightSpec {
             dropoff: self.dropoff,
             shadows: self.shadows,
             shadow_color: Vec3::from(self.shadow_color),
+            depth_map: self.depth_map()?,
+            size: self.size()?,
+            shadow_rays: self.shadow_rays,
         })
+    }
+
+    /// The depth map `use_depth_map_shadows` asks for (not where ray-traced shadows win).
+    fn depth_map(&self) -> Result<Option<DepthMap>, String> {
+        if !self.shadows && (self.use_depth_map_shadows || self.use_ray_trace_shadows) {
+            return Err("shadows = false turns off the shadows use_*_shadows asks for".into());
+        }
+        if !(1..=MAX_DEPTH_MAP).contains(&self.dmap_resolution) {
+            return Err(format!(
+                "dmap_resolution {} must be in 1..={MAX_DEPTH_MAP}",
+                self.dmap_resolution
+            ));
+        }
+        if self.dmap_filter_size > MAX_FILTER {
+            return Err(format!(
+                "dmap_filter_size {} must be at most {MAX_FILTER}",
+                self.dmap_filter_size
+            ));
+        }
+        if !(self.dmap_bias.is_finite() && (0.0..1.0).contains(&self.dmap_bias)) {
+            return Err(format!("dmap_bias {} must be in [0, 1)", self.dmap_bias));
+        }
+        if !(self.shadow_rays >= 1 && self.shadow_rays <= MAX_SHADOW_RAYS) {
+            return Err(format!(
+                "shadow_rays {} must be in 1..={MAX_SHADOW_RAYS}",
+                self.shadow_rays
+            ));
+        }
+        let depth_maps = self.use_depth_map_shadows
+            && !self.use_ray_trace_shadows
+            && self.kind != LightKind::Ambient;
+        Ok(depth_maps.then_some(DepthMap {
+            resolution: self.dmap_resolution,
+            filter_size: self.dmap_filter_size,
+            bias: self.dmap_bias,
+            filter: self.shadow_filter,
+            sampling: self.shadow_sampling,
+        }))
+    }
+
+    /// The source's size: `light_radius` for point and spot lights, `light_angle` (radians)
+    /// for directional ones.
+    fn size(&self) -> Result<f32, String> {
+        if !(self.light_radius.is_finite() && self.light_radius >= 0.0) {
+            return Err(format!(
+                "light_radius {} must be finite and not negative",
+                self.light_radius
+            ));
+        }
+        if !(self.light_angle.is_finite() && (0.0..180.0).contains(&self.light_angle)) {
+            return Err(format!(
+                "light_angle {} must be in [0, 180) degrees",
+                self.light_angle
+            ));
+        }
+        match self.kind {
+            LightKind::Directional if self.light_radius > 0.0 => {
+                Err("a directional light's size is light_angle, not light_radius".into())
+            }
+            LightKind::Point | LightKind::Spot if self.light_angle > 0.0 => {
+                Err("a point or spot light's size is light_radius, not light_angle".into())
+            }
+            LightKind::Directional => Ok(self.light_angle.to_radians()),
+            _ => Ok(self.light_radius),
+        }
     }
 }

@@ -250,6 +250,26 @@ pub struct LightSpec {
     pub shadows: bool,
     /// `shadowColor` (black): what a shadow lets through.
     pub shadow_color: [f32; 3],
+    /// `useDepthMapShadows` (false): the GPU takes the meshes' shadows from depth maps.
+    pub use_depth_map_shadows: bool,
+    /// `useRayTraceShadows` (false): shadow rays, the default way; it wins where both are on.
+    pub use_ray_trace_shadows: bool,
+    /// `dmapResolution` (512).
+    pub dmap_resolution: u32,
+    /// `dmapFilterSize` (1): the depth-map filter's radius, texels.
+    pub dmap_filter_size: u32,
+    /// `dmapBias` (0.001).
+    pub dmap_bias: f32,
+    /// The depth-map filter: `hard`, `pcf` (the default) or `pcss`.
+    pub shadow_filter: ShadowFilter,
+    /// Where the filter's taps fall: `regular` (the default), `poisson` or `rotated`.
+    pub shadow_sampling: ShadowSampling,
+    /// `lightRadius` (0; point, spot): the source's radius, world units.
+    pub light_radius: f32,
+    /// `lightAngle` (0; directional): the source's full angle, degrees.
+    pub light_angle: f32,
+    /// `shadowRays` (1): shadow rays spread over a source with a size.
+    pub shadow_rays: u32,
     /// Light linking: the names of the containers and meshes it lights (all when absent).
     pub links: Option<Vec<String>>,
 }
@@ -270,6 +290,16 @@ impl Default for LightSpec {
             dropoff: 0.0,
             shadows: true,
             shadow_color: [0.0; 3],
+            use_depth_map_shadows: false,
+            use_ray_trace_shadows: false,
+            dmap_resolution: 512,
+            dmap_filter_size: 1,
+            dmap_bias: 0.001,
+            shadow_filter: ShadowFilter::default(),
+            shadow_sampling: ShadowSampling::default(),
+            light_radius: 0.0,
+            light_angle: 0.0,
+            shadow_rays: 1,
             links: None,
         }
     }

@@ -12,6 +12,10 @@ pub(super) struct LightBuilder {
     pub(super) ray_trace_shadows: bool,
     pub(super) depth_map_shadows: bool,
     pub(super) shadow_color: [f64; 3],
+    pub(super) depth_map: DepthMap,
+    pub(super) light_radius: f64,
+    pub(super) light_angle: f64,
+    pub(super) shadow_rays: u32,
     pub(super) visible: bool,
 }
 
@@ -28,6 +32,10 @@ impl Default for LightBuilder {
             ray_trace_shadows: false,
             depth_map_shadows: false,
             shadow_color: [0.0; 3],
+            depth_map: DepthMap::default(),
+            light_radius: 0.0,
+            light_angle: 0.0,
+            shadow_rays: 1,
             visible: true,
         }
     }
@@ -78,6 +86,36 @@ impl LightBuilder {
             "dro" | "dropoff" => self.dropoff = attr::scalar(set)?,
             "urs" | "useRayTraceShadows" => self.ray_trace_shadows = attr::boolean(set)?,
             "dms" | "useDepthMapShadows" => self.depth_map_shadows = attr::boolean(set)?,
+            "dr" | "dmapResolution" => {
+                self.depth_map.resolution = counted(set, "dmapResolution", 1, MAX_DEPTH_MAP)?;
+            }
+            "df" | "dmapFilterSize" => {
+                self.depth_map.filter_size = counted(set, "dmapFilterSize", 0, MAX_FILTER)?;
+            }
+            "db" | "dmapBias" => {
+                let v = attr::scalar(set)?;
+                if !(0.0..1.0).contains(&v) {
+                    return Err(format!("dmapBias {v} must be in [0, 1)"));
+                }
+                self.depth_map.bias = v as f32;
+            }
+            "lr" | "lightRadius" => {
+                let v = attr::scalar(set)?;
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(format!("lightRadius {v} must be finite and not negative"));
+                }
+                self.light_radius = v;
+            }
+            "lang" | "lightAngle" => {
+                let v = attr::scalar(set)? * set.radians_per_angle_unit;
+                if !(0.0..std::f64::consts::PI).contains(&v) {
+                    return Err(format!("lightAngle {v} rad must be in [0, π)"));
+                }
+                self.light_angle = v;
+            }
+            "shr" | "shadowRays" => {
+                self.shadow_rays = counted(set, "shadowRays", 1, MAX_SHADOW_RAYS)?;
+            }
             "v" | "visibility" => self.visible = attr::boolean(set)?,
             "ed" | "emitDiffuse" | "sn" | "emitSpecular" => {
                 return ignored("nimbus lights always light the fluid");
@@ -86,6 +124,15 @@ impl LightBuilder {
         }
         read()
     }
+}
+
+/// An integer attribute in `lo..=hi`.
+fn counted(set: &SetAttr, what: &str, lo: u32, hi: u32) -> Result<u32, String> {
+    let v = attr::scalar(set)?;
+    if v.fract() != 0.0 || v < f64::from(lo) || v > f64::from(hi) {
+        return Err(format!("{what} {v} must be a whole number in {lo}..={hi}"));
+    }
+    Ok(v as u32)
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,7 +11,7 @@ use glam::{DMat4, DVec3, UVec3, Vec3};
 use nimbus_scene::camera::{Camera, FilmFit};
 use nimbus_scene::fluid::FluidShading;
 use nimbus_scene::grid::{Grids, Interpolation, ScalarGrid, VectorGrid};
-use nimbus_scene::light::{Light, LightKind};
+use nimbus_scene::light::{DepthMap, Light, LightKind, MAX_DEPTH_MAP, MAX_FILTER, MAX_SHADOW_RAYS};
 use nimbus_scene::ramp::{Ramp, RampEntry, RampInterp};
 use nimbus_scene::shading::{Decay, Dropoff, Input};
 use nimbus_scene::transform::RotateOrder;
@@ -582,6 +582,14 @@ impl<'a> Extractor<'a> {
                 dropoff: l.dropoff as f32,
                 shadows: l.ray_trace_shadows || l.depth_map_shadows,
                 shadow_color: Vec3::from(l.shadow_color.map(|c| (c as f32).max(0.0))),
+                // ray-traced shadows win where both are on (Maya's renderers)
+                depth_map: (l.depth_map_shadows && !l.ray_trace_shadows).then_some(l.depth_map),
+                size: match kind {
+                    LightKind::Directional => l.light_angle as f32,
+                    LightKind::Ambient => 0.0,
+                    _ => l.light_radius as f32,
+                },
+                shadow_rays: l.shadow_rays,
             },
             ray_trace_shadows: l.ray_trace_shadows,
             depth_map_shadows: l.depth_map_shadows,
