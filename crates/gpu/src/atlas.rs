@@ -28,6 +28,8 @@ pub(crate) struct Uploaded {
     /// The meshes' hierarchy, triangles, materials and extra words (crate::surfaces; empty
     /// without meshes), read by the march and, for meshes shadowing fluids, the light cache.
     pub surfaces: Vec<wgpu::Buffer>,
+    /// The depth maps of the lights that have them (crate::depth_maps), drawn.
+    pub depth_maps: Option<crate::depth_maps::DepthMaps>,
 }
 
 fn texels(data: &[[f32; 4]]) -> Vec<u8> {
@@ -253,7 +255,9 @@ impl Uploaded {
         } else {
             Vec::new()
         };
+        let depth_maps = crate::depth_maps::DepthMaps::new(gpu, scene, &layout)?;
         Ok(Self {
+            depth_maps,
             layout,
             values,
             bricks,
@@ -266,7 +270,7 @@ impl Uploaded {
         })
     }
 
-    /// The bind group entries of the surfaces' buffers (none without meshes).
+    /// The bind group entries of the surfaces' buffers and depth maps (none without meshes).
     pub fn surface_entries(&self) -> impl Iterator<Item = wgpu::BindGroupEntry<'_>> {
         crate::surfaces::BINDINGS
             .into_iter()
@@ -275,6 +279,7 @@ impl Uploaded {
                 binding,
                 resource: buffer.as_entire_binding(),
             })
+            .chain(self.depth_maps.iter().flat_map(|m| m.entries()))
     }
 
     /// Takes the values of `scene` (laid out as `layout`), an edit of the scene this was uploaded
@@ -299,10 +304,19 @@ impl Uploaded {
                 .iter()
                 .zip(&old.slots)
                 .all(|(a, b)| a.origin_z == b.origin_z);
-        if !same_place || layout.has_meshes != old.has_meshes {
+        if !same_place
+            || layout.has_meshes != old.has_meshes
+            || layout.depth_lights != old.depth_lights
+        {
             return Ok(false);
         }
-        // the meshes' buffers are built again (an edit may move or change any mesh)
+        // the meshes' buffers and depth maps are made again (an edit may move or change any
+        // mesh, light or the camera the cascades follow)
+        if let Some(maps) = &self.depth_maps
+            && !maps.rewrite(gpu, scene, &layout)?
+        {
+            return Ok(false);
+        }
         if layout.has_meshes {
             self.surfaces = crate::surfaces::upload(gpu, &scene.meshes)?;
         }

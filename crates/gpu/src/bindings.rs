@@ -25,6 +25,12 @@ pub const SURFACE_TRIANGLES: u32 = 11;
 pub const SURFACE_MATERIALS: u32 = 12;
 /// The march's surfaces: texture coordinates, vertex colours and colour-map texels.
 pub const SURFACE_EXTRA: u32 = 13;
+/// The meshes' depth maps (crate::depth_maps): the Depth32Float array.
+pub const DEPTH_MAPS: u32 = 14;
+/// The depth maps' comparison sampler.
+pub const DEPTH_COMPARE: u32 = 15;
+/// The depth maps' views (a uniform array).
+pub const DEPTH_VIEWS: u32 = 16;
 /// The light cache: read by the march, written by the light-cache pass.
 pub const LIGHT_CACHE: u32 = 6;
 /// The march's accumulation buffer.
@@ -47,7 +53,10 @@ pub const UPSAMPLE_SOURCE: u32 = 1;
 pub const UPSAMPLE_OUTPUT: u32 = 2;
 
 /// Every binding with its WGSL name, for the prelude.
-pub const ALL: [(&str, u32); 21] = [
+pub const ALL: [(&str, u32); 24] = [
+    ("DEPTH_MAPS", DEPTH_MAPS),
+    ("DEPTH_COMPARE", DEPTH_COMPARE),
+    ("DEPTH_VIEWS", DEPTH_VIEWS),
     ("SURFACE_NODES", SURFACE_NODES),
     ("SURFACE_EXTRA", SURFACE_EXTRA),
     ("SURFACE_TRIANGLES", SURFACE_TRIANGLES),

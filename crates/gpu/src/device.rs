@@ -42,6 +42,8 @@ pub struct Gpu {
     programs: Mutex<HashMap<ProgramKey, Arc<Program>>>,
     /// Shader modules and pipelines created so far ([`Gpu::compiles`]).
     compiles: Arc<AtomicUsize>,
+    /// The depth-map pass (crate::depth_maps), made on first use.
+    depth_pipeline: std::sync::OnceLock<(wgpu::BindGroupLayout, wgpu::RenderPipeline)>,
 }
 
 /// Programs a [`Gpu`] keeps: a sequence's frames usually compose the same few shaders.
@@ -170,6 +172,7 @@ impl Gpu {
             lost,
             programs: Mutex::default(),
             compiles: Arc::default(),
+            depth_pipeline: std::sync::OnceLock::new(),
         })
     }
 
@@ -250,6 +253,14 @@ impl Gpu {
         }
         programs.insert(key, program.clone());
         program
+    }
+
+    /// The depth-map pass's bind group layout and pipeline (one for every scene).
+    pub(crate) fn depth_pipeline(&self) -> &(wgpu::BindGroupLayout, wgpu::RenderPipeline) {
+        self.depth_pipeline.get_or_init(|| {
+            self.compiles.fetch_add(2, Ordering::Relaxed);
+            crate::depth_maps::pipeline(&self.device)
+        })
     }
 
     /// How many shader modules and pipelines this device has created: what an edit that changes

@@ -56,6 +56,10 @@ pub(crate) struct Layout {
     pub mesh_casters: bool,
     /// Per container, the lights (by index) that do not light it (light linking).
     pub unlit: Vec<Vec<usize>>,
+    /// Per light, its shadowRays.
+    pub shadow_rays: Vec<u32>,
+    /// The lights whose mesh shadows come from depth maps (crate::depth_maps).
+    pub depth_lights: Vec<crate::depth_maps::DepthLight>,
 }
 
 impl Layout {
@@ -165,6 +169,8 @@ impl Layout {
             .map(|(c, p)| crate::cache_rules::dense(c, p))
             .collect();
         Self {
+            depth_lights: crate::depth_maps::depth_lights(scene),
+            shadow_rays: scene.lights.iter().map(|l| l.shadow_rays).collect(),
             has_meshes: scene.meshes.iter().any(|m| !m.triangles.is_empty()),
             all_cast: scene.meshes.iter().all(|m| m.casts_shadows),
             unlit: scene
@@ -293,6 +299,11 @@ pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
             }
         }
         out.extend(h.finish().to_le_bytes());
+    }
+    // the depth maps the cache reads: which lights, and their filters and biases
+    for d in &up.depth_lights {
+        let bias = scene.lights[d.light].depth_map.map_or(0.0, |m| m.bias);
+        out.extend(format!("{d:?} {bias}").bytes());
     }
     out
 }

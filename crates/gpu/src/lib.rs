@@ -14,6 +14,7 @@
 pub mod atlas;
 pub mod bindings;
 pub mod cache_rules;
+mod depth_maps;
 pub mod device;
 pub mod error;
 pub mod frame;

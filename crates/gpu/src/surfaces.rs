@@ -309,6 +309,7 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     let mut s = String::from(SURFACE_HIT);
     if !has_meshes {
         s.push_str("const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {\n    return false;\n}\n");
+        s.push_str(&crate::depth_maps::source(up));
         return s;
     }
     s.push_str("const SURFACES: bool = true;\n");
@@ -328,6 +329,7 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     // every mesh casts shadows (the usual case): shadow rays test every triangle unasked
     let _ = writeln!(s, "const ALL_CAST: bool = {};", up.all_cast);
     s.push_str(include_str!("../shaders/surface.wgsl"));
+    s.push_str(&crate::depth_maps::source(up));
     s
 }
 
@@ -341,12 +343,18 @@ pub(crate) fn source(up: &Layout) -> String {
         s.push_str("fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max, false);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n");
         return s;
     }
-    // the lights whose shadows meshes cast, numbered for trace_scene's shadow rays
+    // the lights whose shadows meshes cast by ray, numbered for trace_scene's shadow rays (the
+    // others' come from their depth maps)
+    let depth_light = |j: usize| up.depth_lights.iter().position(|d| d.light == j);
     let shadowed: Vec<usize> = up
         .lights
         .iter()
         .enumerate()
-        .filter(|(_, l)| l.shadows != 0 && l.kind != nimbus_scene::light::LightKind::Ambient as u32)
+        .filter(|(j, l)| {
+            l.shadows != 0
+                && l.kind != nimbus_scene::light::LightKind::Ambient as u32
+                && depth_light(*j).is_none()
+        })
         .map(|(j, _)| j)
         // one bit each in SurfaceHit.blocked
         .take(32)
@@ -354,10 +362,19 @@ pub(crate) fn source(up: &Layout) -> String {
     let _ = writeln!(s, "const SHADOW_LIGHTS: u32 = {}u;", shadowed.len());
     s.push_str("fn shadow_light(k: u32, q: vec3<f32>) -> ToLight {\n    switch k {\n");
     for (k, &j) in shadowed.iter().enumerate() {
+        let toward = crate::scene_block::toward_light(j);
+        // a light with a size: a point of its source (a light's size is structure)
+        let toward = if up.lights[j].size > 0.0 {
+            format!(
+                "toward_area(L{j}(), q, {toward}, {}u, {k}u)",
+                up.shadow_rays[j]
+            )
+        } else {
+            toward
+        };
         let _ = writeln!(
             s,
-            "        case {k}u: {{\n            return {};\n        }}",
-            crate::scene_block::toward_light(j)
+            "        case {k}u: {{\n            return {toward};\n        }}"
         );
     }
     s.push_str("        default: {\n            return ToLight(vec3<f32>(0.0, 1.0, 0.0), FAR);\n        }\n    }\n}\n");
@@ -366,6 +383,14 @@ pub(crate) fn source(up: &Layout) -> String {
     // shadows) blocked where trace_scene found a mesh toward it, else through the containers
     // that cast shadows
     s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    let receives = m.receives != 0u;\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
+    // the depth-map lights' visibility, one call site for them all
+    let depth = up.depth_lights.len();
+    if depth > 0 {
+        let _ = writeln!(
+            s,
+            "    var depth_lit: array<f32, {depth}>;\n    for (var k = 0u; k < {depth}u; k++) {{\n        depth_lit[k] = select(1.0, depth_visibility(k, q, n, select(0u, frame.sample + 1u, frame.resolution_frame_sample.w != 0u), false), receives);\n    }}"
+        );
+    }
     let mut cases = String::new();
     let mut count = 0;
     for (j, l) in up.lights.iter().enumerate() {
@@ -384,8 +409,15 @@ pub(crate) fn source(up: &Layout) -> String {
         }
         let mut shadow = String::from("vec3<f32>(1.0)");
         let mut blocked = String::from("false");
+        let fluids = shadowed.contains(&j) || depth_light(j).is_some();
         if let Some(k) = shadowed.iter().position(|&x| x == j) {
             blocked = format!("(h.blocked & {}u) != 0u", 1u32 << k);
+        }
+        if let Some(k) = depth_light(j) {
+            blocked = format!("depth_lit[{k}] <= 0.0");
+            shadow = format!("vec3<f32>(depth_lit[{k}])");
+        }
+        if fluids {
             for (i, p) in up.params.iter().enumerate() {
                 if p.has(flags::CASTS_SHADOWS) {
                     let _ = write!(
@@ -417,13 +449,15 @@ pub(crate) fn source(up: &Layout) -> String {
     s
 }
 
-/// The layout entries of the surface buffers a pass reads (none without meshes; they mirror
-/// `Uploaded::surface_entries`).
+/// The layout entries of the surface buffers and depth maps a pass reads (none without meshes;
+/// they mirror `Uploaded::surface_entries`).
 pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
     if !up.has_meshes {
         return Vec::new();
     }
     BINDINGS
         .map(|b| crate::atlas::storage_entry(b, true))
-        .to_vec()
+        .into_iter()
+        .chain(crate::depth_maps::layout_entries(up))
+        .collect()
 }

@@ -1162,3 +1162,162 @@ fn light_links_decide_what_each_light_lights() {
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Every light of `scene` takes its meshes' shadows from depth maps, filtered as `with` says.
+fn with_depth_maps(mut scene: Scene, with: nimbus_scene::light::DepthMap) -> Scene {
+    for l in &mut scene.lights {
+        if l.kind != nimbus_scene::light::LightKind::Ambient {
+            l.depth_map = Some(with);
+        }
+    }
+    scene
+}
+
+/// Depth-map shadows (spot, point cube, directional cascades; hard, PCF, PCSS) against the
+/// reference's exact shadow rays and area lights, each case with its own floor; and the map's
+/// own faults: acne on a lit plane, a gap where a box meets the floor, seams between cascades.
+#[test]
+fn depth_map_shadows_agree_with_the_reference() {
+    let Some(gpu) = testing::device("depth_map_shadows_agree_with_the_reference") else {
+        return;
+    };
+    use nimbus_scene::light::{DepthMap, ShadowFilter, ShadowSampling};
+    use nimbus_scene::mesh::Material;
+    let grey = Material {
+        color: glam::Vec3::splat(0.7),
+        diffuse: 1.0,
+        ..Material::default()
+    };
+    let map = DepthMap {
+        resolution: 2048,
+        ..DepthMap::default()
+    };
+    let mut cases: Vec<(&str, Scene, f64)> = Vec::new();
+    // a box on a floor under a spot and a sun
+    let box_lights = r#"
+[camera]
+eye = [1.6, 1.4, 2.2]
+target = [0.0, -0.3, 0.0]
+[[light]]
+type = "spot"
+position = [-1.2, 1.8, 0.8]
+target = [0.0, -0.5, 0.0]
+cone_angle = 60.0
+penumbra_angle = 10.0
+intensity = 1.5
+[[light]]
+type = "directional"
+direction = [0.6, -1.0, -0.3]
+intensity = 0.5
+[[light]]
+type = "ambient"
+intensity = 0.1
+"#;
+    let mut boxed = scene("box on a floor", box_lights);
+    boxed.meshes.push(floor(-0.5, 3.0, grey.clone()));
+    boxed.meshes.push(cube(
+        glam::Vec3::new(-0.2, -0.5, -0.2),
+        glam::Vec3::new(0.2, 0.1, 0.2),
+        grey.clone(),
+    ));
+    for (name, filter) in [
+        ("box on a floor, hard", ShadowFilter::Hard),
+        ("box on a floor, PCF", ShadowFilter::Pcf),
+    ] {
+        let s = with_depth_maps(boxed.clone(), DepthMap { filter, ..map });
+        cases.push((
+            name,
+            s,
+            if filter == ShadowFilter::Hard {
+                33.0
+            } else {
+                35.0
+            },
+        ));
+    }
+    // a soft spot: PCSS against the reference's area light (its shadowRays over the disk),
+    // both jittered; and the GPU's own shadow rays toward the disk
+    let mut soft = boxed.clone();
+    soft.render.jitter = true;
+    soft.render.spp = 64;
+    soft.lights[0].size = 0.15;
+    soft.lights[0].shadow_rays = 8;
+    soft.lights[1].intensity = 0.0;
+    let mut pcss = soft.clone();
+    pcss.lights[0].depth_map = Some(DepthMap {
+        filter: ShadowFilter::Pcss,
+        sampling: ShadowSampling::Rotated,
+        ..map
+    });
+    cases.push(("soft spot, PCSS", pcss, 35.0));
+    cases.push(("soft spot, shadow rays", soft, 40.0));
+    // a point light inside a room: the cube map
+    let mut room = scene(
+        "point light in a room",
+        r#"
+[camera]
+eye = [0.85, 0.6, 0.9]
+target = [-0.3, -0.4, -0.3]
+[[light]]
+type = "point"
+position = [0.3, 0.5, 0.2]
+intensity = 1.5
+decay_rate = "linear"
+"#,
+    );
+    let inside = |mut m: nimbus_scene::mesh::Mesh| {
+        m.name = "room".into();
+        m
+    };
+    room.meshes.push(inside(cube(
+        glam::Vec3::splat(-1.0),
+        glam::Vec3::splat(1.0),
+        grey.clone(),
+    )));
+    room.meshes.push(cube(
+        glam::Vec3::new(-0.5, -1.0, -0.5),
+        glam::Vec3::new(-0.1, -0.3, -0.1),
+        grey.clone(),
+    ));
+    room.meshes.push(cube(
+        glam::Vec3::new(0.5, -0.2, -0.6),
+        glam::Vec3::new(0.7, 0.0, -0.4),
+        grey.clone(),
+    ));
+    cases.push(("point light in a room", with_depth_maps(room, map), 44.0));
+    // a sun over a long floor with posts: the cascades
+    let mut long = scene(
+        "sun over a long floor",
+        r#"
+[camera]
+eye = [0.0, 1.2, 6.0]
+target = [0.0, 0.0, -6.0]
+[[light]]
+type = "directional"
+direction = [0.7, -0.6, -0.2]
+[[light]]
+type = "ambient"
+intensity = 0.1
+"#,
+    );
+    long.meshes.push(floor(0.0, 40.0, grey.clone()));
+    for i in 0..8 {
+        let z = 4.0 - 3.0 * i as f32;
+        long.meshes.push(cube(
+            glam::Vec3::new(-1.0, 0.0, z - 0.15),
+            glam::Vec3::new(-0.7, 1.5, z + 0.15),
+            grey.clone(),
+        ));
+    }
+    cases.push((
+        "sun over a long floor",
+        with_depth_maps(long.clone(), map),
+        40.0,
+    ));
+    let mut failures = Vec::new();
+    for (name, s, floor_db) in &cases {
+        let reference = nimbus_reference::render(s, &Options::default(), &|_| {});
+        failures.extend(compare(&gpu, name, s, &reference, *floor_db));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -1,0 +1,204 @@
+// The meshes' shadows from depth-map lights (nimbus_gpu::depth_maps; docs/shading.md §shadows):
+// which view of a light holds a point, and how much of the light the map lets through there,
+// hard, PCF or PCSS. After the records, bindings, DEPTH_LIGHTS, POISSON and depth_light that
+// depth_maps.rs emits.
+
+const DEPTH_SPOT: u32 = 0u;
+const DEPTH_POINT: u32 = 1u;
+const DEPTH_DIRECTIONAL: u32 = 2u;
+const FILTER_HARD: u32 = 0u;
+const FILTER_PCF: u32 = 1u;
+const FILTER_PCSS: u32 = 2u;
+const TAPS_REGULAR: u32 = 0u;
+const TAPS_POISSON: u32 = 1u;
+const TAPS_ROTATED: u32 = 2u;
+// a surface point moves this many texels along its normal before it is compared, and up to
+// MAX_SLOPE times half the filter's width more where the light grazes it [choice]
+const NORMAL_OFFSET: f32 = 1.0;
+const MAX_SLOPE: f32 = 8.0;
+// PCSS's blocker search and penumbra, at most this many texels wide [choice]
+const SEARCH_TEXELS: f32 = 16.0;
+const PENUMBRA_TEXELS: f32 = 32.0;
+
+// A light with depth maps: its kind, first view and view count, filter, taps, dmapFilterSize.
+struct DepthLight {
+    kind: u32,
+    first: u32,
+    count: u32,
+    filtering: u32,
+    taps: u32,
+    filter_size: u32,
+}
+
+// Where a point falls in a view: texture coordinates (in the view's share of the array), its
+// depth there (0 near, 1 far), its linear depth, and a texel's world size at it.
+struct InView {
+    uv: vec2<f32>,
+    z: f32,
+    depth: f32,
+    texel: f32,
+    inside: bool,
+}
+
+// Linear depth of map depth z in view v.
+fn linear_depth(v: DepthView, z: f32) -> f32 {
+    let near = v.map.y;
+    let far = v.map.z;
+    if v.bias.y > 0.5 {
+        return near + z * (far - near);
+    }
+    return near * far / (far - z * (far - near));
+}
+
+fn in_view(v: DepthView, q: vec3<f32>) -> InView {
+    let c = v.clip_from_world * vec4<f32>(q, 1.0);
+    let ndc = c.xyz / c.w;
+    let inside = c.w > 0.0 && all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * v.map.x;
+    let depth = linear_depth(v, ndc.z);
+    let texel = v.map.w * select(depth, 1.0, v.bias.y > 0.5);
+    return InView(uv, ndc.z, depth, texel, inside);
+}
+
+// The cube face (0 +X, 1 −X, 2 +Y, 3 −Y, 4 +Z, 5 −Z) offset d points into.
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if a.x >= a.y && a.x >= a.z {
+        return select(1u, 0u, d.x > 0.0);
+    }
+    if a.y >= a.z {
+        return select(3u, 2u, d.y > 0.0);
+    }
+    return select(5u, 4u, d.z > 0.0);
+}
+
+// Tap t of n around the centre, in texels: a square grid of side `grid`, or the Poisson disk
+// (turned by `turn` radians), scaled by `radius`.
+fn tap(t: u32, taps: u32, grid: u32, radius: f32, turn: f32) -> vec2<f32> {
+    if taps == TAPS_REGULAR {
+        if grid <= 1u {
+            return vec2<f32>(0.0);
+        }
+        let step = 2.0 * radius / f32(grid - 1u);
+        return vec2<f32>(f32(t % grid), f32(t / grid)) * step - vec2<f32>(radius);
+    }
+    let p = POISSON[t];
+    let c = cos(turn);
+    let s = sin(turn);
+    return vec2<f32>(c * p.x - s * p.y, s * p.x + c * p.y) * radius;
+}
+
+// The fraction of taps around uv at which the map holds nothing nearer than z (each tap a
+// bilinear comparison).
+fn filtered(layer: u32, uv: vec2<f32>, z: f32, share: f32, taps: u32, grid: u32, radius: f32, turn: f32) -> f32 {
+    let n = select(POISSON_TAPS, grid * grid, taps == TAPS_REGULAR);
+    let lo = vec2<f32>(0.5 / DEPTH_SIZE);
+    let hi = vec2<f32>(share - 0.5 / DEPTH_SIZE);
+    var lit = 0.0;
+    for (var t = 0u; t < n; t++) {
+        let at = clamp(uv + tap(t, taps, grid, radius, turn) / DEPTH_SIZE, lo, hi);
+        lit += textureSampleCompareLevel(depth_maps, depth_compare, at, layer, z);
+    }
+    return lit / f32(n);
+}
+
+// How much of depth light dl's light view v lets through to q (normal n, or zero in a fluid).
+fn view_visibility(dl: DepthLight, v: u32, q: vec3<f32>, n: vec3<f32>, turn: f32) -> f32 {
+    let rec = depth_views[v];
+    let ortho = rec.bias.y > 0.5;
+    var to = -rec.light.xyz;
+    var reach = rec.map.z - rec.map.y;
+    if !ortho {
+        let off = rec.light.xyz - q;
+        reach = length(off);
+        to = off / max(reach, 1e-30);
+    }
+    let at = in_view(rec, q);
+    // off the surface along its normal by texels, more the more it turns from the light (the
+    // depth a filter's footprint spans grows as sin/cos²), and toward the light by dmapBias
+    let c = clamp(abs(dot(n, to)), 0.05, 1.0);
+    let slope = min(sqrt(1.0 - c * c) / (c * c), MAX_SLOPE);
+    let reach_texels = f32(dl.filter_size) + 1.0;
+    let offset = at.texel * (NORMAL_OFFSET + 0.5 * reach_texels * slope);
+    let p = q + n * offset + to * (rec.bias.x * reach);
+    let s = in_view(rec, p);
+    if !s.inside {
+        return 1.0;
+    }
+    let size = rec.light.w;
+    if dl.filtering == FILTER_HARD {
+        let texel = vec2<i32>(floor(s.uv * DEPTH_SIZE));
+        return select(0.0, 1.0, s.z <= textureLoad(depth_maps, texel, v, 0));
+    }
+    if dl.filtering == FILTER_PCSS && size > 0.0 {
+        // the blockers the light's disk (or cone) sees past, and how far they are
+        let spread = select(size / max(s.depth, 1e-30), tan(0.5 * size), ortho);
+        let search = clamp(spread * (s.depth - rec.map.y) / s.texel, 1.0, SEARCH_TEXELS);
+        var sum = 0.0;
+        var count = 0.0;
+        for (var t = 0u; t < POISSON_TAPS; t++) {
+            let o = tap(t, TAPS_POISSON, 0u, search, turn);
+            let texel = clamp(vec2<i32>(floor(s.uv * DEPTH_SIZE + o)), vec2<i32>(0), vec2<i32>(i32(rec.map.x * DEPTH_SIZE) - 1));
+            let d = textureLoad(depth_maps, texel, v, 0);
+            if d < s.z {
+                sum += linear_depth(rec, d);
+                count += 1.0;
+            }
+        }
+        if count == 0.0 {
+            return 1.0;
+        }
+        let blocker = sum / count;
+        // the penumbra's half width on the receiver, in its texels
+        let half = select(size * (s.depth - blocker) / max(blocker, 1e-30), tan(0.5 * size) * (s.depth - blocker), ortho);
+        let radius = clamp(half / s.texel, 0.5, PENUMBRA_TEXELS);
+        let taps = select(dl.taps, TAPS_POISSON, dl.taps == TAPS_REGULAR);
+        return filtered(v, s.uv, s.z, rec.map.x, taps, 5u, radius, turn);
+    }
+    let radius = f32(dl.filter_size);
+    return filtered(v, s.uv, s.z, rec.map.x, dl.taps, 2u * dl.filter_size + 1u, max(radius, select(0.0, 0.5, dl.taps != TAPS_REGULAR)), turn);
+}
+
+// How much of depth light k's light the meshes let through to q (normal n toward the side it
+// is seen from, or zero in a fluid); `key` turns rotated taps (0: unturned); `whole`: a
+// directional light's scene-wide view, not the camera's cascades (the light cache).
+fn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32, whole: bool) -> f32 {
+    let dl = depth_light(k);
+    var v = dl.first;
+    if dl.kind == DEPTH_POINT {
+        v += cube_face(q - depth_views[v].light.xyz);
+    }
+    var w = 1.0;
+    var next = v;
+    if dl.kind == DEPTH_DIRECTIONAL && whole {
+        v += dl.count - 1u;
+    } else if dl.kind == DEPTH_DIRECTIONAL {
+        // the cascade q's view depth falls in (the scene-wide view past the last), blended into
+        // the next over the end of its range
+        let cam = depth_views[v];
+        let d = dot(q - cam.camera.xyz, cam.forward.xyz);
+        var i = 0u;
+        for (; i + 1u < dl.count; i++) {
+            if d <= depth_views[v + i].camera.w {
+                break;
+            }
+        }
+        v += i;
+        let rec = depth_views[v];
+        if i + 1u < dl.count && d > rec.forward.w {
+            w = clamp((rec.camera.w - d) / max(rec.camera.w - rec.forward.w, 1e-30), 0.0, 1.0);
+            next = v + 1u;
+        }
+    }
+    var turn = 0.0;
+    if dl.taps == TAPS_ROTATED && key != 0u {
+        let h = hash(key ^ hash(bitcast<u32>(q.x) ^ hash(bitcast<u32>(q.y) ^ hash(bitcast<u32>(q.z)))));
+        turn = f32(h >> 8u) * (6.2831855 / 16777216.0);
+    }
+    var lit = 0.0;
+    for (var m = 0u; m < select(1u, 2u, next != v); m++) {
+        let weight = select(w, 1.0 - w, m == 1u);
+        lit += weight * view_visibility(dl, select(v, next, m == 1u), q, n, turn);
+    }
+    return lit;
+}

@@ -1,0 +1,727 @@
+//! Depth maps: the meshes' shadows from lights with Maya's depth-map shadows
+//! (`useDepthMapShadows`; docs/shading.md §shadows). Each such light gets views into one
+//! Depth32Float array — a perspective map for a spot light, a cube of six for a point light,
+//! cascades fitted to the camera plus one over the whole scene for a directional light — drawn
+//! from the casting meshes' triangles, depth only. The march's surface shading and the light
+//! cache read them through shaders/depth_map.wgsl (`depth_visibility`): hard, PCF or PCSS, with
+//! regular, Poisson-disk or rotated taps. What a view covers (its matrix, the cascades' splits)
+//! is values in a uniform buffer, so a camera edit redraws the maps and compiles nothing; which
+//! lights have maps, their kinds and filters are compiled in.
+
+use crate::bindings;
+use crate::device::Gpu;
+use crate::error::Error;
+use crate::layout::Layout;
+use glam::{DVec3, Mat4, Vec4};
+use nimbus_scene::light::{LightKind, ShadowFilter, ShadowSampling};
+use nimbus_scene::record;
+use nimbus_scene::scene::Scene;
+use std::fmt::Write as _;
+use wgpu::util::DeviceExt;
+
+/// Cascades fitted to the camera's view of a directional light (the scene-wide view follows).
+pub const CASCADES: u32 = 4;
+/// The most lights with depth maps (later ones are ray-traced).
+pub const MAX_DEPTH_LIGHTS: usize = 32;
+/// How far a cascade blends into the next, as a fraction of its depth range.
+const BLEND: f32 = 0.1;
+/// The share of the split distances that is logarithmic (the rest uniform).
+const SPLIT_LOG: f64 = 0.75;
+/// Bytes the depth maps may take.
+const MAX_BYTES: u64 = 1 << 30;
+/// Taps of the Poisson disk (and of PCSS's blocker search).
+const POISSON_TAPS: usize = 16;
+
+/// A light with depth maps, as the shaders see it (structure: compiled in).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct DepthLight {
+    /// The scene light's index.
+    pub light: usize,
+    pub kind: LightKind,
+    /// Its first view in the array, and how many.
+    pub first: u32,
+    pub count: u32,
+    /// Texels along a side of each of its views.
+    pub resolution: u32,
+    pub filter_size: u32,
+    pub filter: ShadowFilter,
+    pub sampling: ShadowSampling,
+}
+
+/// The lights of `scene` whose mesh shadows come from depth maps: a depth map asked for,
+/// shadows on, and a mesh that casts (else there is nothing to draw).
+pub(crate) fn depth_lights(scene: &Scene) -> Vec<DepthLight> {
+    let casters = scene
+        .meshes
+        .iter()
+        .any(|m| m.casts_shadows && !m.triangles.is_empty());
+    let mut first = 0;
+    let mut out = Vec::new();
+    for (j, l) in scene.lights.iter().enumerate() {
+        let Some(map) = l.depth_map else { continue };
+        if !casters || !l.shadows || l.kind == LightKind::Ambient || out.len() == MAX_DEPTH_LIGHTS {
+            continue;
+        }
+        let count = match l.kind {
+            LightKind::Spot => 1,
+            LightKind::Point => 6,
+            _ => CASCADES + 1,
+        };
+        out.push(DepthLight {
+            light: j,
+            kind: l.kind,
+            first,
+            count,
+            resolution: map.resolution,
+            filter_size: map.filter_size,
+            filter: map.filter,
+            sampling: map.sampling,
+        });
+        first += count;
+    }
+    out
+}
+
+/// One view of a depth map (`DepthView` in WGSL).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct DepthView {
+    /// Clip from world (depth 0 at the near plane, 1 at the far).
+    clip_from_world: Mat4,
+    /// Point, spot: the position and the source's radius; directional: the direction the light
+    /// travels and the source's angle.
+    light: Vec4,
+    /// A cascade: the camera's position, and the view depth where the cascade ends.
+    camera: Vec4,
+    /// A cascade: the camera's forward axis, and the view depth where it starts blending into
+    /// the next.
+    forward: Vec4,
+    /// The share of the array's side the view uses, its near and far depths, and a texel's
+    /// world size (perspective: at unit depth).
+    map: Vec4,
+    /// The light's dmapBias, 1 for an orthographic view (0 perspective), unused, unused.
+    bias: Vec4,
+}
+nimbus_scene::record!(DepthView {
+    clip_from_world,
+    light,
+    camera,
+    forward,
+    map,
+    bias
+});
+
+/// A light's depth map views for `scene` as its camera sees it, in `lights`' order; `size`:
+/// the array's side.
+pub(crate) fn views(scene: &Scene, lights: &[DepthLight], size: u32) -> Vec<DepthView> {
+    let Some((lo, hi)) = nimbus_scene::scene::world_bounds(&scene.containers, &scene.meshes) else {
+        return Vec::new();
+    };
+    let corners: Vec<DVec3> = (0..8)
+        .map(|i| {
+            DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+        .collect();
+    let mut out = Vec::new();
+    for dl in lights {
+        let l = &scene.lights[dl.light];
+        let bias = Vec4::new(l.depth_map.map_or(0.0, |m| m.bias), 0.0, 0.0, 0.0);
+        let share = dl.resolution as f32 / size as f32;
+        let res = f64::from(dl.resolution);
+        match dl.kind {
+            LightKind::Spot | LightKind::Point => {
+                let eye = l.position.as_dvec3();
+                let far = corners
+                    .iter()
+                    .map(|c| (*c - eye).length())
+                    .fold(0.0, f64::max)
+                    .max(1e-6)
+                    * 1.01;
+                let inside = eye.cmpge(lo).all() && eye.cmple(hi).all();
+                let gap = (eye.clamp(lo, hi) - eye).length();
+                let near = if inside { 0.0 } else { 0.5 * gap }.max(far * 1e-4);
+                // a border of the filter's width past the cone or face, so taps there are real
+                let border = 2.0 * f64::from(dl.filter_size + 2) / res;
+                let faces: Vec<(DVec3, f64)> = if dl.kind == LightKind::Spot {
+                    let cone = f64::from(l.cone_angle + 2.0 * l.penumbra_angle.max(0.0));
+                    let half = (0.5 * cone).clamp(1e-3, 87f64.to_radians());
+                    vec![(l.direction.as_dvec3(), half.tan() * (1.0 + border))]
+                } else {
+                    [
+                        DVec3::X,
+                        DVec3::NEG_X,
+                        DVec3::Y,
+                        DVec3::NEG_Y,
+                        DVec3::Z,
+                        DVec3::NEG_Z,
+                    ]
+                    .into_iter()
+                    .map(|d| (d, 1.0 + border))
+                    .collect()
+                };
+                for (dir, tan_half) in faces {
+                    let (_, up) = nimbus_scene::light::basis(dir.as_vec3());
+                    let view = glam::DMat4::look_to_rh(eye, dir, up.as_dvec3());
+                    let fov = 2.0 * tan_half.atan();
+                    let proj = glam::DMat4::perspective_rh(fov, 1.0, near, far);
+                    out.push(DepthView {
+                        clip_from_world: (proj * view).as_mat4(),
+                        light: l.position.extend(l.size),
+                        map: Vec4::new(
+                            share,
+                            near as f32,
+                            far as f32,
+                            (2.0 * tan_half / res) as f32,
+                        ),
+                        bias,
+                        ..DepthView::default()
+                    });
+                }
+            }
+            _ => {
+                let dir = l.direction.as_dvec3().normalize();
+                let (t, b) = nimbus_scene::light::basis(dir.as_vec3());
+                let (t, b) = (t.as_dvec3(), b.as_dvec3());
+                // the depth range: the whole scene along the light
+                let along: Vec<f64> = corners.iter().map(|c| c.dot(dir)).collect();
+                let pad = 0.01 * (hi - lo).length().max(1e-6);
+                let z0 = along.iter().copied().fold(f64::MAX, f64::min) - pad;
+                let z1 = along.iter().copied().fold(f64::MIN, f64::max) + pad;
+                let camera = &scene.camera;
+                let eye = camera.position();
+                let forward = camera
+                    .world_from_view
+                    .transform_vector3(DVec3::NEG_Z)
+                    .normalize();
+                let rays = nimbus_scene::camera::RayGenerator::new(
+                    camera,
+                    scene.render.width,
+                    scene.render.height,
+                );
+                let (w, h) = (
+                    f64::from(scene.render.width),
+                    f64::from(scene.render.height),
+                );
+                let image_corners =
+                    [(0.0, 0.0), (w, 0.0), (0.0, h), (w, h)].map(|(x, y)| rays.ray(x, y));
+                // the view depths the camera sees the scene over
+                let near = camera.near_clip.max(1e-6);
+                let deepest = corners
+                    .iter()
+                    .map(|c| (*c - eye).dot(forward))
+                    .fold(near, f64::max);
+                let far = deepest.min(camera.far_clip).max(near * 1.0001);
+                let split = |i: u32| {
+                    let f = f64::from(i) / f64::from(CASCADES);
+                    SPLIT_LOG * near * (far / near).powf(f)
+                        + (1.0 - SPLIT_LOG) * (near + (far - near) * f)
+                };
+                let at_depth = |d: f64| {
+                    image_corners.map(|r| {
+                        let o = r.origin.as_dvec3();
+                        let dir = r.direction.as_dvec3();
+                        let t = (d - (o - eye).dot(forward)) / dir.dot(forward).max(1e-12);
+                        o + dir * t
+                    })
+                };
+                let light = l.direction.extend(l.size);
+                for i in 0..=CASCADES {
+                    // a cascade's bounding sphere (its size does not turn with the camera),
+                    // its centre snapped to whole texels (it does not crawl as the camera moves);
+                    // the last view holds the whole scene
+                    let (centre, radius, ends, blends) = if i < CASCADES {
+                        let (d0, d1) = (split(i), split(i + 1));
+                        let ps: Vec<DVec3> = at_depth(d0).into_iter().chain(at_depth(d1)).collect();
+                        let centre = ps.iter().sum::<DVec3>() / ps.len() as f64;
+                        let radius = ps
+                            .iter()
+                            .map(|p| (*p - centre).length())
+                            .fold(0.0, f64::max);
+                        let ends = if i + 1 == CASCADES { far } else { d1 };
+                        (centre, radius, ends, ends - f64::from(BLEND) * (d1 - d0))
+                    } else {
+                        let centre = 0.5 * (lo + hi);
+                        (centre, 0.5 * (hi - lo).length(), f64::MAX, f64::MAX)
+                    };
+                    let radius =
+                        radius.max(1e-6) * (1.0 + 2.0 * f64::from(dl.filter_size + 2) / res);
+                    let texel = 2.0 * radius / res;
+                    let snap = |x: f64| (x / texel).round() * texel;
+                    let (ct, cb) = (snap(centre.dot(t)), snap(centre.dot(b)));
+                    let view = glam::DMat4::from_cols(
+                        t.extend(0.0),
+                        b.extend(0.0),
+                        (-dir).extend(0.0),
+                        glam::DVec4::W,
+                    )
+                    .transpose();
+                    let proj = glam::DMat4::orthographic_rh(
+                        ct - radius,
+                        ct + radius,
+                        cb - radius,
+                        cb + radius,
+                        z0,
+                        z1,
+                    );
+                    out.push(DepthView {
+                        clip_from_world: (proj * view).as_mat4(),
+                        light,
+                        camera: eye.as_vec3().extend(ends.min(f64::from(f32::MAX)) as f32),
+                        forward: forward
+                            .as_vec3()
+                            .extend(blends.min(f64::from(f32::MAX)) as f32),
+                        map: Vec4::new(share, z0 as f32, z1 as f32, texel as f32),
+                        bias: Vec4::new(bias.x, 1.0, 0.0, 0.0),
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A scene's depth maps on the GPU: the array and its views, with what draws them.
+pub(crate) struct DepthMaps {
+    texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+    pub sampler: wgpu::Sampler,
+    pub views: wgpu::Buffer,
+    size: u32,
+}
+
+/// The array's side for `lights`: the largest resolution asked for.
+fn side(lights: &[DepthLight]) -> u32 {
+    lights.iter().map(|l| l.resolution).max().unwrap_or(1)
+}
+
+/// The views' uniform bytes (at least one view, so the binding is never empty).
+fn view_bytes(views: &[DepthView]) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    for v in views {
+        record::pack(v, &mut bytes);
+    }
+    if views.is_empty() {
+        record::pack(&DepthView::default(), &mut bytes);
+    }
+    bytes
+}
+
+impl DepthMaps {
+    /// The maps of `layout`'s depth lights for `scene`, drawn; None without such a light. Refused
+    /// naming the lights where they are past the adapter's texture limits or [`MAX_BYTES`].
+    pub fn new(gpu: &Gpu, scene: &Scene, layout: &Layout) -> Result<Option<Self>, Error> {
+        let lights = &layout.depth_lights;
+        if lights.is_empty() {
+            return Ok(None);
+        }
+        let size = side(lights);
+        let layers: u32 = lights.iter().map(|l| l.count).sum();
+        let bytes = u64::from(size) * u64::from(size) * 4 * u64::from(layers);
+        let limit = MAX_BYTES.min(gpu.limits.max_buffer_size.max(MAX_BYTES));
+        let what = || {
+            format!(
+                "the depth maps of {} light(s): {layers} maps of {size}×{size} (dmapResolution)",
+                lights.len()
+            )
+        };
+        if bytes > limit {
+            return Err(Error::OutOfMemory {
+                what: what(),
+                bytes,
+                limit,
+            });
+        }
+        if size > gpu.limits.max_texture_dimension_2d
+            || layers > gpu.limits.max_texture_array_layers
+        {
+            return Err(Error::OutOfMemory {
+                what: format!(
+                    "{} (the adapter's largest: {} texels a side, {} maps)",
+                    what(),
+                    gpu.limits.max_texture_dimension_2d,
+                    gpu.limits.max_texture_array_layers
+                ),
+                bytes,
+                limit,
+            });
+        }
+        let device = &gpu.device;
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth maps"),
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Depth32Float,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("depth compare"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let views = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("depth views"),
+            contents: &view_bytes(&views(scene, lights, size)),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let maps = Self {
+            texture,
+            view,
+            sampler,
+            views,
+            size,
+        };
+        maps.draw(gpu, scene, lights)?;
+        Ok(Some(maps))
+    }
+
+    /// Takes the views of `scene` (an edit: the camera, a light, a mesh moved) and draws the
+    /// maps again; false where the maps' structure changed (prepare anew).
+    pub fn rewrite(&self, gpu: &Gpu, scene: &Scene, layout: &Layout) -> Result<bool, Error> {
+        let lights = &layout.depth_lights;
+        if side(lights) != self.size {
+            return Ok(false);
+        }
+        gpu.queue.write_buffer(
+            &self.views,
+            0,
+            &view_bytes(&views(scene, lights, self.size)),
+        );
+        self.draw(gpu, scene, lights)?;
+        Ok(true)
+    }
+
+    /// Draws every view: the casting meshes' triangles, depth only.
+    fn draw(&self, gpu: &Gpu, scene: &Scene, lights: &[DepthLight]) -> Result<(), Error> {
+        let device = &gpu.device;
+        let positions: Vec<f32> = scene
+            .meshes
+            .iter()
+            .filter(|m| m.casts_shadows)
+            .flat_map(|m| {
+                m.triangles
+                    .iter()
+                    .flat_map(|t| t.map(|i| m.positions[i as usize].to_array()))
+            })
+            .flatten()
+            .collect();
+        let vertices = (positions.len() / 3) as u32;
+        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("depth map triangles"),
+            contents: bytemuck::cast_slice(&positions),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let views = views(scene, lights, self.size);
+        // each view's matrix at its own 256-byte offset
+        let stride = u64::from(gpu.limits.min_uniform_buffer_offset_alignment).max(64);
+        let mut matrices = vec![0u8; stride as usize * views.len().max(1)];
+        for (i, v) in views.iter().enumerate() {
+            let at = i * stride as usize;
+            matrices[at..at + 64].copy_from_slice(bytemuck::bytes_of(&v.clip_from_world));
+        }
+        let matrix_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("depth map views"),
+            contents: &matrices,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let (layout, pipeline) = gpu.depth_pipeline();
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("depth map pass"),
+            layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &matrix_buffer,
+                    offset: 0,
+                    size: std::num::NonZeroU64::new(64),
+                }),
+            }],
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("depth maps"),
+        });
+        let mut layer = 0u32;
+        for dl in lights {
+            for _ in 0..dl.count {
+                let target = self.texture.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                });
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("depth map"),
+                    color_attachments: &[],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &target,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                let r = dl.resolution as f32;
+                pass.set_viewport(0.0, 0.0, r, r, 0.0, 1.0);
+                pass.set_scissor_rect(0, 0, dl.resolution, dl.resolution);
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bind, &[(u64::from(layer) * stride) as u32]);
+                pass.set_vertex_buffer(0, vertex_buffer.slice(..));
+                pass.draw(0..vertices, 0..1);
+                layer += 1;
+            }
+        }
+        gpu.queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
+    /// The bind group entries of the maps, their sampler and views (binding order of
+    /// [`layout_entries`]).
+    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 3] {
+        [
+            wgpu::BindGroupEntry {
+                binding: bindings::DEPTH_MAPS,
+                resource: wgpu::BindingResource::TextureView(&self.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: bindings::DEPTH_COMPARE,
+                resource: wgpu::BindingResource::Sampler(&self.sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: bindings::DEPTH_VIEWS,
+                resource: self.views.as_entire_binding(),
+            },
+        ]
+    }
+}
+
+/// The layout entries of the depth maps a pass reads (none without depth lights).
+pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
+    if up.depth_lights.is_empty() {
+        return Vec::new();
+    }
+    let stage = wgpu::ShaderStages::COMPUTE;
+    vec![
+        wgpu::BindGroupLayoutEntry {
+            binding: bindings::DEPTH_MAPS,
+            visibility: stage,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Depth,
+                view_dimension: wgpu::TextureViewDimension::D2Array,
+                multisampled: false,
+            },
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: bindings::DEPTH_COMPARE,
+            visibility: stage,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: bindings::DEPTH_VIEWS,
+            visibility: stage,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        },
+    ]
+}
+
+/// A fixed Poisson disk of [`POISSON_TAPS`] points in the unit disk: dart throwing with a
+/// shrinking distance, from a fixed hash (the same taps every run).
+fn poisson_disk() -> Vec<[f32; 2]> {
+    let mut points: Vec<[f32; 2]> = Vec::new();
+    let mut min = 0.45f32;
+    let mut key = 1u32;
+    while points.len() < POISSON_TAPS {
+        for _ in 0..2000 {
+            key = nimbus_scene::generate::lowbias32(key);
+            let x = (key >> 8) as f32 / 8_388_608.0 - 1.0;
+            key = nimbus_scene::generate::lowbias32(key);
+            let y = (key >> 8) as f32 / 8_388_608.0 - 1.0;
+            if x * x + y * y > 1.0 {
+                continue;
+            }
+            if points.iter().all(|p| (p[0] - x).hypot(p[1] - y) >= min) {
+                points.push([x, y]);
+                if points.len() == POISSON_TAPS {
+                    break;
+                }
+            }
+        }
+        min *= 0.9;
+    }
+    points
+}
+
+/// The WGSL that reads the depth maps: without depth lights a `depth_visibility` never asked;
+/// with them the records, bindings, each light's structure and shaders/depth_map.wgsl.
+pub(crate) fn source(up: &Layout) -> String {
+    let lights = &up.depth_lights;
+    if lights.is_empty() {
+        return "const DEPTH_LIGHTS: u32 = 0u;\nfn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32, whole: bool) -> f32 {\n    return 1.0;\n}\n".to_owned();
+    }
+    let mut s = record::wgsl(&DepthView::default());
+    let views: u32 = lights.iter().map(|l| l.count).sum();
+    let _ = writeln!(
+        s,
+        "const DEPTH_LIGHTS: u32 = {}u;\nconst DEPTH_SIZE: f32 = {:.1};\nconst POISSON_TAPS: u32 = {POISSON_TAPS}u;",
+        lights.len(),
+        side(lights) as f32
+    );
+    s.push_str("@group(0) @binding(BINDING_DEPTH_MAPS) var depth_maps: texture_depth_2d_array;\n");
+    s.push_str(
+        "@group(0) @binding(BINDING_DEPTH_COMPARE) var depth_compare: sampler_comparison;\n",
+    );
+    let _ = writeln!(
+        s,
+        "@group(0) @binding(BINDING_DEPTH_VIEWS) var<uniform> depth_views: array<DepthView, {views}>;"
+    );
+    let taps: Vec<String> = poisson_disk()
+        .iter()
+        .map(|p| format!("vec2<f32>({:?}, {:?})", p[0], p[1]))
+        .collect();
+    let _ = writeln!(
+        s,
+        "const POISSON: array<vec2<f32>, {POISSON_TAPS}> = array<vec2<f32>, {POISSON_TAPS}>({});",
+        taps.join(", ")
+    );
+    s.push_str("fn depth_light(k: u32) -> DepthLight {\n    switch k {\n");
+    for (k, l) in lights.iter().enumerate() {
+        let kind = match l.kind {
+            LightKind::Directional => "DEPTH_DIRECTIONAL",
+            LightKind::Point => "DEPTH_POINT",
+            _ => "DEPTH_SPOT",
+        };
+        let filter = match l.filter {
+            ShadowFilter::Hard => "FILTER_HARD",
+            ShadowFilter::Pcf => "FILTER_PCF",
+            ShadowFilter::Pcss => "FILTER_PCSS",
+        };
+        let sampling = match l.sampling {
+            ShadowSampling::Regular => "TAPS_REGULAR",
+            ShadowSampling::Poisson => "TAPS_POISSON",
+            ShadowSampling::Rotated => "TAPS_ROTATED",
+        };
+        let _ = writeln!(
+            s,
+            "        case {k}u: {{\n            return DepthLight({kind}, {}u, {}u, {filter}, {sampling}, {}u);\n        }}",
+            l.first, l.count, l.filter_size
+        );
+    }
+    s.push_str("        default: {\n            return DepthLight(DEPTH_SPOT, 0u, 1u, FILTER_HARD, TAPS_REGULAR, 0u);\n        }\n    }\n}\n");
+    s.push_str(include_str!("../shaders/depth_map.wgsl"));
+    s
+}
+
+/// The depth pass's WGSL: each triangle's corners into one view's clip space.
+pub(crate) const PASS_SOURCE: &str = "struct PassView {\n    clip_from_world: mat4x4<f32>,\n}\n@group(0) @binding(0) var<uniform> pass_view: PassView;\n@vertex\nfn main(@location(0) p: vec3<f32>) -> @builtin(position) vec4<f32> {\n    return pass_view.clip_from_world * vec4<f32>(p, 1.0);\n}\n";
+
+/// The depth pass's bind group layout and pipeline (device.rs keeps them).
+pub(crate) fn pipeline(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::RenderPipeline) {
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("depth map pass"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: std::num::NonZeroU64::new(64),
+            },
+            count: None,
+        }],
+    });
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("depth map pass"),
+        source: wgpu::ShaderSource::Wgsl(PASS_SOURCE.into()),
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("depth map pass"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("depth map pass"),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 12,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &[wgpu::VertexAttribute {
+                    format: wgpu::VertexFormat::Float32x3,
+                    offset: 0,
+                    shader_location: 0,
+                }],
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            // slope-scaled: a plane at a grazing angle to the light keeps clear of its own map
+            bias: wgpu::DepthBiasState {
+                constant: 2,
+                slope_scale: 1.5,
+                clamp: 0.0,
+            },
+        }),
+        multisample: Default::default(),
+        fragment: None,
+        multiview_mask: None,
+        cache: None,
+    });
+    (layout, pipeline)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_poisson_disk_spreads_its_taps() {
+        let p = poisson_disk();
+        assert_eq!(p.len(), POISSON_TAPS);
+        let closest = p
+            .iter()
+            .enumerate()
+            .flat_map(|(i, a)| {
+                p[i + 1..]
+                    .iter()
+                    .map(move |b| (a[0] - b[0]).hypot(a[1] - b[1]))
+            })
+            .fold(f32::MAX, f32::min);
+        assert!(closest > 0.2, "{closest}");
+        assert!(p.iter().all(|q| q[0].hypot(q[1]) <= 1.0));
+    }
+}
