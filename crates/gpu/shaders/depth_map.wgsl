@@ -14,7 +14,7 @@ const TAPS_POISSON: u32 = 1u;
 const TAPS_ROTATED: u32 = 2u;
 // a surface point moves this many texels along its normal before it is compared, and up to
 // MAX_SLOPE times half the filter's width more where the light grazes it [choice]
-const NORMAL_OFFSET: f32 = 1.0;
+const NORMAL_OFFSET: f32 = 0.5;
 const MAX_SLOPE: f32 = 8.0;
 // PCSS's blocker search and penumbra, at most this many texels wide [choice]
 const SEARCH_TEXELS: f32 = 16.0;
@@ -38,6 +38,11 @@ struct InView {
     depth: f32,
     texel: f32,
     inside: bool,
+}
+
+// The map depth of texel t (clamped to the array) of view `layer`.
+fn depth_at(t: vec2<i32>, layer: u32) -> f32 {
+    return textureLoad(depth_maps, clamp(t, vec2<i32>(0), vec2<i32>(i32(DEPTH_SIZE) - 1)), layer, 0);
 }
 
 // Linear depth of map depth z in view v.
@@ -88,21 +93,35 @@ fn tap(t: u32, taps: u32, grid: u32, radius: f32, turn: f32) -> vec2<f32> {
     return vec2<f32>(c * p.x - s * p.y, s * p.x + c * p.y) * radius;
 }
 
+// Whether the map holds nothing nearer than z at uv, bilinear between the four texels around
+// it (a comparison sampler's filtering, by hand), the view's share of the array clamped to its
+// edge.
+fn compared(layer: u32, uv: vec2<f32>, z: f32, share: f32) -> f32 {
+    let p = uv * DEPTH_SIZE - vec2<f32>(0.5);
+    let f = floor(p);
+    let w = p - f;
+    let last = vec2<i32>(i32(share * DEPTH_SIZE) - 1);
+    let a = clamp(vec2<i32>(f), vec2<i32>(0), last);
+    let b = clamp(vec2<i32>(f) + vec2<i32>(1), vec2<i32>(0), last);
+    let c00 = select(0.0, 1.0, z <= depth_at(a, layer));
+    let c10 = select(0.0, 1.0, z <= depth_at(vec2<i32>(b.x, a.y), layer));
+    let c01 = select(0.0, 1.0, z <= depth_at(vec2<i32>(a.x, b.y), layer));
+    let c11 = select(0.0, 1.0, z <= depth_at(b, layer));
+    return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+}
+
 // The fraction of taps around uv at which the map holds nothing nearer than z (each tap a
 // bilinear comparison).
 fn filtered(layer: u32, uv: vec2<f32>, z: f32, share: f32, taps: u32, grid: u32, radius: f32, turn: f32) -> f32 {
     let n = select(POISSON_TAPS, grid * grid, taps == TAPS_REGULAR);
-    let lo = vec2<f32>(0.5 / DEPTH_SIZE);
-    let hi = vec2<f32>(share - 0.5 / DEPTH_SIZE);
     var lit = 0.0;
     for (var t = 0u; t < n; t++) {
-        let at = clamp(uv + tap(t, taps, grid, radius, turn) / DEPTH_SIZE, lo, hi);
-        lit += textureSampleCompareLevel(depth_maps, depth_compare, at, layer, z);
+        lit += compared(layer, uv + tap(t, taps, grid, radius, turn) / DEPTH_SIZE, z, share);
     }
     return lit / f32(n);
 }
 
-// How much of depth light dl's light view v lets through to q (normal n, or zero in a fluid).
+// How much of depth light dl's light view v lets through to q (normal n).
 fn view_visibility(dl: DepthLight, v: u32, q: vec3<f32>, n: vec3<f32>, turn: f32) -> f32 {
     let rec = depth_views[v];
     let ortho = rec.bias.y > 0.5;
@@ -128,7 +147,7 @@ fn view_visibility(dl: DepthLight, v: u32, q: vec3<f32>, n: vec3<f32>, turn: f32
     let size = rec.light.w;
     if dl.filtering == FILTER_HARD {
         let texel = vec2<i32>(floor(s.uv * DEPTH_SIZE));
-        return select(0.0, 1.0, s.z <= textureLoad(depth_maps, texel, v, 0));
+        return select(0.0, 1.0, s.z <= depth_at(texel, v));
     }
     if dl.filtering == FILTER_PCSS && size > 0.0 {
         // the blockers the light's disk (or cone) sees past, and how far they are
@@ -139,7 +158,7 @@ fn view_visibility(dl: DepthLight, v: u32, q: vec3<f32>, n: vec3<f32>, turn: f32
         for (var t = 0u; t < POISSON_TAPS; t++) {
             let o = tap(t, TAPS_POISSON, 0u, search, turn);
             let texel = clamp(vec2<i32>(floor(s.uv * DEPTH_SIZE + o)), vec2<i32>(0), vec2<i32>(i32(rec.map.x * DEPTH_SIZE) - 1));
-            let d = textureLoad(depth_maps, texel, v, 0);
+            let d = depth_at(texel, v);
             if d < s.z {
                 sum += linear_depth(rec, d);
                 count += 1.0;
@@ -160,9 +179,8 @@ fn view_visibility(dl: DepthLight, v: u32, q: vec3<f32>, n: vec3<f32>, turn: f32
 }
 
 // How much of depth light k's light the meshes let through to q (normal n toward the side it
-// is seen from, or zero in a fluid); `key` turns rotated taps (0: unturned); `whole`: a
-// directional light's scene-wide view, not the camera's cascades (the light cache).
-fn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32, whole: bool) -> f32 {
+// is seen from); `key` turns rotated taps (0: unturned).
+fn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32) -> f32 {
     let dl = depth_light(k);
     var v = dl.first;
     if dl.kind == DEPTH_POINT {
@@ -170,9 +188,7 @@ fn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32, whole: bool) -
     }
     var w = 1.0;
     var next = v;
-    if dl.kind == DEPTH_DIRECTIONAL && whole {
-        v += dl.count - 1u;
-    } else if dl.kind == DEPTH_DIRECTIONAL {
+    if dl.kind == DEPTH_DIRECTIONAL {
         // the cascade q's view depth falls in (the scene-wide view past the last), blended into
         // the next over the end of its range
         let cam = depth_views[v];

@@ -104,10 +104,7 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
             tau += sum * (layer.segment / f32(layer.samples));
         }
     }
-    if layer_meshes() && layer_depth_light() != NO_DEPTH {
-        // the depth map holds the whole way to the light
-        blocked = 1.0 - depth_visibility(layer_depth_light(), q, vec3<f32>(0.0), 0u, true);
-    } else if layer_meshes() && blocked < 1.0 && surface_blocked(q, ToLight(layer.to_light, reach)) {
+    if layer_meshes() && blocked < 1.0 && surface_blocked(q, ToLight(layer.to_light, reach)) {
         blocked = 1.0;
     }
     tau = min(tau, vec3<f32>(TAU_CAP));
@@ -138,12 +135,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let q = world(vec3<f32>(id) / vec3<f32>(layer.resolution));
     let tau = min(layer_tau(q), vec3<f32>(TAU_CAP));
-    // a mesh between the vertex and the light: from its depth map, or a ray
-    var blocked = 0.0;
-    if layer_meshes() && layer_depth_light() != NO_DEPTH {
-        blocked = 1.0 - depth_visibility(layer_depth_light(), q, vec3<f32>(0.0), 0u, true);
-    } else if layer_meshes() && surface_blocked(q, layer_toward(q)) {
-        blocked = 1.0;
-    }
+    // a mesh between the vertex and the light
+    let blocked = select(0.0, 1.0, layer_meshes() && surface_blocked(q, layer_toward(q)));
     textureStore(light_cache, vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, blocked));
 }

@@ -27,10 +27,8 @@ pub const SURFACE_MATERIALS: u32 = 12;
 pub const SURFACE_EXTRA: u32 = 13;
 /// The meshes' depth maps (crate::depth_maps): the Depth32Float array.
 pub const DEPTH_MAPS: u32 = 14;
-/// The depth maps' comparison sampler.
-pub const DEPTH_COMPARE: u32 = 15;
 /// The depth maps' views (a uniform array).
-pub const DEPTH_VIEWS: u32 = 16;
+pub const DEPTH_VIEWS: u32 = 15;
 /// The light cache: read by the march, written by the light-cache pass.
 pub const LIGHT_CACHE: u32 = 6;
 /// The march's accumulation buffer.
@@ -53,9 +51,8 @@ pub const UPSAMPLE_SOURCE: u32 = 1;
 pub const UPSAMPLE_OUTPUT: u32 = 2;
 
 /// Every binding with its WGSL name, for the prelude.
-pub const ALL: [(&str, u32); 24] = [
+pub const ALL: [(&str, u32); 23] = [
     ("DEPTH_MAPS", DEPTH_MAPS),
-    ("DEPTH_COMPARE", DEPTH_COMPARE),
     ("DEPTH_VIEWS", DEPTH_VIEWS),
     ("SURFACE_NODES", SURFACE_NODES),
     ("SURFACE_EXTRA", SURFACE_EXTRA),

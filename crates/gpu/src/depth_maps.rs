@@ -2,11 +2,17 @@
 //! (`useDepthMapShadows`; docs/shading.md §shadows). Each such light gets views into one
 //! Depth32Float array — a perspective map for a spot light, a cube of six for a point light,
 //! cascades fitted to the camera plus one over the whole scene for a directional light — drawn
-//! from the casting meshes' triangles, depth only. The march's surface shading and the light
-//! cache read them through shaders/depth_map.wgsl (`depth_visibility`): hard, PCF or PCSS, with
-//! regular, Poisson-disk or rotated taps. What a view covers (its matrix, the cascades' splits)
-//! is values in a uniform buffer, so a camera edit redraws the maps and compiles nothing; which
-//! lights have maps, their kinds and filters are compiled in.
+//! from the casting meshes' triangles, depth only, which the march's surface shading reads
+//! through shaders/depth_map.wgsl (`depth_visibility`): hard, PCF or
+//! PCSS, with regular, Poisson-disk or rotated taps. What a view covers (its matrix, the
+//! cascades' splits) is values in a uniform buffer, so a camera edit redraws the maps and
+//! compiles nothing; which lights have maps, their kinds and filters are compiled in.
+//!
+//! The light cache does not read them: the meshes' shadow in a fluid is baked once by exact
+//! rays from the cache's vertices (light_cache.wgsl), which its cells, not the map's texels,
+//! make soft. (Reading the maps there was built and measured: lavapipe crashed on the spot
+//! light's lookups in the cache's ray pass, and the cascades follow the camera, which the
+//! cache must not.)
 
 use crate::bindings;
 use crate::device::Gpu;
@@ -283,11 +289,10 @@ pub(crate) fn views(scene: &Scene, lights: &[DepthLight], size: u32) -> Vec<Dept
     out
 }
 
-/// A scene's depth maps on the GPU: the array and its views, with what draws them.
+/// A scene's depth maps on the GPU: the array they are drawn into and their views.
 pub(crate) struct DepthMaps {
     texture: wgpu::Texture,
-    pub view: wgpu::TextureView,
-    pub sampler: wgpu::Sampler,
+    view: wgpu::TextureView,
     pub views: wgpu::Buffer,
     size: u32,
 }
@@ -297,13 +302,22 @@ fn side(lights: &[DepthLight]) -> u32 {
     lights.iter().map(|l| l.resolution).max().unwrap_or(1)
 }
 
-/// The views' uniform bytes (at least one view, so the binding is never empty).
-fn view_bytes(views: &[DepthView]) -> Vec<u8> {
+/// The views a shader's uniform array holds: at least [`MIN_VIEWS`] (lavapipe miscompiles a
+/// dynamic index into a uniform array of one element: a spot light alone crashed it).
+fn view_slots(lights: &[DepthLight]) -> u32 {
+    lights.iter().map(|l| l.count).sum::<u32>().max(MIN_VIEWS)
+}
+
+/// The fewest views the uniform array holds.
+const MIN_VIEWS: u32 = 2;
+
+/// The views' uniform bytes, padded to [`view_slots`].
+fn view_bytes(views: &[DepthView], slots: u32) -> Vec<u8> {
     let mut bytes = Vec::new();
     for v in views {
         record::pack(v, &mut bytes);
     }
-    if views.is_empty() {
+    for _ in views.len()..slots as usize {
         record::pack(&DepthView::default(), &mut bytes);
     }
     bytes
@@ -320,11 +334,12 @@ impl DepthMaps {
         let size = side(lights);
         let layers: u32 = lights.iter().map(|l| l.count).sum();
         let bytes = u64::from(size) * u64::from(size) * 4 * u64::from(layers);
-        let limit = MAX_BYTES.min(gpu.limits.max_buffer_size.max(MAX_BYTES));
+        let limit = MAX_BYTES.min(gpu.limits.max_buffer_size);
         let what = || {
+            let numbers: Vec<String> = lights.iter().map(|l| (l.light + 1).to_string()).collect();
             format!(
-                "the depth maps of {} light(s): {layers} maps of {size}×{size} (dmapResolution)",
-                lights.len()
+                "the depth maps of light {}: {layers} maps of {size}×{size} (dmapResolution)",
+                numbers.join(", ")
             )
         };
         if bytes > limit {
@@ -367,22 +382,14 @@ impl DepthMaps {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("depth compare"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
         let views = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("depth views"),
-            contents: &view_bytes(&views(scene, lights, size)),
+            contents: &view_bytes(&views(scene, lights, size), view_slots(lights)),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let maps = Self {
             texture,
             view,
-            sampler,
             views,
             size,
         };
@@ -400,7 +407,7 @@ impl DepthMaps {
         gpu.queue.write_buffer(
             &self.views,
             0,
-            &view_bytes(&views(scene, lights, self.size)),
+            &view_bytes(&views(scene, lights, self.size), view_slots(lights)),
         );
         self.draw(gpu, scene, lights)?;
         Ok(true)
@@ -493,17 +500,13 @@ impl DepthMaps {
         Ok(())
     }
 
-    /// The bind group entries of the maps, their sampler and views (binding order of
+    /// The bind group entries of the maps and their views (binding order of
     /// [`layout_entries`]).
-    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 3] {
+    pub fn entries(&self) -> [wgpu::BindGroupEntry<'_>; 2] {
         [
             wgpu::BindGroupEntry {
                 binding: bindings::DEPTH_MAPS,
                 resource: wgpu::BindingResource::TextureView(&self.view),
-            },
-            wgpu::BindGroupEntry {
-                binding: bindings::DEPTH_COMPARE,
-                resource: wgpu::BindingResource::Sampler(&self.sampler),
             },
             wgpu::BindGroupEntry {
                 binding: bindings::DEPTH_VIEWS,
@@ -528,12 +531,6 @@ pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
                 view_dimension: wgpu::TextureViewDimension::D2Array,
                 multisampled: false,
             },
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: bindings::DEPTH_COMPARE,
-            visibility: stage,
-            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
             count: None,
         },
         wgpu::BindGroupLayoutEntry {
@@ -581,10 +578,10 @@ fn poisson_disk() -> Vec<[f32; 2]> {
 pub(crate) fn source(up: &Layout) -> String {
     let lights = &up.depth_lights;
     if lights.is_empty() {
-        return "const DEPTH_LIGHTS: u32 = 0u;\nfn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32, whole: bool) -> f32 {\n    return 1.0;\n}\n".to_owned();
+        return "const DEPTH_LIGHTS: u32 = 0u;\nfn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32) -> f32 {\n    return 1.0;\n}\n".to_owned();
     }
     let mut s = record::wgsl(&DepthView::default());
-    let views: u32 = lights.iter().map(|l| l.count).sum();
+    let views = view_slots(lights);
     let _ = writeln!(
         s,
         "const DEPTH_LIGHTS: u32 = {}u;\nconst DEPTH_SIZE: f32 = {:.1};\nconst POISSON_TAPS: u32 = {POISSON_TAPS}u;",
@@ -592,9 +589,6 @@ pub(crate) fn source(up: &Layout) -> String {
         side(lights) as f32
     );
     s.push_str("@group(0) @binding(BINDING_DEPTH_MAPS) var depth_maps: texture_depth_2d_array;\n");
-    s.push_str(
-        "@group(0) @binding(BINDING_DEPTH_COMPARE) var depth_compare: sampler_comparison;\n",
-    );
     let _ = writeln!(
         s,
         "@group(0) @binding(BINDING_DEPTH_VIEWS) var<uniform> depth_views: array<DepthView, {views}>;"

@@ -300,11 +300,6 @@ pub(crate) fn shadow_inputs(up: &Layout, scene: &Scene) -> Vec<u8> {
         }
         out.extend(h.finish().to_le_bytes());
     }
-    // the depth maps the cache reads: which lights, and their filters and biases
-    for d in &up.depth_lights {
-        let bias = scene.lights[d.light].depth_map.map_or(0.0, |m| m.bias);
-        out.extend(format!("{d:?} {bias}").bytes());
-    }
     out
 }
 

@@ -388,7 +388,7 @@ pub(crate) fn source(up: &Layout) -> String {
     if depth > 0 {
         let _ = writeln!(
             s,
-            "    var depth_lit: array<f32, {depth}>;\n    for (var k = 0u; k < {depth}u; k++) {{\n        depth_lit[k] = select(1.0, depth_visibility(k, q, n, select(0u, frame.sample + 1u, frame.resolution_frame_sample.w != 0u), false), receives);\n    }}"
+            "    var depth_lit: array<f32, {depth}>;\n    for (var k = 0u; k < {depth}u; k++) {{\n        depth_lit[k] = select(1.0, depth_visibility(k, q, n, select(0u, frame.sample + 1u, frame.resolution_frame_sample.w != 0u)), receives);\n    }}"
         );
     }
     let mut cases = String::new();

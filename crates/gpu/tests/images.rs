@@ -1314,10 +1314,310 @@ intensity = 0.1
         with_depth_maps(long.clone(), map),
         40.0,
     ));
+    // fluids and depth maps: smoke over a floor it shadows (the march toward each light from
+    // the floor), and a pillar whose maps the light cache reads to shadow the smoke
+    let mut smoke = scene("smoke over a floor, depth maps", LIGHTS_SHADOWED);
+    smoke.meshes.push(floor(-0.55, 3.0, grey.clone()));
+    smoke.meshes.push(cube(
+        glam::Vec3::new(0.1, -0.55, 0.1),
+        glam::Vec3::new(0.45, -0.1, 0.45),
+        grey.clone(),
+    ));
+    cases.push((
+        "smoke over a floor, depth maps",
+        with_depth_maps(smoke, map),
+        38.0,
+    ));
+    let mut pillar = scene("pillar in smoke, depth maps", LIGHTS_SHADOWED);
+    pillar.lights.push(nimbus_scene::light::Light {
+        kind: nimbus_scene::light::LightKind::Directional,
+        direction: glam::Vec3::new(-1.0, -0.3, -0.2).normalize(),
+        intensity: 0.6,
+        ..pillar.lights[0]
+    });
+    pillar.meshes.push(cube(
+        glam::Vec3::new(0.25, -0.6, -0.05),
+        glam::Vec3::new(0.35, 0.6, 0.05),
+        grey.clone(),
+    ));
+    pillar.meshes.push(floor(-0.6, 3.0, grey.clone()));
+    cases.push((
+        "pillar in smoke, depth maps",
+        with_depth_maps(pillar, map),
+        37.0,
+    ));
+    // maps past what the device may hold: a clear error naming them, not a crash
+    let huge = with_depth_maps(
+        boxed.clone(),
+        DepthMap {
+            resolution: nimbus_scene::light::MAX_DEPTH_MAP,
+            ..map
+        },
+    );
+    let e = frame::render(&gpu, &huge, &frame::Options::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("depth maps") && e.contains("dmapResolution"),
+        "{e}"
+    );
     let mut failures = Vec::new();
     for (name, s, floor_db) in &cases {
         let reference = nimbus_reference::render(s, &Options::default(), &|_| {});
         failures.extend(compare(&gpu, name, s, &reference, *floor_db));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Where each pixel's ray through `scene`'s camera meets the plane y = `height` (None: it does
+/// not), row by row.
+fn floor_points(scene: &Scene, height: f32) -> Vec<Option<glam::Vec3>> {
+    let (w, h) = (scene.render.width, scene.render.height);
+    let rays = nimbus_scene::camera::RayGenerator::new(&scene.camera, w, h);
+    (0..w * h)
+        .map(|i| {
+            let r = rays.ray(f64::from(i % w) + 0.5, f64::from(i / w) + 0.5);
+            let t = (height - r.origin.y) / r.direction.y;
+            (t > 0.0 && t < r.t_far).then(|| r.origin + t * r.direction)
+        })
+        .collect()
+}
+
+/// A light's shadow term per pixel: (I − I without the light) / (I unshadowed − I without it),
+/// on the GPU, where the light adds something.
+fn shadow_term(gpu: &nimbus_gpu::Gpu, scene: &Scene, light: usize) -> Vec<Option<f32>> {
+    let render = |s: &Scene| frame::render(gpu, s, &frame::Options::default()).unwrap();
+    let image = render(scene);
+    let mut off = scene.clone();
+    off.lights[light].intensity = 0.0;
+    let mut unshadowed = scene.clone();
+    unshadowed.lights[light].shadows = false;
+    unshadowed.lights[light].depth_map = None;
+    let (dark, lit) = (render(&off), render(&unshadowed));
+    (0..image.pixels.len())
+        .map(|i| {
+            let add = lit.pixels[i][0] - dark.pixels[i][0];
+            (add > 1e-3).then(|| (image.pixels[i][0] - dark.pixels[i][0]) / add)
+        })
+        .collect()
+}
+
+/// Depth maps' own faults, measured: a lit plane's shadow term is 1 everywhere (no acne), a box
+/// standing on the floor casts a shadow that starts within a texel of its base (no
+/// peter-panning), and the cascades meet without a seam.
+#[test]
+fn depth_maps_show_no_acne_gaps_or_seams() {
+    let Some(gpu) = testing::device("depth_maps_show_no_acne_gaps_or_seams") else {
+        return;
+    };
+    use nimbus_scene::light::{DepthMap, LightKind, ShadowFilter};
+    use nimbus_scene::mesh::Material;
+    let grey = Material {
+        color: glam::Vec3::splat(0.7),
+        diffuse: 1.0,
+        ..Material::default()
+    };
+    // acne: a floor alone (it casts, so it is in its own maps) under a low sun, a spot and a
+    // point light, each filter
+    for filter in [ShadowFilter::Hard, ShadowFilter::Pcf, ShadowFilter::Pcss] {
+        let mut lit = scene(
+            "a lit floor with depth maps",
+            r#"
+[camera]
+eye = [0.0, 2.0, 4.0]
+target = [0.0, 0.0, -2.0]
+[[light]]
+type = "directional"
+direction = [0.8, -0.25, -0.3]
+light_angle = 2.0
+[[light]]
+type = "spot"
+position = [-2.0, 0.6, 1.0]
+target = [1.0, 0.0, -2.0]
+cone_angle = 70.0
+light_radius = 0.05
+[[light]]
+type = "point"
+position = [1.0, 0.3, 0.0]
+decay_rate = "linear"
+"#,
+        );
+        lit.meshes.push(floor(0.0, 12.0, grey.clone()));
+        let lit = with_depth_maps(
+            lit,
+            DepthMap {
+                filter,
+                ..DepthMap::default()
+            },
+        );
+        for light in 0..3 {
+            let term = shadow_term(&gpu, &lit, light);
+            let seen: Vec<f32> = term.iter().flatten().copied().collect();
+            assert!(
+                seen.len() > 2000,
+                "{filter:?}, light {light}: too little floor lit"
+            );
+            let worst = seen.iter().map(|t| (t - 1.0).abs()).fold(0.0, f32::max);
+            assert!(
+                worst < 1e-4,
+                "{filter:?}, light {light}: acne, a lit floor's shadow term {worst} off 1"
+            );
+        }
+    }
+
+    // a contact shadow: a thin card on the floor under a low spot, seen from above; along the
+    // row through its middle the shadow starts where the reference's does, within a texel
+    let mut contact = scene(
+        "a box's contact shadow",
+        r#"
+[render]
+resolution = [400, 200]
+[camera]
+eye = [0.6, 6.0, 0.6]
+target = [0.6, 0.0, 0.0]
+orthographic = true
+orthographic_width = 2.4
+[[light]]
+type = "spot"
+position = [-2.5, 1.0, 0.0]
+target = [0.5, 0.0, 0.0]
+cone_angle = 40.0
+[[light]]
+type = "ambient"
+intensity = 0.2
+"#,
+    );
+    contact.render.width = 400;
+    contact.render.height = 200;
+    contact.meshes.push(floor(0.0, 6.0, grey.clone()));
+    // a card 0.02 thick: a bias past its thickness would open a gap behind it
+    contact.meshes.push(cube(
+        glam::Vec3::new(0.23, 0.0, -0.25),
+        glam::Vec3::new(0.25, 0.5, 0.25),
+        grey.clone(),
+    ));
+    let resolution = 256;
+    let contact = with_depth_maps(
+        contact,
+        DepthMap {
+            resolution,
+            filter: ShadowFilter::Hard,
+            ..DepthMap::default()
+        },
+    );
+    let points = floor_points(&contact, 0.0);
+    let reference = nimbus_reference::render(&contact, &Options::default(), &|_| {});
+    let image = frame::render(&gpu, &contact, &frame::Options::default()).unwrap();
+    // the row whose floor points pass nearest z = 0
+    let w = contact.render.width as usize;
+    let row = (0..contact.render.height as usize)
+        .min_by_key(|&y| points[y * w + w / 2].map_or(u32::MAX, |p| (p.z.abs() * 1e6) as u32))
+        .unwrap();
+    // the floor beyond the box's +x face (x > 0.25): its first shadowed pixel on each image
+    let first_dark = |img: &Image| {
+        (0..w)
+            .filter_map(|x| {
+                let p = points[row * w + x]?;
+                (p.x > 0.25 && img.pixels[row * w + x][0] < 0.7 * 0.2 * 1.5).then_some(p.x)
+            })
+            .fold(f32::MAX, f32::min)
+    };
+    let (truth, ours) = (first_dark(&reference), first_dark(&image));
+    assert!(truth < 0.26, "the reference's shadow starts at x = {truth}");
+    // a texel of the spot's map at the box's base, and a pixel of the image, in world units
+    let spot = &contact.lights[0];
+    let half = 0.5 * spot.cone_angle;
+    let texel = 2.0 * half.tan() / resolution as f32
+        * (spot.position - glam::Vec3::new(0.25, 0.0, 0.0)).length();
+    let pixel = 2.4 / w as f32;
+    eprintln!(
+        "contact: the shadow starts at x = {ours} (reference {truth}); a texel {texel}, a pixel {pixel}"
+    );
+    assert!(
+        ours - truth <= texel + pixel,
+        "a gap between the box and its shadow: {} world units (a texel {texel})",
+        ours - truth
+    );
+
+    // cascades: a long wall's shadow edge across the floor, receding through every cascade;
+    // its shadow term a fixed distance inside the lit side and the shadowed side of the edge,
+    // along lines that cross every cascade boundary (at 512 texels the far cascades' texels,
+    // ~0.12 units, blur the 0.25 units inside the edge to 0.5: measured, the resolution the
+    // scene needs is the user's dmapResolution)
+    let mut long = scene(
+        "a wall's shadow across the cascades",
+        r#"
+[render]
+resolution = [240, 320]
+[camera]
+eye = [0.3, 1.0, 6.0]
+target = [0.3, 0.0, -4.0]
+[[light]]
+type = "directional"
+direction = [0.7, -0.6, 0.0]
+[[light]]
+type = "ambient"
+intensity = 0.1
+"#,
+    );
+    long.render.width = 240;
+    long.render.height = 320;
+    long.meshes.push(floor(0.0, 80.0, grey.clone()));
+    long.meshes.push(cube(
+        glam::Vec3::new(-1.05, 0.0, -40.0),
+        glam::Vec3::new(-0.95, 1.0, 5.0),
+        grey.clone(),
+    ));
+    let long = with_depth_maps(
+        long,
+        DepthMap {
+            filter: ShadowFilter::Pcf,
+            resolution: 2048,
+            ..DepthMap::default()
+        },
+    );
+    assert_eq!(long.lights[0].kind, LightKind::Directional);
+    let term = shadow_term(&gpu, &long, 0);
+    let points = floor_points(&long, 0.0);
+    // the edge: x = −0.95 + 1·0.7/0.6
+    let edge = -0.95 + 0.7 / 0.6;
+    let w = long.render.width as usize;
+    for (side, offset, expected, tolerance) in [
+        ("lit", 0.25f32, 1.0f32, 0.01),
+        ("shadowed", -0.25, 0.0, 0.01),
+    ] {
+        let mut along = Vec::new();
+        for y in 0..long.render.height as usize {
+            let nearest = (0..w)
+                .filter_map(|x| Some((x, points[y * w + x]?)))
+                .min_by(|a, b| {
+                    (a.1.x - edge - offset)
+                        .abs()
+                        .total_cmp(&(b.1.x - edge - offset).abs())
+                });
+            if let Some((x, p)) = nearest
+                && (p.x - edge - offset).abs() < 0.02
+                && p.z < 5.0
+                && let Some(t) = term[y * w + x]
+            {
+                along.push((p.z, t));
+            }
+        }
+        assert!(along.len() > 50, "{side}: the edge is not in the picture");
+        let far = along.iter().map(|a| a.0).fold(f32::MAX, f32::min);
+        assert!(far < -20.0, "{side}: the line reaches only z = {far}");
+        let worst = along
+            .iter()
+            .map(|a| (a.1 - expected).abs())
+            .fold(0.0, f32::max);
+        let jump = along
+            .windows(2)
+            .map(|p| (p[1].1 - p[0].1).abs())
+            .fold(0.0, f32::max);
+        eprintln!(
+            "cascades, {side} side: {} points to z = {far:.1}, term off {expected} by at most {worst:.4}, largest step {jump:.4}",
+            along.len()
+        );
+        assert!(worst <= tolerance && jump <= tolerance, "{side}: a seam");
+    }
 }
