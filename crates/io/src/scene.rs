@@ -320,14 +320,32 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
             }
         },
     };
-    let mut lights: Vec<_> = maya
-        .lights
-        .iter()
-        .filter(|l| l.visible)
-        .map(|l| l.light)
-        .collect();
+    let visible_lights: Vec<&maya_ascii::MayaLight> =
+        maya.lights.iter().filter(|l| l.visible).collect();
+    let mut lights: Vec<_> = visible_lights.iter().map(|l| l.light).collect();
     if lights.is_empty() {
         lights.push(nimbus_scene::scene::key_light(&camera));
+    }
+    // Maya's light linking: what each light does not light gets its index
+    let mut meshes = meshes;
+    let owners: Vec<&str> = maya
+        .meshes
+        .iter()
+        .filter(|m| m.visible)
+        .flat_map(|m| m.parts.iter().map(|_| m.name.as_str()))
+        .collect();
+    for (j, l) in visible_lights.iter().enumerate() {
+        for c in containers
+            .iter_mut()
+            .filter(|c| l.unlinked.contains(&c.name))
+        {
+            c.unlit_by.push(j);
+        }
+        for (m, owner) in meshes.iter_mut().zip(&owners) {
+            if l.unlinked.iter().any(|u| u == owner) {
+                m.unlit_by.push(j);
+            }
+        }
     }
     let warnings = meshes
         .iter()

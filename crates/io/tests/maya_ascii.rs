@@ -1657,3 +1657,95 @@ fn depth_map_shadow_attributes() {
         assert_eq!(scene.lights[0].light.shadow_rays, 1);
     }
 }
+
+/// Maya's light linking: the lightLinker's link and ignore entries (as connectAttr and as
+/// `relationship`) decide which lights light the fluid and the mesh; the scene carries it as
+/// each container's and mesh's unlit_by.
+#[test]
+fn light_linker_decides_what_each_light_lights() {
+    let ma = format!(
+        "{CUBE}\
+createNode transform -n \"puff\";
+createNode fluidShape -n \"puffShape\" -p \"puff\";
+\tsetAttr \".rw\" 4;\n\tsetAttr \".rh\" 4;\n\tsetAttr \".rd\" 4;
+\tsetAttr \".dmt\" 0;\n\tsetAttr \".vmt\" 0;
+createNode shadingEngine -n \"puffSG\";
+connectAttr \"puffShape.iog\" \"puffSG.dsm\" -na;
+createNode transform -n \"key\";
+createNode directionalLight -n \"keyShape\" -p \"key\";
+createNode transform -n \"rim\";
+createNode pointLight -n \"rimShape\" -p \"rim\";
+createNode transform -n \"fill\";
+createNode spotLight -n \"fillShape\" -p \"fill\";
+createNode lightLinker -n \"lightLinker1\";
+connectAttr \"key.iog\" \":defaultLightSet.dsm\" -na;
+connectAttr \"fillShape.iog\" \":defaultLightSet.dsm\" -na;
+connectAttr \":defaultLightSet.msg\" \"lightLinker1.lnk[0].llnk\";
+connectAttr \":initialShadingGroup.msg\" \"lightLinker1.lnk[0].olnk\";
+connectAttr \":defaultLightSet.msg\" \"lightLinker1.lnk[1].llnk\";
+connectAttr \"puffSG.msg\" \"lightLinker1.lnk[1].olnk\";
+connectAttr \":defaultLightSet.msg\" \"lightLinker1.lnk[2].llnk\";
+connectAttr \"shinySG.msg\" \"lightLinker1.lnk[2].olnk\";
+connectAttr \"rimShape.msg\" \"lightLinker1.lnk[3].llnk\";
+connectAttr \"box.msg\" \"lightLinker1.lnk[3].olnk\";
+relationship \"ignore\" \":lightLinker1\" \"puffShape.message\" \"fillShape.message\";
+"
+    );
+    let scene = parse(&ma);
+    let unlinked = |light: &str| {
+        scene
+            .lights
+            .iter()
+            .find(|l| l.name == light)
+            .unwrap()
+            .unlinked
+            .clone()
+    };
+    // key: in the default set, lights both; rim: not in it, linked to the box alone; fill: in
+    // the default set, its link to the puff ignored
+    assert!(
+        unlinked("keyShape").is_empty(),
+        "{:?}",
+        unlinked("keyShape")
+    );
+    assert_eq!(unlinked("rimShape"), ["puffShape"]);
+    assert_eq!(unlinked("fillShape"), ["puffShape"]);
+    // the scene: the lights' indices in each container's and mesh's unlit_by
+    let file = std::env::temp_dir().join(format!("nimbus-links-{}.ma", std::process::id()));
+    std::fs::write(&file, &ma).unwrap();
+    let input = nimbus_io::scene::open(&file).unwrap();
+    let resolved = input
+        .resolve(1, &Default::default(), &Default::default())
+        .unwrap();
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(resolved.containers[0].unlit_by, [1, 2]);
+    assert!(resolved.meshes[0].unlit_by.is_empty());
+    // the same file without its linker lights everything
+    let plain = parse(&ma.replace("createNode lightLinker", "createNode unknown"));
+    assert!(plain.lights.iter().all(|l| l.unlinked.is_empty()));
+}
+
+/// Every shared Maya scene links its lights to everything (Maya's defaults): nothing unlinked.
+#[test]
+fn shared_maya_scenes_link_every_light_to_everything() {
+    let Some(root) = shared("shared_maya_scenes_link_every_light_to_everything") else {
+        return;
+    };
+    for entry in std::fs::read_dir(&root).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("ma") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let scene = maya_ascii::parse(&path, &text).unwrap();
+        for l in &scene.lights {
+            assert!(
+                l.unlinked.is_empty(),
+                "{}: {} does not light {:?}",
+                path.display(),
+                l.name,
+                l.unlinked
+            );
+        }
+    }
+}

@@ -250,11 +250,12 @@ fn scene_info(args: &File) -> Result<String> {
         };
         say!(
             out,
-            "light {} {:?}: intensity {}, colour {:?}{links}",
+            "light {} {:?}: intensity {}, colour {:?}{}{links}",
             j + 1,
             l.kind,
             l.intensity,
-            l.color.to_array()
+            l.color.to_array(),
+            describe_shadows(l)
         );
     }
     let eye = scene.camera.position();
@@ -470,12 +471,18 @@ fn maya_info(args: &File) -> Result<String> {
         }
     }
     for l in &scene.lights {
+        let links = if l.unlinked.is_empty() {
+            String::new()
+        } else {
+            format!(", does not light {} (light linking)", l.unlinked.join(", "))
+        };
         say!(
             out,
-            "light       {} ({:?}), intensity {}{}",
+            "light       {} ({:?}), intensity {}{}{}{links}",
             l.name,
             l.light.kind,
             l.light.intensity,
+            describe_shadows(&l.light),
             if l.visible { "" } else { ", hidden" }
         );
     }
@@ -498,4 +505,31 @@ fn maya_info(args: &File) -> Result<String> {
         say!(out, "  {line}");
     }
     Ok(out)
+}
+
+/// How a light's shadows are made: off, shadow rays, or depth maps with their filter; its
+/// source's size.
+fn describe_shadows(l: &nimbus_scene::light::Light) -> String {
+    use nimbus_scene::light::LightKind;
+    if l.kind == LightKind::Ambient {
+        return String::new();
+    }
+    if !l.shadows {
+        return ", no shadows".into();
+    }
+    let mut s = match l.depth_map {
+        Some(m) => format!(
+            ", depth-map shadows ({}², {:?} filter {}, {:?} taps, bias {})",
+            m.resolution, m.filter, m.filter_size, m.sampling, m.bias
+        ),
+        None => ", ray-traced shadows".to_owned(),
+    };
+    if l.is_area() {
+        let size = match l.kind {
+            LightKind::Directional => format!("angle {:.3}°", l.size.to_degrees()),
+            _ => format!("radius {}", l.size),
+        };
+        s.push_str(&format!(", {size}, {} shadow ray(s)", l.shadow_rays));
+    }
+    s
 }

@@ -108,6 +108,10 @@ pub struct MayaLight {
     pub depth_map_shadows: bool,
     /// `visibility` of the shape and all its parents (hidden lights do not shine in Maya).
     pub visible: bool,
+    /// The fluids and meshes (shape names) it does not light: Maya's light linking (the
+    /// lightLinker's `link` and `ignore` entries, extract/links.rs); empty where the file links
+    /// nothing.
+    pub unlinked: Vec<String>,
 }
 
 /// A camera shape.

@@ -200,9 +200,42 @@ impl Parser {
                     self.skip(line, "file", "only file references matter in .ma files");
                 }
             }
+            // `relationship "link" LINKER OBJECT LIGHT` (and "ignore"): the light linker's
+            // entries written as a command, kept as the connections Maya also writes them as
+            "relationship" => self.relationship(line, &args),
             // bookkeeping nimbus has no use for
-            "lockNode" | "relationship" | "dataStructure" | "rename" | "applyMelCommand" => {}
+            "lockNode" | "dataStructure" | "rename" | "applyMelCommand" => {}
             other => self.skip(line, other.to_owned(), "unknown command (not run)"),
+        }
+    }
+
+    /// A light linker's `link` or `ignore` relationship, as the pair of connections into a
+    /// fresh entry of its `lnk` (`ign`) array that `connectAttr` writes it as.
+    fn relationship(&mut self, line: usize, args: &[Arg]) {
+        let words: Vec<&str> = values(args).filter_map(Value::text).collect();
+        let (light_attr, object_attr, array) = match words.first() {
+            Some(&"link") => ("llnk", "olnk", "lnk"),
+            Some(&"ignore") => ("lli", "oli", "ign"),
+            // shadow linking and the rest: nimbus links lights, not shadows
+            _ => return,
+        };
+        let [_, linker, object, light, ..] = words[..] else {
+            self.skip(
+                line,
+                "relationship",
+                "needs a linker, an object and a light",
+            );
+            return;
+        };
+        // past any index a file's connectAttr uses
+        let entry = 1_000_000 + self.scene.connections.len();
+        let linker = linker.split('.').next().unwrap_or(linker);
+        for (from, attr) in [(light, light_attr), (object, object_attr)] {
+            self.scene.connections.push(RawConnection {
+                line,
+                source: from.to_owned(),
+                destination: format!("{linker}.{array}[{entry}].{attr}"),
+            });
         }
     }
 

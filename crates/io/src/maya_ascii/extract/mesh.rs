@@ -19,6 +19,8 @@ const MAX_ELEMENTS: u64 = 50_000_000;
 pub struct MayaMesh {
     /// The shape's name.
     pub name: String,
+    /// Its parent transform's name (empty at the world).
+    pub transform: String,
     /// In world space: one mesh per material its faces are assigned.
     pub parts: Vec<Mesh>,
     /// Whether it and its parents are visible.
@@ -235,6 +237,7 @@ impl Extractor<'_> {
         );
         Ok(MayaMesh {
             name: node.name.clone(),
+            transform: self.parent_name(node),
             parts: meshes,
             visible,
         })

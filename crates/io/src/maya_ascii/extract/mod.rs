@@ -23,6 +23,7 @@ mod fluid;
 mod fluid_attrs;
 mod grids;
 mod lights;
+mod links;
 mod mesh;
 mod ramp;
 mod transform;
@@ -71,6 +72,7 @@ struct Link {
     destination: Option<usize>,
     destination_attr: String,
     source_plug: String,
+    destination_plug: String,
 }
 
 pub(crate) fn extract(path: &Path, mut raw: RawScene, time: Option<f64>) -> MayaScene {
@@ -89,6 +91,7 @@ pub(crate) fn extract(path: &Path, mut raw: RawScene, time: Option<f64>) -> Maya
                 destination: resolve(&raw, dn),
                 destination_attr: da.to_owned(),
                 source_plug: c.source.trim_start_matches(':').to_owned(),
+                destination_plug: c.destination.trim_start_matches(':').to_owned(),
             }
         })
         .collect();
@@ -170,17 +173,24 @@ pub(crate) fn extract(path: &Path, mut raw: RawScene, time: Option<f64>) -> Maya
         }
     }
     let render_camera = choose_render_camera(&cameras);
-    let connections = links
+    let connections: Vec<Connection> = links
         .iter()
         .map(|l| Connection {
             line: l.line,
             source: node_name(&raw, l.source, &l.source_plug),
             source_attr: l.source_attr.clone(),
-            destination: node_name(&raw, l.destination, ""),
+            destination: node_name(&raw, l.destination, &l.destination_plug),
             destination_attr: l.destination_attr.clone(),
         })
         .collect();
     let report = x.report;
+    let linkers: Vec<&str> = raw
+        .nodes
+        .iter()
+        .filter(|n| n.type_name == "lightLinker")
+        .map(|n| n.name.as_str())
+        .collect();
+    links::link_lights(&connections, &linkers, &mut lights, &fluids, &meshes);
     MayaScene {
         path: path.to_owned(),
         maya_version: raw.maya_version.clone(),
@@ -594,6 +604,7 @@ impl<'a> Extractor<'a> {
             ray_trace_shadows: l.ray_trace_shadows,
             depth_map_shadows: l.depth_map_shadows,
             visible: l.visible && parents_visible,
+            unlinked: Vec::new(),
         }
     }
 
