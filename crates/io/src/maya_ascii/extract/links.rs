@@ -19,9 +19,7 @@ pub(super) fn link_lights(
     fluids: &[MayaFluid],
     meshes: &[MayaMesh],
 ) {
-    // (entry, is ignore) → (light end, object end)
-    let mut entries: HashMap<(String, usize, bool), (Option<String>, Option<String>)> =
-        HashMap::new();
+    let mut entries: HashMap<EntryKey, Ends> = HashMap::new();
     // set → its members
     let mut members: HashMap<String, Vec<String>> = HashMap::new();
     for c in connections {
@@ -103,6 +101,12 @@ pub(super) fn link_lights(
             .collect();
     }
 }
+
+/// A linker entry: the linker, the index, whether it is an ignore.
+type EntryKey = (String, usize, bool);
+
+/// What an entry names: its light end and its object end.
+type Ends = (Option<String>, Option<String>);
 
 /// `lnk[3].llnk` → ("lnk", 3, "llnk").
 fn entry(attr: &str) -> Option<(&str, usize, &str)> {
