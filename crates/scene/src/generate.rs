@@ -24,6 +24,8 @@ pub enum GeneratorKind {
     FireBall,
     /// A flat cloud bank (density).
     CloudLayer,
+    /// Homogeneous fog: density 1 everywhere in a unit cube (the paper's Figure 8).
+    Fog,
 }
 
 /// What a generator made.
@@ -180,6 +182,18 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
                     density: Some(scalar(res, dims, |p| field(p).0)?),
                     temperature: Some(scalar(res, dims, |p| field(p).1)?),
                     fuel: Some(scalar(res, dims, |p| field(p).2)?),
+                    ..Grids::default()
+                },
+                dimensions: dims,
+            })
+        }
+        GeneratorKind::Fog => {
+            let res = UVec3::splat(resolution);
+            let dims = DVec3::ONE;
+            let density = scalar(res, dims, |_| 1.0)?;
+            Ok(Generated {
+                grids: Grids {
+                    density: Some(density),
                     ..Grids::default()
                 },
                 dimensions: dims,

@@ -9,6 +9,7 @@ pub mod grid;
 pub mod image;
 pub mod light;
 pub mod mesh;
+pub mod mesh_generate;
 pub mod noise;
 pub mod occupancy;
 pub mod params;

@@ -126,7 +126,7 @@ impl Mesh {
 
     /// A mesh from parts already checked: no texture coordinates or vertex colours, casting and
     /// receiving shadows, lit by every light.
-    fn from_parts(
+    pub(crate) fn from_parts(
         name: String,
         positions: Vec<Vec3>,
         normals: Vec<Vec3>,

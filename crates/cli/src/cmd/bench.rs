@@ -84,6 +84,11 @@ pub struct Args {
     /// Keep the ground-truth reference images here and reuse them on later runs.
     #[arg(long)]
     cache_dir: Option<PathBuf>,
+    /// The paper's Table 1 instead: the percolator without shadows, with shadows, with shadows
+    /// and noise, and the fire over logs, GPU and reference side by side with the paper's
+    /// figures; then what each kind of depth map costs a light.
+    #[arg(long)]
+    table1: bool,
 }
 
 /// Runs `nimbus bench`.
@@ -114,6 +119,9 @@ pub fn run(args: Args) -> Result<()> {
         None
     };
     let threads = rayon_threads();
+    if args.table1 {
+        return table1(&args, resolution, gpu.as_ref(), wants("reference"));
+    }
     println!(
         "{}x{}; reference on {threads} threads{}",
         resolution[0],
@@ -242,6 +250,186 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Table 1's scenes: name, the example, how it is changed, the paper's GPU milliseconds and
+/// Mental Ray seconds.
+const TABLE1: [(&str, &str, Table1, f64, f64); 4] = [
+    (
+        "percolator, no shadows",
+        include_str!("../../../../examples/percolator/scene.toml"),
+        Table1::NoShadows,
+        11.0,
+        12.0,
+    ),
+    (
+        "percolator, shadows",
+        include_str!("../../../../examples/percolator/scene.toml"),
+        Table1::Shadows,
+        36.0,
+        18.0,
+    ),
+    (
+        "percolator, shadows and noise",
+        include_str!("../../../../examples/percolator/scene.toml"),
+        Table1::Noise,
+        96.0,
+        26.0,
+    ),
+    (
+        "fire over logs",
+        include_str!("../../../../examples/log-fire/scene.toml"),
+        Table1::Noise,
+        96.0,
+        6.0,
+    ),
+];
+
+/// How a Table 1 row changes its example.
+#[derive(Clone, Copy, PartialEq)]
+enum Table1 {
+    /// No light casts shadows, no fluid shadows itself, no texture.
+    NoShadows,
+    /// Shadows, no texture.
+    Shadows,
+    /// The example as it is.
+    Noise,
+}
+
+/// `nimbus bench --table1`.
+fn table1(
+    args: &Args,
+    resolution: [u32; 2],
+    gpu: Option<&nimbus_gpu::Gpu>,
+    reference: bool,
+) -> Result<()> {
+    use nimbus_scene::light::{DepthMap, LightKind};
+    println!(
+        "{}x{}, 1 spp; reference on {} threads{}",
+        resolution[0],
+        resolution[1],
+        rayon_threads(),
+        gpu.map_or(String::new(), |g| format!("; GPU: {}", g.describe()))
+    );
+    println!(
+        "| scene | triangles | nimbus GPU frame (median) | GPU prepare | nimbus reference | paper GPU | paper Mental Ray |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    let load = |text: &str, how: Table1| -> Result<nimbus_scene::scene::Scene> {
+        let path = Path::new("table1.toml");
+        let mut file = SceneFile::parse(text, path)?;
+        file.render.resolution = resolution;
+        file.render.spp = 1;
+        let mut scene = file.resolve(path, &nimbus_io::scene::FileLoader::default())?;
+        if how != Table1::Noise {
+            for c in &mut scene.containers {
+                c.shading.texture.opacity_texture = false;
+                c.shading.texture.color_texture = false;
+                c.shading.texture.incand_texture = false;
+            }
+        }
+        if how == Table1::NoShadows {
+            for l in &mut scene.lights {
+                l.shadows = false;
+                l.depth_map = None;
+            }
+            for c in &mut scene.containers {
+                c.shading.self_shadowing = false;
+            }
+        }
+        Ok(scene)
+    };
+    let mut percolator = None;
+    for (name, text, how, paper_ms, mental_ray_s) in TABLE1 {
+        let scene = load(text, how)?;
+        if how == Table1::Shadows {
+            percolator = Some(scene.clone());
+        }
+        let triangles: usize = scene.meshes.iter().map(|m| m.triangles.len()).sum();
+        let (frame, prepare) = match gpu {
+            Some(gpu) => {
+                let (frame, prepare) = gpu_frame(gpu, &scene, args.frames)?;
+                (format!("{:.1} ms", frame * 1e3), format!("{prepare:.2} s"))
+            }
+            None => ("–".into(), "–".into()),
+        };
+        let reference = if reference {
+            let start = Instant::now();
+            nimbus_reference::render(&scene, &Options::default(), &|_| {});
+            format!("{:.2} s", start.elapsed().as_secs_f64())
+        } else {
+            "–".into()
+        };
+        println!(
+            "| {name} | {triangles} | {frame} | {prepare} | {reference} | {paper_ms} ms | {mental_ray_s} s |"
+        );
+    }
+    // what each kind of depth map costs a light: the percolator's spot as each kind
+    let (Some(gpu), Some(base)) = (gpu, percolator) else {
+        return Ok(());
+    };
+    println!();
+    println!("| the percolator's key light | maps | GPU frame (median) | GPU prepare |");
+    println!("|---|---|---|---|");
+    let key = base
+        .lights
+        .iter()
+        .position(|l| l.kind == LightKind::Spot)
+        .context("the percolator scene has a spot light")?;
+    let map = base.lights[key].depth_map.unwrap_or_default();
+    let kinds: [(&str, LightKind, Option<DepthMap>, bool); 5] = [
+        ("no shadows", LightKind::Spot, None, false),
+        ("shadow rays", LightKind::Spot, None, true),
+        ("spot depth map", LightKind::Spot, Some(map), true),
+        ("point cube map", LightKind::Point, Some(map), true),
+        (
+            "directional cascades",
+            LightKind::Directional,
+            Some(map),
+            true,
+        ),
+    ];
+    for (what, kind, depth_map, shadows) in kinds {
+        let mut scene = base.clone();
+        let l = &mut scene.lights[key];
+        l.kind = kind;
+        l.depth_map = depth_map;
+        l.shadows = shadows;
+        let views = match (depth_map, kind) {
+            (None, _) => "–".to_owned(),
+            (Some(_), LightKind::Spot) => format!("1 × {}²", map.resolution),
+            (Some(_), LightKind::Point) => format!("6 × {}²", map.resolution),
+            (Some(_), _) => format!("5 × {}²", map.resolution),
+        };
+        let (frame, prepare) = gpu_frame(gpu, &scene, args.frames)?;
+        println!(
+            "| {what} | {views} | {:.1} ms | {prepare:.2} s |",
+            frame * 1e3
+        );
+    }
+    Ok(())
+}
+
+/// A scene's GPU frame: the median wall time of `frames` 1-spp marches after three warm-up
+/// frames, and the seconds to prepare it (upload, depth maps, light cache, compiles, first
+/// frame).
+fn gpu_frame(
+    gpu: &nimbus_gpu::Gpu,
+    scene: &nimbus_scene::scene::Scene,
+    frames: u32,
+) -> Result<(f64, f64)> {
+    let start = Instant::now();
+    let mut prepared = nimbus_gpu::frame::Prepared::new(gpu, scene, &Default::default())?;
+    prepared.march(0)?;
+    let prepare = start.elapsed().as_secs_f64();
+    for sample in 1..4 {
+        prepared.march(sample)?;
+    }
+    let mut walls = Vec::new();
+    for sample in 0..frames.max(1) {
+        walls.push(prepared.march_timed(4 + sample)?.0);
+    }
+    Ok((median(&mut walls), prepare))
 }
 
 /// The mesh scenes: S1b's camera and light with a sphere mesh.

@@ -148,9 +148,7 @@ impl MeshSpec {
             container: name.clone(),
             source,
         };
-        let Some(file) = &self.file else {
-            return Err(fail("needs a `file` (.gltf, .glb or .obj)".into()));
-        };
+
         let transform = placement(self.translate, self.rotate, self.rotate_order, self.scale)
             .map_err(|m| fail(m.into()))?;
         check_finite(
@@ -168,7 +166,18 @@ impl MeshSpec {
         let color = colour(m.color, "color").map_err(|e| fail(e.into()))?;
         let specular = colour(m.specular, "specular").map_err(|e| fail(e.into()))?;
         let emission = colour(m.emission, "emission").map_err(|e| fail(e.into()))?;
-        let (mut meshes, warnings) = loader.load_meshes(&base.join(file)).map_err(&fail)?;
+        let (mut meshes, warnings) = match (&self.file, self.generator) {
+            (Some(file), None) => loader.load_meshes(&base.join(file)).map_err(&fail)?,
+            (None, Some(g)) => (vec![g.build(crate::mesh::Material::default())], Vec::new()),
+            (Some(_), Some(_)) => {
+                return Err(fail("give either `file` or `generator`, not both".into()));
+            }
+            (None, None) => {
+                return Err(fail(
+                    "needs a `file` (.gltf, .glb or .obj) or a `generator`".into(),
+                ));
+            }
+        };
         if let Some(n) = &self.name {
             let several = meshes.len() > 1;
             for m in &mut meshes {

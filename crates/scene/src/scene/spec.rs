@@ -29,6 +29,9 @@ pub struct SceneFile {
 pub struct MeshSpec {
     /// The mesh file, relative to the scene file.
     pub file: Option<PathBuf>,
+    /// A built-in mesh instead of `file` (crate::mesh_generate): `percolator`, `log_pile`,
+    /// `table`, `plane`, `box`.
+    pub generator: Option<crate::mesh_generate::MeshGenerator>,
     /// A name for its meshes (light links name it): the one mesh's, or `name/part` for each of
     /// several; the file's own names when absent.
     pub name: Option<String>,
