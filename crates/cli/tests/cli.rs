@@ -789,3 +789,77 @@ fn maya_sequences_follow_animation_curves() {
         "frame 10: the puff is on the right"
     );
 }
+
+/// Light linking from a `.ma`, end to end: a point light that Maya's lightLinker does not link to
+/// the fluid leaves it dark (both renderers); linked through `defaultLightSet`, it lights it;
+/// `nimbus info` says which it does not light.
+#[test]
+fn maya_light_links_leave_an_unlinked_fluid_dark() {
+    let dir = scratch("maya_light_links");
+    let scene = |linked: bool| {
+        let membership = if linked {
+            "connectAttr \"lampShape.iog\" \":defaultLightSet.dsm\" -na;\n"
+        } else {
+            ""
+        };
+        format!(
+            "//Maya ASCII 2016 scene\n\
+             requires maya \"2016\";\n\
+             createNode transform -n \"puff\";\n\
+             createNode fluidShape -n \"puffShape\" -p \"puff\";\n\
+             \tsetAttr \".rw\" 8;\n\tsetAttr \".rh\" 8;\n\tsetAttr \".rd\" 8;\n\
+             \tsetAttr \".dw\" 2;\n\tsetAttr \".dh\" 2;\n\tsetAttr \".dd\" 2;\n\
+             \tsetAttr \".dmt\" 0;\n\tsetAttr \".vmt\" 0;\n\
+             \tsetAttr \".opi\" 4;\n\tsetAttr \".dos\" 1;\n\
+             createNode shadingEngine -n \"puffSG\";\n\
+             connectAttr \"puffShape.iog\" \"puffSG.dsm\" -na;\n\
+             createNode transform -n \"lamp\";\n\
+             \tsetAttr \".t\" -type \"double3\" 0 3 3 ;\n\
+             createNode pointLight -n \"lampShape\" -p \"lamp\";\n\
+             \tsetAttr \".in\" 4;\n\
+             createNode lightLinker -s -n \"lightLinker1\";\n\
+             {membership}\
+             relationship \"link\" \":lightLinker1\" \"puffSG.message\" \":defaultLightSet.message\";\n\
+             createNode transform -n \"cam\";\n\
+             \tsetAttr \".t\" -type \"double3\" 0 0 12 ;\n\
+             createNode camera -n \"camShape\" -p \"cam\";\n"
+        )
+    };
+    for renderer in ["reference", "auto"] {
+        let mut lit = Vec::new();
+        for linked in [false, true] {
+            let ma = dir.join(format!("links-{linked}.ma"));
+            std::fs::write(&ma, scene(linked)).unwrap();
+            let out = dir.join(format!("{renderer}-{linked}.exr"));
+            let o = nimbus(&[
+                "render",
+                ma.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--res",
+                "32x24",
+                "--renderer",
+                renderer,
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let image = nimbus_io::image::read(&out).unwrap();
+            let alpha: f32 = image.pixels.iter().map(|p| p[3]).sum();
+            let colour: f32 = image.pixels.iter().map(|p| p[0] + p[1] + p[2]).sum();
+            assert!(alpha > 10.0, "{renderer}: the fluid is not in the picture");
+            lit.push(colour);
+        }
+        assert!(
+            lit[0] < 1e-6 && lit[1] > 1.0,
+            "{renderer}: unlinked {} vs linked {}",
+            lit[0],
+            lit[1]
+        );
+    }
+    let o = nimbus(&["info", dir.join("links-false.ma").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("lampShape (Point), intensity 4, no shadows, does not light puffShape"),
+        "{text}"
+    );
+}
