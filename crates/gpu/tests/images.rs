@@ -1620,4 +1620,72 @@ intensity = 0.1
         );
         assert!(worst <= tolerance && jump <= tolerance, "{side}: a seam");
     }
+
+    // stable as the camera moves: an orthographic camera over the wall's soft shadow edge,
+    // moved sideways by whole pixels, sees the same shadow term at the same world points (the
+    // cascades' texels stay put in the world)
+    let mut above = scene(
+        "a wall's shadow seen from above",
+        r#"
+[render]
+resolution = [200, 100]
+[camera]
+eye = [0.3, 6.0, 2.0]
+target = [0.3, 0.0, 0.0]
+orthographic = true
+orthographic_width = 4.0
+[[light]]
+type = "directional"
+direction = [0.7, -0.6, 0.0]
+[[light]]
+type = "ambient"
+intensity = 0.1
+"#,
+    );
+    above.render.width = 200;
+    above.render.height = 100;
+    above.meshes = long.meshes.clone();
+    let above = with_depth_maps(
+        above,
+        DepthMap {
+            filter: ShadowFilter::Pcf,
+            filter_size: 2,
+            ..DepthMap::default()
+        },
+    );
+    let shift = 7;
+    let pixel = 4.0 / above.render.width as f64;
+    let mut moved = above.clone();
+    let step = glam::DVec3::new(shift as f64 * pixel, 0.0, 0.0);
+    moved.camera.world_from_view =
+        glam::DMat4::from_translation(step) * moved.camera.world_from_view;
+    let (a, b) = (shadow_term(&gpu, &above, 0), shadow_term(&gpu, &moved, 0));
+    let (pa, pb) = (floor_points(&above, 0.0), floor_points(&moved, 0.0));
+    let w = above.render.width as usize;
+    // pixel x of the moved camera sees what pixel x + shift of the first saw
+    let mut compared = 0;
+    let mut partial = 0;
+    let mut worst = 0.0f32;
+    for y in 0..above.render.height as usize {
+        for x in 0..w - shift {
+            let (i, j) = (y * w + x + shift, y * w + x);
+            let (Some(p), Some(q)) = (pa[i], pb[j]) else {
+                continue;
+            };
+            assert!((p - q).length() < 1e-3, "pixels do not line up: {p} {q}");
+            if let (Some(ta), Some(tb)) = (a[i], b[j]) {
+                compared += 1;
+                partial += usize::from(ta > 0.02 && ta < 0.98);
+                worst = worst.max((ta - tb).abs());
+            }
+        }
+    }
+    eprintln!(
+        "cascades under a moving camera: {compared} points ({partial} in the penumbra), the term moved by at most {worst:.5}"
+    );
+    assert!(partial > 20, "the shadow's soft edge is not in the picture");
+    assert!(
+        worst < 1e-3,
+        "the shadow crawls as the camera moves: {worst}"
+    );
 }
