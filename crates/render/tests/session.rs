@@ -286,6 +286,29 @@ fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
     assert_eq!(gpu.compiles(), split_compiles, "a split mesh edit compiled");
     let fresh = render(&engine, &edited, &half).unwrap();
     assert!(max_difference(&split.image().unwrap(), &fresh.image) < 1e-6);
+
+    // depth-map shadows: a camera edit moves the cascades and a mesh edit redraws the maps,
+    // compiling nothing, and each renders as a fresh session does
+    for l in &mut edited.lights {
+        if l.kind != nimbus_scene::light::LightKind::Ambient {
+            l.depth_map = Some(nimbus_scene::light::DepthMap::default());
+        }
+    }
+    let mut mapped = Session::new(&engine, edited.clone(), &options).unwrap();
+    mapped.add_samples(2, &|_| {}).unwrap();
+    let map_compiles = gpu.compiles();
+    edited.meshes = vec![sphere(glam::Vec3::new(0.9, 0.9, 0.2), 0.25)];
+    edited.camera.world_from_view =
+        glam::DMat4::from_translation(glam::DVec3::new(0.05, 0.02, 0.0))
+            * edited.camera.world_from_view;
+    mapped.set_scene(edited.clone()).unwrap();
+    mapped.add_samples(2, &|_| {}).unwrap();
+    assert_eq!(gpu.compiles(), map_compiles, "a depth-map edit compiled");
+    let fresh = render(&engine, &edited, &options).unwrap();
+    assert!(max_difference(&mapped.image().unwrap(), &fresh.image) < 1e-6);
+    for l in &mut edited.lights {
+        l.depth_map = None;
+    }
     edited.meshes.clear();
 
     // a structural edit (another input for the colour ramp) compiles, and still draws right
