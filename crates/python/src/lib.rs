@@ -61,9 +61,23 @@ enum Source {
 
 /// A scene: `nimbus.load(path)` or `nimbus.Scene()` and its `add_*` methods.
 #[pyclass(module = "nimbus")]
-#[derive(Clone)]
 struct Scene {
     source: Source,
+    /// The last resolution (frame, resolution override) and what it gave: a file is read once
+    /// for `load`'s check and the renders after it. Samples and seed are applied after.
+    resolved: Mutex<Option<(Key, nimbus_scene::scene::Scene)>>,
+}
+
+/// What a resolved scene depends on beyond its source.
+type Key = (Option<i32>, Option<[u32; 2]>);
+
+impl Clone for Scene {
+    fn clone(&self) -> Self {
+        Scene {
+            source: self.source.clone(),
+            resolved: Mutex::new(None),
+        }
+    }
 }
 
 /// The built scene's grids to its containers: `nimbus-memory-N.vdb` is grid set N; other files
@@ -129,8 +143,38 @@ fn resolve_error(e: nimbus_scene::scene::SceneError) -> PyErr {
 }
 
 impl Scene {
-    /// The scene at `frame` with the overrides, resolved: what a render draws.
+    /// The scene at `frame` with the overrides, resolved: what a render draws (from the last
+    /// resolution where the frame and size are the same).
     fn resolve(
+        &self,
+        frame: Option<i32>,
+        overrides: &nimbus_io::scene::Overrides,
+    ) -> PyResult<nimbus_scene::scene::Scene> {
+        let key = (frame, overrides.resolution);
+        let mut cache = self.resolved.lock().unwrap_or_else(|e| e.into_inner());
+        let mut scene = match cache.as_ref().filter(|(k, _)| *k == key) {
+            Some((_, scene)) => scene.clone(),
+            None => {
+                let sized = nimbus_io::scene::Overrides {
+                    resolution: overrides.resolution,
+                    ..Default::default()
+                };
+                let scene = self.resolve_anew(frame, &sized)?;
+                *cache = Some((key, scene.clone()));
+                scene
+            }
+        };
+        if let Some(spp) = overrides.spp {
+            scene.render.spp = spp;
+        }
+        if let Some(seed) = overrides.seed {
+            scene.render.seed = seed;
+        }
+        Ok(scene)
+    }
+
+    /// The scene at `frame` with the overrides, read and resolved.
+    fn resolve_anew(
         &self,
         frame: Option<i32>,
         overrides: &nimbus_io::scene::Overrides,
@@ -160,8 +204,10 @@ impl Scene {
         }
     }
 
-    /// The built scene's document, or an error for a scene read from a file.
+    /// The built scene's document, or an error for a scene read from a file (an edit: the
+    /// last resolution no longer holds).
     fn document(&mut self) -> PyResult<(&mut toml::Table, &mut Vec<Grids>)> {
+        *self.resolved.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
         match &mut self.source {
             Source::Built(doc, grids) => Ok((doc, grids)),
             Source::File(_, path) => Err(SceneError::new_err(format!(
@@ -182,7 +228,7 @@ impl Scene {
         if let toml::Value::Array(items) = list {
             items.push(toml::Value::Table(table));
         }
-        self.check().inspect_err(|_| *self = before)
+        self.check().inspect_err(|_| *self = before.clone())
     }
 
     /// Sets the document's table `key` (`camera`, `render`) to `table`, checked.
@@ -190,7 +236,7 @@ impl Scene {
         let before = self.clone();
         let (doc, _) = self.document()?;
         doc.insert(key.to_owned(), toml::Value::Table(table));
-        self.check().inspect_err(|_| *self = before)
+        self.check().inspect_err(|_| *self = before.clone())
     }
 
     /// Whether the built scene parses and resolves (its grids in memory, its files read).
@@ -435,6 +481,7 @@ impl Scene {
     fn new() -> Self {
         Scene {
             source: Source::Built(toml::Table::new(), Vec::new()),
+            resolved: Mutex::new(None),
         }
     }
 
@@ -725,6 +772,7 @@ fn load(path: PathBuf) -> PyResult<Scene> {
     let input = nimbus_io::scene::open(&path).map_err(file_error)?;
     let scene = Scene {
         source: Source::File(Box::new(input), path),
+        resolved: Mutex::new(None),
     };
     // read it now: a corrupt file fails here, naming itself
     scene.check()?;
