@@ -723,6 +723,17 @@ fn every_shared_maya_scene_loads_and_renders_or_warns() {
     }
 }
 
+/// A gradient-shaded Maya fluid `puffShape` (8³ voxels, 2 units; no grids needed) after the
+/// file's header: the Maya tests add what they test to it.
+const PUFF_MA: &str = "//Maya ASCII 2016 scene\n\
+    requires maya \"2016\";\n\
+    createNode transform -n \"puff\";\n\
+    createNode fluidShape -n \"puffShape\" -p \"puff\";\n\
+    \tsetAttr \".rw\" 8;\n\tsetAttr \".rh\" 8;\n\tsetAttr \".rd\" 8;\n\
+    \tsetAttr \".dw\" 2;\n\tsetAttr \".dh\" 2;\n\tsetAttr \".dd\" 2;\n\
+    \tsetAttr \".dmt\" 0;\n\tsetAttr \".vmt\" 0;\n\
+    \tsetAttr \".opi\" 4;\n\tsetAttr \".dos\" 1;\n";
+
 #[test]
 fn maya_sequences_follow_animation_curves() {
     let dir = scratch("maya_animation");
@@ -730,15 +741,8 @@ fn maya_sequences_follow_animation_curves() {
     // a gradient-shaded fluid (no grids needed) moving along +X from frame 1 to frame 10
     std::fs::write(
         &ma,
-        "//Maya ASCII 2016 scene\n\
-         requires maya \"2016\";\n\
-         createNode transform -n \"puff\";\n\
-         createNode fluidShape -n \"puffShape\" -p \"puff\";\n\
-         \tsetAttr \".rw\" 8;\n\tsetAttr \".rh\" 8;\n\tsetAttr \".rd\" 8;\n\
-         \tsetAttr \".dw\" 2;\n\tsetAttr \".dh\" 2;\n\tsetAttr \".dd\" 2;\n\
-         \tsetAttr \".dmt\" 0;\n\tsetAttr \".vmt\" 0;\n\
-         \tsetAttr \".opi\" 4;\n\
-         \tsetAttr \".dos\" 1;\n\
+        format!(
+            "{PUFF_MA}\
          createNode animCurveTL -n \"puff_translateX\";\n\
          \tsetAttr -s 2 \".ktv[0:1]\"  1 -2 10 2;\n\
          connectAttr \"puff_translateX.o\" \"puff.tx\";\n\
@@ -746,7 +750,8 @@ fn maya_sequences_follow_animation_curves() {
          \tsetAttr \".t\" -type \"double3\" 0 0 12 ;\n\
          createNode camera -n \"camShape\" -p \"cam\";\n\
          select -ne :time1;\n\
-         \tsetAttr \".o\" 1;\n",
+         \tsetAttr \".o\" 1;\n"
+        ),
     )
     .unwrap();
     let render = |frame: Option<&str>, out: &Path| {
@@ -803,14 +808,7 @@ fn maya_light_links_leave_an_unlinked_fluid_dark() {
             ""
         };
         format!(
-            "//Maya ASCII 2016 scene\n\
-             requires maya \"2016\";\n\
-             createNode transform -n \"puff\";\n\
-             createNode fluidShape -n \"puffShape\" -p \"puff\";\n\
-             \tsetAttr \".rw\" 8;\n\tsetAttr \".rh\" 8;\n\tsetAttr \".rd\" 8;\n\
-             \tsetAttr \".dw\" 2;\n\tsetAttr \".dh\" 2;\n\tsetAttr \".dd\" 2;\n\
-             \tsetAttr \".dmt\" 0;\n\tsetAttr \".vmt\" 0;\n\
-             \tsetAttr \".opi\" 4;\n\tsetAttr \".dos\" 1;\n\
+            "{PUFF_MA}\
              createNode shadingEngine -n \"puffSG\";\n\
              connectAttr \"puffShape.iog\" \"puffSG.dsm\" -na;\n\
              createNode transform -n \"lamp\";\n\

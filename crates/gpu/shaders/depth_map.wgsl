@@ -65,18 +65,6 @@ fn in_view(v: DepthView, q: vec3<f32>) -> InView {
     return InView(uv, ndc.z, depth, texel, inside);
 }
 
-// The cube face (0 +X, 1 −X, 2 +Y, 3 −Y, 4 +Z, 5 −Z) offset d points into.
-fn cube_face(d: vec3<f32>) -> u32 {
-    let a = abs(d);
-    if a.x >= a.y && a.x >= a.z {
-        return select(1u, 0u, d.x > 0.0);
-    }
-    if a.y >= a.z {
-        return select(3u, 2u, d.y > 0.0);
-    }
-    return select(5u, 4u, d.z > 0.0);
-}
-
 // Tap t of n around the centre, in texels: a square grid of side `grid`, or the Poisson disk
 // (turned by `turn` radians), scaled by `radius`.
 fn tap(t: u32, taps: u32, grid: u32, radius: f32, turn: f32) -> vec2<f32> {

@@ -626,6 +626,7 @@ pub(crate) fn source(up: &Layout) -> String {
         );
     }
     s.push_str("        default: {\n            return DepthLight(DEPTH_SPOT, 0u, 1u, FILTER_HARD, TAPS_REGULAR, 0u);\n        }\n    }\n}\n");
+    s.push_str(crate::shaders::CUBE);
     s.push_str(include_str!("../shaders/depth_map.wgsl"));
     s
 }

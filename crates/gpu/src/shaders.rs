@@ -24,6 +24,8 @@ pub const VOLUME: &str = include_str!("../shaders/lib/volume.inc.wgsl");
 pub const RESAMPLE: &str = include_str!("../shaders/lib/resample.inc.wgsl");
 /// The volume pass (`march.wgsl`), after the scene block.
 pub const MARCH: &str = include_str!("../shaders/march.wgsl");
+/// A point light's cube faces (`cube_face`), read by the opacity maps and the depth maps.
+pub const CUBE: &str = include_str!("../shaders/lib/cube.inc.wgsl");
 /// Fourier opacity maps: records and lookups (`shadow.wgsl`).
 pub const SHADOW: &str = include_str!("../shaders/shadow.wgsl");
 /// The map build pass (`fom_build.wgsl`).

@@ -275,6 +275,7 @@ pub(crate) fn build_source(up: &Layout, o: &MapOptions) -> String {
         shaders::SAMPLE,
         &scene_block::constants(up),
         &glue,
+        shaders::CUBE,
         shaders::SHADOW,
         shaders::FOM_BUILD,
     ]
@@ -286,6 +287,7 @@ pub fn bake_source(o: &MapOptions) -> String {
     [
         shaders::prelude().as_str(),
         &constants(o),
+        shaders::CUBE,
         shaders::SHADOW,
         shaders::FOM_BAKE,
     ]

@@ -741,6 +741,25 @@ fn textured_in_smoke() -> Scene {
     smoke
 }
 
+/// A pillar standing in smoke on a floor, lit from the side by a spot (the cache's rays) and a
+/// sun (its sweep): a shadow shaft through the smoke.
+fn pillar_in_smoke(name: &str, grey: &nimbus_scene::mesh::Material) -> Scene {
+    let mut pillar = scene(name, LIGHTS_SHADOWED);
+    pillar.lights.push(nimbus_scene::light::Light {
+        kind: nimbus_scene::light::LightKind::Directional,
+        direction: glam::Vec3::new(-1.0, -0.3, -0.2).normalize(),
+        intensity: 0.6,
+        ..pillar.lights[0]
+    });
+    pillar.meshes.push(cube(
+        glam::Vec3::new(0.25, -0.6, -0.05),
+        glam::Vec3::new(0.35, 0.6, 0.05),
+        grey.clone(),
+    ));
+    pillar.meshes.push(floor(-0.6, 3.0, grey.clone()));
+    pillar
+}
+
 /// Meshes and fluids together, GPU against the reference without jitter: smoke over a floor it
 /// shadows, a box half inside the smoke (the march cut at its faces), a box inside fire, the
 /// camera inside the smoke looking at a wall. Each its own floor a few dB under its measure.
@@ -792,19 +811,7 @@ fn meshes_with_fluids_agree_with_the_reference() {
     cases.push(("textured meshes in smoke", textured_in_smoke(), 42.0));
     // a pillar in smoke, lit from the side by a spot (the cache's rays) and a sun (its sweep):
     // a shadow shaft through the smoke
-    let mut pillar = scene("pillar in smoke", LIGHTS_SHADOWED);
-    pillar.lights.push(nimbus_scene::light::Light {
-        kind: nimbus_scene::light::LightKind::Directional,
-        direction: glam::Vec3::new(-1.0, -0.3, -0.2).normalize(),
-        intensity: 0.6,
-        ..pillar.lights[0]
-    });
-    pillar.meshes.push(cube(
-        glam::Vec3::new(0.25, -0.6, -0.05),
-        glam::Vec3::new(0.35, 0.6, 0.05),
-        grey.clone(),
-    ));
-    pillar.meshes.push(floor(-0.6, 3.0, grey.clone()));
+    let pillar = pillar_in_smoke("pillar in smoke", &grey);
     cases.push(("pillar in smoke", pillar, 39.0));
     // and alone, where nothing but the surfaces (their maps, vertex colours, tint) can differ
     let mut textured = textured_in_smoke();
@@ -943,13 +950,8 @@ fn depth_aware_upsampling_leaves_no_halos() {
 /// Meshes shadow meshes (ray-traced, both renderers): a box standing on a floor under a spot
 /// light and a directional one, GPU against the reference; and a lit floor alone is lit the same
 /// everywhere (no shadow acne from the floor shadowing itself).
-#[test]
-fn meshes_shadow_meshes_alike_and_without_acne() {
-    let Some(gpu) = testing::device("meshes_shadow_meshes_alike_and_without_acne") else {
-        return;
-    };
-    use nimbus_scene::mesh::Material;
-    const LIGHTS: &str = r#"
+/// A spot and a sun over a box on a floor, and a little ambient light (the mesh shadow tests).
+const BOX_LIGHTS: &str = r#"
 [camera]
 eye = [1.6, 1.4, 2.2]
 target = [0.0, -0.3, 0.0]
@@ -968,12 +970,19 @@ intensity = 0.5
 type = "ambient"
 intensity = 0.1
 "#;
+
+#[test]
+fn meshes_shadow_meshes_alike_and_without_acne() {
+    let Some(gpu) = testing::device("meshes_shadow_meshes_alike_and_without_acne") else {
+        return;
+    };
+    use nimbus_scene::mesh::Material;
     let grey = Material {
         color: glam::Vec3::splat(0.7),
         diffuse: 1.0,
         ..Material::default()
     };
-    let mut boxed = scene("box on a floor", LIGHTS);
+    let mut boxed = scene("box on a floor", BOX_LIGHTS);
     boxed.meshes.push(floor(-0.5, 3.0, grey.clone()));
     boxed.meshes.push(cube(
         glam::Vec3::new(-0.2, -0.5, -0.2),
@@ -1017,11 +1026,11 @@ intensity = 0.1
     }
 
     // Maya's shadowColor: the shadow lets it through, on meshes and in smoke alike
-    let tinted = LIGHTS.replace(
+    let tinted = BOX_LIGHTS.replace(
         "intensity = 0.5\n",
         "intensity = 0.5\nshadow_color = [0.3, 0.15, 0.6]\n",
     );
-    assert_ne!(tinted, LIGHTS);
+    assert_ne!(tinted, BOX_LIGHTS);
     let mut coloured = scene("box with a coloured shadow", &tinted);
     coloured.meshes = boxed.meshes.clone();
     let sun = coloured
@@ -1064,7 +1073,7 @@ intensity = 0.1
 
     // the floor alone under the directional light: n·l is the same everywhere, so every floor
     // pixel has one value, on both renderers
-    let mut alone = scene("a lit floor", LIGHTS);
+    let mut alone = scene("a lit floor", BOX_LIGHTS);
     alone
         .lights
         .retain(|l| l.kind != nimbus_scene::light::LightKind::Spot);
@@ -1194,26 +1203,8 @@ fn depth_map_shadows_agree_with_the_reference() {
     };
     let mut cases: Vec<(&str, Scene, f64)> = Vec::new();
     // a box on a floor under a spot and a sun
-    let box_lights = r#"
-[camera]
-eye = [1.6, 1.4, 2.2]
-target = [0.0, -0.3, 0.0]
-[[light]]
-type = "spot"
-position = [-1.2, 1.8, 0.8]
-target = [0.0, -0.5, 0.0]
-cone_angle = 60.0
-penumbra_angle = 10.0
-intensity = 1.5
-[[light]]
-type = "directional"
-direction = [0.6, -1.0, -0.3]
-intensity = 0.5
-[[light]]
-type = "ambient"
-intensity = 0.1
-"#;
-    let mut boxed = scene("box on a floor", box_lights);
+    let box_lights = BOX_LIGHTS.replace("intensity = 3.0", "intensity = 1.5");
+    let mut boxed = scene("box on a floor", &box_lights);
     boxed.meshes.push(floor(-0.5, 3.0, grey.clone()));
     boxed.meshes.push(cube(
         glam::Vec3::new(-0.2, -0.5, -0.2),
@@ -1328,19 +1319,7 @@ intensity = 0.1
         with_depth_maps(smoke, map),
         38.0,
     ));
-    let mut pillar = scene("pillar in smoke, depth maps", LIGHTS_SHADOWED);
-    pillar.lights.push(nimbus_scene::light::Light {
-        kind: nimbus_scene::light::LightKind::Directional,
-        direction: glam::Vec3::new(-1.0, -0.3, -0.2).normalize(),
-        intensity: 0.6,
-        ..pillar.lights[0]
-    });
-    pillar.meshes.push(cube(
-        glam::Vec3::new(0.25, -0.6, -0.05),
-        glam::Vec3::new(0.35, 0.6, 0.05),
-        grey.clone(),
-    ));
-    pillar.meshes.push(floor(-0.6, 3.0, grey.clone()));
+    let pillar = pillar_in_smoke("pillar in smoke, depth maps", &grey);
     cases.push((
         "pillar in smoke, depth maps",
         with_depth_maps(pillar, map),

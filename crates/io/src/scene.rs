@@ -55,6 +55,21 @@ pub struct Overrides {
 /// scene with Maya's default shading, an automatically framed camera and the default key light.
 /// Self-shadowing is on, unlike Maya's default: a volume lit without it renders as a flat
 /// silhouette.
+impl Overrides {
+    /// Puts the size, samples and seed given into a scene file's `[render]`.
+    pub fn apply(&self, render: &mut nimbus_scene::scene::RenderSpec) {
+        if let Some(r) = self.resolution {
+            render.resolution = r;
+        }
+        if let Some(spp) = self.spp {
+            render.spp = spp;
+        }
+        if let Some(seed) = self.seed {
+            render.seed = seed;
+        }
+    }
+}
+
 fn grid_file_scene(path: &Path) -> Input {
     let mut container = ContainerSpec {
         name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
@@ -144,15 +159,7 @@ impl Input {
         match self {
             Input::Scene { file, path } => {
                 let mut file = file.clone();
-                if let Some(r) = overrides.resolution {
-                    file.render.resolution = r;
-                }
-                if let Some(spp) = overrides.spp {
-                    file.render.spp = spp;
-                }
-                if let Some(seed) = overrides.seed {
-                    file.render.seed = seed;
-                }
+                overrides.apply(&mut file.render);
                 if overrides.camera.is_some() {
                     return Err(SceneError::Invalid {
                         path: path.clone(),

@@ -189,15 +189,7 @@ impl Scene {
             Source::Built(doc, grids) => {
                 let path = Path::new(BUILT);
                 let mut file = SceneFile::parse(&doc.to_string(), path).map_err(scene_error)?;
-                if let Some(r) = overrides.resolution {
-                    file.render.resolution = r;
-                }
-                if let Some(spp) = overrides.spp {
-                    file.render.spp = spp;
-                }
-                if let Some(seed) = overrides.seed {
-                    file.render.seed = seed;
-                }
+                overrides.apply(&mut file.render);
                 file.resolve_frame(path, &MemoryLoader { grids }, frame.unwrap_or(1))
                     .map_err(resolve_error)
             }
