@@ -861,3 +861,65 @@ fn maya_light_links_leave_an_unlinked_fluid_dark() {
         "{text}"
     );
 }
+
+/// `nimbus render --stereo`: a pair of images, the same side by side, and a red-cyan anaglyph
+/// from them; the eyes see the scene from two places.
+#[test]
+fn stereo_renders_a_pair_side_by_side_and_as_an_anaglyph() {
+    let dir = scratch("stereo");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fire/scene.toml");
+    let render = |how: &str, out: &Path| {
+        let o = nimbus(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "40x30",
+            "--spp",
+            "1",
+            "--no-jitter",
+            "--renderer",
+            "reference",
+            "--stereo",
+            how,
+            "--interaxial",
+            "0.2",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    render("pair", &dir.join("eyes.exr"));
+    let left = nimbus_io::image::read(&dir.join("eyes_left.exr")).unwrap();
+    let right = nimbus_io::image::read(&dir.join("eyes_right.exr")).unwrap();
+    assert_eq!((left.width, left.height), (40, 30));
+    let d = left.difference(&right).unwrap();
+    assert!(d.max_abs > 0.01, "the eyes see the same image");
+    render("side-by-side", &dir.join("both.exr"));
+    let both = nimbus_io::image::read(&dir.join("both.exr")).unwrap();
+    assert_eq!((both.width, both.height), (80, 30));
+    for y in 0..30 {
+        for x in 0..40 {
+            assert_eq!(both.pixels[y * 80 + x], left.pixels[y * 40 + x]);
+            assert_eq!(both.pixels[y * 80 + 40 + x], right.pixels[y * 40 + x]);
+        }
+    }
+    render("anaglyph", &dir.join("red-cyan.exr"));
+    let red_cyan = nimbus_io::image::read(&dir.join("red-cyan.exr")).unwrap();
+    for (i, p) in red_cyan.pixels.iter().enumerate() {
+        assert_eq!(
+            [p[0], p[1], p[2]],
+            [left.pixels[i][0], right.pixels[i][1], right.pixels[i][2]]
+        );
+    }
+    // a zero-parallax distance behind the camera is refused
+    let o = nimbus(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.join("bad.exr").to_str().unwrap(),
+        "--stereo",
+        "pair",
+        "--zero-parallax=-1",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("--zero-parallax"));
+}

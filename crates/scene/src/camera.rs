@@ -173,6 +173,77 @@ impl Camera {
     }
 }
 
+/// How a stereo pair's eyes look (Maya's stereoRigCamera `stereo`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StereoMode {
+    /// Parallel eyes whose film is offset so that their frusta meet at the zero-parallax
+    /// distance: no vertical parallax (Maya's Off-Axis, the default).
+    #[default]
+    OffAxis,
+    /// Eyes turned in to meet at the zero-parallax distance ("toe-in").
+    Converged,
+    /// Parallel eyes, no offset: zero parallax at infinity.
+    Parallel,
+}
+
+/// A stereo pair around a camera: Maya's `interaxialSeparation` (world units between the eyes)
+/// and `zeroParallax` (the distance in front of the camera where the eyes agree).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stereo {
+    /// How the eyes look.
+    pub mode: StereoMode,
+    /// The distance between the eyes, world units.
+    pub interaxial: f64,
+    /// Where the eyes' images agree (zero parallax), world units in front of the camera.
+    pub zero_parallax: f64,
+}
+
+/// One eye of a stereo pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Eye {
+    /// Half the interaxial to the camera's left (−X).
+    Left,
+    /// Half the interaxial to its right (+X).
+    Right,
+}
+
+impl Camera {
+    /// The camera of `eye` of a stereo pair: moved half the interaxial along the camera's X,
+    /// and for off-axis its film offset by (interaxial/2)·focal/zero_parallax toward the
+    /// centre (Maya's rig: the frusta meet at the zero-parallax plane), for converged turned
+    /// by atan((interaxial/2)/zero_parallax) toward it, for parallel left as it is. An
+    /// orthographic camera's eyes are only moved (parallel).
+    pub fn eye(&self, stereo: &Stereo, eye: Eye) -> Camera {
+        let side = match eye {
+            Eye::Left => -1.0,
+            Eye::Right => 1.0,
+        };
+        let half = 0.5 * stereo.interaxial;
+        let mut c = self.clone();
+        let shift = DMat4::from_translation(DVec3::new(side * half, 0.0, 0.0));
+        c.world_from_view = self.world_from_view * shift;
+        if self.orthographic || stereo.zero_parallax <= 0.0 {
+            return c;
+        }
+        match stereo.mode {
+            StereoMode::Parallel => {}
+            StereoMode::OffAxis => {
+                // the film shifts toward the centre: a point on the axis at the zero-parallax
+                // distance lands where it lands for the centre camera
+                let offset_mm = -side * half * self.focal_length / stereo.zero_parallax;
+                c.horizontal_film_offset += offset_mm / MM_PER_INCH;
+            }
+            StereoMode::Converged => {
+                let angle = (half / stereo.zero_parallax).atan();
+                // the left eye turns right (toward +X), the right eye left
+                c.world_from_view = c.world_from_view * DMat4::from_rotation_y(side * angle);
+            }
+        }
+        c
+    }
+}
+
 /// Generates the primary rays of one image: the inverse view-projection, as the GPU does it.
 #[derive(Clone, Copy, Debug)]
 pub struct RayGenerator {
@@ -220,6 +291,81 @@ impl RayGenerator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stereo_eyes_agree_at_the_zero_parallax_distance() {
+        let centre = Camera {
+            world_from_view: look_at(
+                DVec3::new(1.0, 2.0, 9.0),
+                DVec3::new(0.0, 0.5, 0.0),
+                DVec3::Y,
+            ),
+            ..Camera::default()
+        };
+        let aspect = 4.0 / 3.0;
+        let stereo = Stereo {
+            mode: StereoMode::OffAxis,
+            interaxial: 0.4,
+            zero_parallax: 6.0,
+        };
+        let (left, right) = (
+            centre.eye(&stereo, Eye::Left),
+            centre.eye(&stereo, Eye::Right),
+        );
+        // the eyes stand the interaxial apart along the camera's X
+        let x_axis = centre.world_from_view.x_axis.truncate();
+        assert!((right.position() - left.position() - 0.4 * x_axis).length() < 1e-12);
+        // the off-axis formula: each eye's ray through p meets the plane z = −ZP (centre view
+        // space) inside the centre camera's window there, which both eyes share
+        let (fw, fh) = centre.fitted_film(aspect);
+        let w = 0.5 * fw * MM_PER_INCH / centre.focal_length * stereo.zero_parallax;
+        let h = 0.5 * fh * MM_PER_INCH / centre.focal_length * stereo.zero_parallax;
+        let view_from_world = centre.world_from_view.inverse();
+        for p in [
+            DVec3::new(0.3, 0.2, -1.0),
+            DVec3::new(-1.0, 0.5, 2.0),
+            DVec3::new(2.0, -1.0, -5.0),
+        ] {
+            let q = view_from_world.transform_point3(p);
+            for (cam, ex) in [(&left, -0.2), (&right, 0.2)] {
+                let t = stereo.zero_parallax / -q.z;
+                let x = ex + (q.x - ex) * t;
+                let y = q.y * t;
+                let ndc = cam.project(aspect, p).unwrap();
+                assert!((ndc.x - x / w).abs() < 1e-9, "{p}: {} vs {}", ndc.x, x / w);
+                assert!((ndc.y - y / h).abs() < 1e-9);
+            }
+        }
+        // zero parallax on the zero-parallax plane, behind it positive, in front negative
+        let at = |d: f64, x: f64| {
+            centre
+                .world_from_view
+                .transform_point3(DVec3::new(x, 0.3, -d))
+        };
+        let parallax =
+            |p: DVec3| right.project(aspect, p).unwrap().x - left.project(aspect, p).unwrap().x;
+        for x in [-1.0, 0.0, 1.5] {
+            assert!(parallax(at(6.0, x)).abs() < 1e-12);
+            assert!(parallax(at(12.0, x)) > 0.01 && parallax(at(3.0, x)) < -0.01);
+        }
+        // converged eyes meet on the axis at the zero-parallax distance; parallel ones at infinity
+        let toe = Stereo {
+            mode: StereoMode::Converged,
+            ..stereo
+        };
+        let (l, r) = (centre.eye(&toe, Eye::Left), centre.eye(&toe, Eye::Right));
+        let p = at(6.0, 0.0) - centre.world_from_view.y_axis.truncate() * 0.3;
+        assert!(l.project(aspect, p).unwrap().x.abs() < 1e-9);
+        assert!(r.project(aspect, p).unwrap().x.abs() < 1e-9);
+        let flat = Stereo {
+            mode: StereoMode::Parallel,
+            ..stereo
+        };
+        let (l, r) = (centre.eye(&flat, Eye::Left), centre.eye(&flat, Eye::Right));
+        let far = at(1e9, 0.5);
+        let d = r.project(aspect, far).unwrap().x - l.project(aspect, far).unwrap().x;
+        assert!(d.abs() < 1e-6, "{d}");
+    }
 
     fn close(a: DVec3, b: DVec3) -> bool {
         (a - b).abs().max_element() < 1e-9

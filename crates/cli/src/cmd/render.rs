@@ -6,6 +6,7 @@ use anyhow::{Context, Result, bail};
 use nimbus_io::scene::{FileLoader, Overrides};
 use nimbus_reference::{Options, PixelFilter, ShadowRays};
 use nimbus_render::{Engine, RenderOptions, Session, settings_toml};
+use nimbus_scene::camera::{Eye, Stereo};
 use nimbus_scene::frames::{FrameRange, has_frame_pattern, substitute_frame};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -52,6 +53,28 @@ impl From<Upsampling> for nimbus_gpu::frame::Upsampling {
 }
 
 /// Reconstruction filter of the reference.
+/// How a stereo render is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StereoOutput {
+    /// Two images: the output name with `_left` and `_right` before its extension.
+    Pair,
+    /// One image twice as wide: the left eye, then the right.
+    SideBySide,
+    /// One red-cyan anaglyph: red from the left eye, green and blue from the right.
+    Anaglyph,
+}
+
+/// How the stereo eyes look (Maya's stereo rig modes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StereoMode {
+    /// Parallel eyes, film offset to meet at the zero-parallax distance (Maya's default).
+    OffAxis,
+    /// Eyes turned in to meet there.
+    Converged,
+    /// Parallel eyes: zero parallax at infinity.
+    Parallel,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Filter {
     /// Uniform over the pixel.
@@ -117,6 +140,21 @@ pub struct Args {
     /// scene's render camera.
     #[arg(long)]
     camera: Option<String>,
+    /// Render a stereo pair around the camera, written as two images, side by side or as an
+    /// anaglyph.
+    #[arg(long, value_enum)]
+    stereo: Option<StereoOutput>,
+    /// Stereo: how the eyes look.
+    #[arg(long, value_enum, default_value_t = StereoMode::OffAxis)]
+    stereo_mode: StereoMode,
+    /// Stereo: the distance between the eyes, world units (default: the zero-parallax
+    /// distance / 30).
+    #[arg(long)]
+    interaxial: Option<f64>,
+    /// Stereo: where the eyes agree, world units in front of the camera (default: the
+    /// distance to the middle of the scene's bounds along the view).
+    #[arg(long)]
+    zero_parallax: Option<f64>,
     /// Print the effective settings as TOML.
     #[arg(short, long)]
     verbose: bool,
@@ -226,49 +264,51 @@ pub fn run(args: Args) -> Result<()> {
                 bar.suspend(|| eprintln!("warning: {warning}"));
             }
         }
-        let spp = scene.render.spp.max(1);
         let start = Instant::now();
         let on = |e: &dyn std::fmt::Display| match engine.gpu() {
             Some(gpu) => format!("frame {frame} on {}: {e}", gpu.info.name),
             None => format!("frame {frame}: {e}"),
         };
-        let mut session =
-            Session::new(&engine, scene, &options).map_err(|e| anyhow::anyhow!(on(&e)))?;
-        if let Some(notice) = session.notice() {
-            bar.suspend(|| eprintln!("notice: {notice}"));
+        // one image, or a stereo pair's two (each eye its own session)
+        let cameras = match args.stereo {
+            None => vec![scene.camera.clone()],
+            Some(_) => {
+                let stereo = stereo_rig(&args, &scene)?;
+                [Eye::Left, Eye::Right]
+                    .map(|e| scene.camera.eye(&stereo, e))
+                    .to_vec()
+            }
+        };
+        let mut images = Vec::new();
+        let mut last = None;
+        for camera in cameras {
+            let mut scene = scene.clone();
+            scene.camera = camera;
+            let (image, session) = render_frame(
+                &engine,
+                scene,
+                &options,
+                sequence,
+                args.verbose,
+                &bar,
+                &on,
+                start,
+            )?;
+            images.push(image);
+            last = Some(session);
         }
-        let prepared = start.elapsed().as_secs_f64();
-        // a single reference frame shows its rows on a terminal
-        let rows = (!sequence && session.renderer() == nimbus_render::Renderer::Reference)
-            .then(|| progress_bar(u64::from(session.scene().render.height), "rows"));
-        session
-            .add_samples(spp, &|done| {
-                if let Some(rows) = &rows {
-                    rows.set_position(u64::from(done));
-                }
-            })
-            .map_err(|e| anyhow::anyhow!(on(&e)))?;
-        if let Some(rows) = rows {
-            rows.finish_and_clear();
-        }
-        let image = session.image().map_err(|e| anyhow::anyhow!(on(&e)))?;
+        let session = last.context("no image rendered")?;
         let seconds = start.elapsed().as_secs_f64();
-        if let (true, Some(t)) = (args.verbose, session.gpu_timings()) {
-            bar.suspend(|| {
-                eprintln!(
-                    "gpu: prepare {prepared:.2} s ({t}), {spp} frame(s) {:.2} s",
-                    seconds - prepared
-                )
-            });
-        }
         let scene = session.scene();
         let renderer = session.renderer();
         let settings = settings_toml(scene, &options, renderer);
         if args.verbose {
             bar.suspend(|| print!("{settings}"));
         }
-        nimbus_io::image::write(&out, &image, scene.render.background, Some(&settings))
-            .with_context(|| format!("writing {}", out.display()))?;
+        for (path, image) in stereo_outputs(&out, args.stereo, images)? {
+            nimbus_io::image::write(&path, &image, scene.render.background, Some(&settings))
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
         let r = &scene.render;
         bar.suspend(|| {
             eprintln!(
@@ -288,6 +328,134 @@ pub fn run(args: Args) -> Result<()> {
     }
     bar.finish_and_clear();
     Ok(())
+}
+
+/// Renders one image of `scene` in a session: its samples, the GPU timings where `verbose`.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the frame loop's state, passed through"
+)]
+fn render_frame<'e>(
+    engine: &'e Engine,
+    scene: nimbus_scene::scene::Scene,
+    options: &RenderOptions,
+    sequence: bool,
+    verbose: bool,
+    bar: &indicatif::ProgressBar,
+    on: &dyn Fn(&dyn std::fmt::Display) -> String,
+    start: Instant,
+) -> Result<(nimbus_scene::image::Image, Session<'e>)> {
+    let spp = scene.render.spp.max(1);
+    let mut session = Session::new(engine, scene, options).map_err(|e| anyhow::anyhow!(on(&e)))?;
+    if let Some(notice) = session.notice() {
+        bar.suspend(|| eprintln!("notice: {notice}"));
+    }
+    let prepared = start.elapsed().as_secs_f64();
+    // a single reference frame shows its rows on a terminal
+    let rows = (!sequence && session.renderer() == nimbus_render::Renderer::Reference)
+        .then(|| progress_bar(u64::from(session.scene().render.height), "rows"));
+    session
+        .add_samples(spp, &|done| {
+            if let Some(rows) = &rows {
+                rows.set_position(u64::from(done));
+            }
+        })
+        .map_err(|e| anyhow::anyhow!(on(&e)))?;
+    if let Some(rows) = rows {
+        rows.finish_and_clear();
+    }
+    let image = session.image().map_err(|e| anyhow::anyhow!(on(&e)))?;
+    if let (true, Some(t)) = (verbose, session.gpu_timings()) {
+        let seconds = start.elapsed().as_secs_f64();
+        bar.suspend(|| {
+            eprintln!(
+                "gpu: prepare {prepared:.2} s ({t}), {spp} frame(s) {:.2} s",
+                seconds - prepared
+            )
+        });
+    }
+    Ok((image, session))
+}
+
+/// The stereo rig the flags ask for around `scene`'s camera: the zero-parallax distance given or
+/// the middle of the scene's bounds along the view, the interaxial given or 1/30 of it.
+fn stereo_rig(args: &Args, scene: &nimbus_scene::scene::Scene) -> Result<Stereo> {
+    let camera = &scene.camera;
+    let zero_parallax = match args.zero_parallax {
+        Some(d) => d,
+        None => nimbus_scene::scene::world_bounds(&scene.containers, &scene.meshes)
+            .map(|(lo, hi)| {
+                let forward = camera.world_from_view.transform_vector3(glam::DVec3::NEG_Z);
+                (0.5 * (lo + hi) - camera.position()).dot(forward.normalize())
+            })
+            .filter(|d| *d > 0.0)
+            .unwrap_or(10.0),
+    };
+    let interaxial = args.interaxial.unwrap_or(zero_parallax / 30.0);
+    if !(zero_parallax.is_finite() && zero_parallax > 0.0) {
+        bail!("--zero-parallax {zero_parallax} must be a distance in front of the camera (> 0)");
+    }
+    if !(interaxial.is_finite() && interaxial >= 0.0) {
+        bail!("--interaxial {interaxial} must be finite and not negative");
+    }
+    Ok(Stereo {
+        mode: match args.stereo_mode {
+            StereoMode::OffAxis => nimbus_scene::camera::StereoMode::OffAxis,
+            StereoMode::Converged => nimbus_scene::camera::StereoMode::Converged,
+            StereoMode::Parallel => nimbus_scene::camera::StereoMode::Parallel,
+        },
+        interaxial,
+        zero_parallax,
+    })
+}
+
+/// What is written for `images` (one, or a stereo pair's left and right): the files and their
+/// images.
+fn stereo_outputs(
+    out: &Path,
+    stereo: Option<StereoOutput>,
+    mut images: Vec<nimbus_scene::image::Image>,
+) -> Result<Vec<(PathBuf, nimbus_scene::image::Image)>> {
+    let (Some(how), 2) = (stereo, images.len()) else {
+        let image = images.pop().context("no image rendered")?;
+        return Ok(vec![(out.to_owned(), image)]);
+    };
+    let right = images.pop().context("no right eye")?;
+    let left = images.pop().context("no left eye")?;
+    Ok(match how {
+        StereoOutput::Pair => {
+            let named = |eye: &str| {
+                let stem = out.file_stem().unwrap_or_default().to_string_lossy();
+                let ext = out.extension().unwrap_or_default().to_string_lossy();
+                out.with_file_name(format!("{stem}_{eye}.{ext}"))
+            };
+            vec![(named("left"), left), (named("right"), right)]
+        }
+        StereoOutput::SideBySide => {
+            let (w, h) = (left.width as usize, left.height as usize);
+            let mut pixels = Vec::with_capacity(2 * w * h);
+            for y in 0..h {
+                pixels.extend_from_slice(&left.pixels[y * w..(y + 1) * w]);
+                pixels.extend_from_slice(&right.pixels[y * w..(y + 1) * w]);
+            }
+            let image = nimbus_scene::image::Image {
+                width: 2 * left.width,
+                height: left.height,
+                pixels,
+            };
+            vec![(out.to_owned(), image)]
+        }
+        StereoOutput::Anaglyph => {
+            let pixels = left
+                .pixels
+                .iter()
+                .zip(&right.pixels)
+                .map(|(l, r)| [l[0], r[1], r[2], l[3].max(r[3])])
+                .collect();
+            let image = nimbus_scene::image::Image { pixels, ..left };
+            vec![(out.to_owned(), image)]
+        }
+    })
 }
 
 fn default_output(input: &Path, sequence: bool) -> Result<PathBuf> {
