@@ -237,7 +237,7 @@ impl Camera {
             StereoMode::Converged => {
                 let angle = (half / stereo.zero_parallax).atan();
                 // the left eye turns right (toward +X), the right eye left
-                c.world_from_view = c.world_from_view * DMat4::from_rotation_y(side * angle);
+                c.world_from_view *= DMat4::from_rotation_y(side * angle);
             }
         }
         c
