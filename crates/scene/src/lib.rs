@@ -10,6 +10,7 @@ pub mod image;
 pub mod light;
 pub mod mesh;
 pub mod mesh_generate;
+pub mod navigate;
 pub mod noise;
 pub mod occupancy;
 pub mod params;
