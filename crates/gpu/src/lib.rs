@@ -25,6 +25,7 @@ pub mod plan;
 pub mod scene_block;
 pub mod shaders;
 pub mod shadow;
+pub mod splat;
 mod surfaces;
 pub mod testing;
 mod upsample;

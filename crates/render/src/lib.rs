@@ -5,6 +5,7 @@
 //! the image so far, swap in an edited scene.
 
 mod settings;
+pub mod splat;
 
 pub use settings::settings_toml;
 

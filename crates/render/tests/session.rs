@@ -361,3 +361,62 @@ fn a_mesh_over_the_gpus_buffer_limit_falls_back_naming_its_triangles() {
         "{notice}"
     );
 }
+
+/// The splat preview (a billboard a voxel, unshadowed): an emission-only fire looks as the
+/// march draws it, a lit smoke covers what the march covers (brighter: nothing shadows it), and
+/// it draws in a fraction of the march's time.
+#[test]
+fn the_splat_preview_looks_like_the_march() {
+    let engine = match Engine::new(Renderer::Gpu) {
+        Ok((engine, _)) => engine,
+        Err(_) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but there is no GPU adapter")
+        }
+        Err(_) => {
+            eprintln!("NO GPU ADAPTER: skipped the splat preview test");
+            return;
+        }
+    };
+    let gpu = engine.gpu().unwrap();
+    let example = |name: &str| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name)
+            .join("scene.toml");
+        let mut file = SceneFile::read(&path).unwrap();
+        file.render.resolution = [160, 120];
+        file.render.spp = 1;
+        let mut scene = file.resolve(&path, &NoFiles).unwrap();
+        scene.render.jitter = false;
+        scene
+    };
+    let options = RenderOptions {
+        renderer: Renderer::Gpu,
+        ..Default::default()
+    };
+    // the fire: emission only where it is bright
+    let mut fire = example("fire");
+    fire.lights.clear();
+    for c in &mut fire.containers {
+        c.shading.self_shadowing = false;
+    }
+    let marched = render(&engine, &fire, &options).unwrap().image;
+    let splatted = nimbus_render::splat::preview(gpu, &fire).unwrap();
+    let d = splatted.difference(&marched).unwrap();
+    eprintln!("fire, splats vs the march: PSNR {:.2} dB", d.psnr);
+    assert!(d.psnr > 29.0, "{:.2} dB", d.psnr);
+    // the smoke: the same coverage
+    let smoke = example("s1-smoke");
+    let marched = render(&engine, &smoke, &options).unwrap().image;
+    let splatted = nimbus_render::splat::preview(gpu, &smoke).unwrap();
+    let coverage = |i: &nimbus_scene::image::Image| {
+        i.pixels.iter().map(|p| f64::from(p[3])).sum::<f64>() / i.pixels.len() as f64
+    };
+    let (a, b) = (coverage(&splatted), coverage(&marched));
+    eprintln!("smoke coverage: splats {a:.4}, march {b:.4}");
+    assert!(b > 0.05 && (a - b).abs() < 0.05 * b, "{a} vs {b}");
+    assert!(
+        nimbus_render::splat::splats(&smoke).len() > 1000,
+        "the smoke made few splats"
+    );
+}

@@ -140,6 +140,10 @@ pub struct Args {
     /// scene's render camera.
     #[arg(long)]
     camera: Option<String>,
+    /// The splat preview instead of the march: each voxel a camera-facing billboard shaded
+    /// from the ramps, unshadowed (the GPU; a quick look at a huge grid).
+    #[arg(long, conflicts_with = "stereo")]
+    splat: bool,
     /// Render a stereo pair around the camera, written as two images, side by side or as an
     /// anaglyph.
     #[arg(long, value_enum)]
@@ -279,6 +283,26 @@ pub fn run(args: Args) -> Result<()> {
                     .to_vec()
             }
         };
+        if args.splat {
+            let gpu = engine
+                .gpu()
+                .context("--splat draws on the GPU, and there is no adapter")?;
+            let image =
+                nimbus_render::splat::preview(gpu, &scene).map_err(|e| anyhow::anyhow!(on(&e)))?;
+            nimbus_io::image::write(&out, &image, scene.render.background, None)
+                .with_context(|| format!("writing {}", out.display()))?;
+            bar.suspend(|| {
+                eprintln!(
+                    "{}: splat preview {}x{} in {:.2} s",
+                    out.display(),
+                    scene.render.width,
+                    scene.render.height,
+                    start.elapsed().as_secs_f64()
+                )
+            });
+            bar.inc(1);
+            continue;
+        }
         let mut images = Vec::new();
         let mut last = None;
         for camera in cameras {
