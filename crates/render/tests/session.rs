@@ -163,21 +163,24 @@ position = [0.6, 0.8, 0.4]
         .unwrap()
 }
 
-#[test]
-fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
-    let engine = match Engine::new(Renderer::Gpu) {
-        Ok((engine, _)) => engine,
+/// The GPU engine, or None with a loud note where there is no adapter (a failure with CI set).
+fn gpu_engine(test: &str) -> Option<Engine> {
+    match Engine::new(Renderer::Gpu) {
+        Ok((engine, _)) => Some(engine),
         Err(_) if std::env::var_os("CI").is_some() => {
             panic!("CI is set but there is no GPU adapter")
         }
         Err(_) => {
-            use std::io::Write as _;
-            let _ = writeln!(
-                std::io::stderr(),
-                "NO GPU ADAPTER: skipped the GPU edit test"
-            );
-            return;
+            eprintln!("NO GPU ADAPTER: skipped {test}");
+            None
         }
+    }
+}
+
+#[test]
+fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
+    let Some(engine) = gpu_engine("the GPU edit test") else {
+        return;
     };
     let gpu = engine.gpu().unwrap();
     let options = RenderOptions::default();
@@ -367,15 +370,8 @@ fn a_mesh_over_the_gpus_buffer_limit_falls_back_naming_its_triangles() {
 /// it draws in a fraction of the march's time.
 #[test]
 fn the_splat_preview_looks_like_the_march() {
-    let engine = match Engine::new(Renderer::Gpu) {
-        Ok((engine, _)) => engine,
-        Err(_) if std::env::var_os("CI").is_some() => {
-            panic!("CI is set but there is no GPU adapter")
-        }
-        Err(_) => {
-            eprintln!("NO GPU ADAPTER: skipped the splat preview test");
-            return;
-        }
+    let Some(engine) = gpu_engine("the splat preview test") else {
+        return;
     };
     let gpu = engine.gpu().unwrap();
     let example = |name: &str| {
