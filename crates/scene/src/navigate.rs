@@ -272,3 +272,57 @@ mod tests {
         assert!(a.abs_diff_eq(b, 1e-9), "{a} vs {b}");
     }
 }
+
+#[cfg(test)]
+mod save_tests {
+    use crate::scene::{NoFiles, SceneFile};
+    use std::path::Path;
+
+    /// A viewer's Save: every example, edited as the panel and the camera edit it, written as TOML
+    /// and read back, resolves to the same scene.
+    #[test]
+    fn an_edited_scene_saves_and_reads_back_the_same() {
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(&examples).unwrap() {
+            let path = entry.unwrap().path().join("scene.toml");
+            if !path.exists() {
+                continue;
+            }
+            let mut file = SceneFile::read(&path).unwrap();
+            // examples with mesh files read them; those without resolve with no loader
+            let has_files = !file.meshes.iter().all(|m| m.file.is_none());
+            // edits: a ramp point moved and one added, a bias, a light's colour, the camera
+            if let Some(c) = file.containers.first_mut() {
+                let mut points = Vec::from(c.shading.color.clone());
+                points[0].position = 0.05;
+                let mut extra = points[0].clone();
+                extra.position = 0.9;
+                points.push(extra);
+                c.shading.color = crate::ramp::Ramp::new(points);
+                c.shading.opacity_input_bias = 0.25;
+            }
+            if let Some(l) = file.lights.first_mut() {
+                l.color = [0.9, 0.8, 0.7];
+            }
+            file.camera.eye = Some([1.0, 2.0, 3.0]);
+            file.camera.target = Some([0.0, 0.1, 0.0]);
+            let text = file.to_toml().unwrap();
+            let back = SceneFile::parse(&text, &path).unwrap();
+            assert_eq!(back, file, "{}", path.display());
+            if !has_files {
+                let (a, b) = (
+                    file.resolve(&path, &NoFiles).unwrap(),
+                    back.resolve(&path, &NoFiles).unwrap(),
+                );
+                assert_eq!(a.camera, b.camera);
+                assert_eq!(a.lights, b.lights);
+                for (x, y) in a.containers.iter().zip(&b.containers) {
+                    assert_eq!(x.shading, y.shading);
+                }
+            }
+            seen += 1;
+        }
+        assert!(seen >= 8, "{seen} examples");
+    }
+}

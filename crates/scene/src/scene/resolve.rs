@@ -21,6 +21,12 @@ impl SceneFile {
         Self::parse(&text, path)
     }
 
+    /// The scene file as TOML text that parses back to this one (a viewer's `Save`): every
+    /// key written, defaults included.
+    pub fn to_toml(&self) -> Result<String, String> {
+        toml::to_string(self).map_err(|e| format!("the scene does not write as TOML: {e}"))
+    }
+
     /// Builds the scene at frame 1 (see [`SceneFile::resolve_frame`]).
     pub fn resolve(&self, path: &Path, loader: &dyn SourceLoader) -> Result<Scene, SceneError> {
         self.resolve_frame(path, loader, 1)
