@@ -296,7 +296,7 @@ mod save_tests {
             if let Some(c) = file.containers.first_mut() {
                 let mut points = Vec::from(c.shading.color.clone());
                 points[0].position = 0.05;
-                let mut extra = points[0].clone();
+                let mut extra = points[0];
                 extra.position = 0.9;
                 points.push(extra);
                 c.shading.color = crate::ramp::Ramp::new(points);
