@@ -57,12 +57,16 @@ fn linear_depth(v: DepthView, z: f32) -> f32 {
 
 fn in_view(v: DepthView, q: vec3<f32>) -> InView {
     let c = v.clip_from_world * vec4<f32>(q, 1.0);
-    let ndc = c.xyz / c.w;
-    let inside = c.w > 0.0 && all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * v.map.x;
-    let depth = linear_depth(v, ndc.z);
+    // behind the light (w ≤ 0) nothing is finite: every value below is made finite, so that a
+    // lane that will not use them still fetches in bounds (lavapipe runs both sides of a branch)
+    let w = select(1.0, c.w, c.w > 1e-30);
+    let ndc = c.xyz / w;
+    let inside = c.w > 1e-30 && all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
+    let uv = select(vec2<f32>(0.0), vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * v.map.x, inside);
+    let z = select(0.0, ndc.z, inside);
+    let depth = linear_depth(v, z);
     let texel = v.map.w * select(depth, 1.0, v.bias.y > 0.5);
-    return InView(uv, ndc.z, depth, texel, inside);
+    return InView(uv, z, depth, texel, inside);
 }
 
 // Tap t of n around the centre, in texels: a square grid of side `grid`, or the Poisson disk
