@@ -286,7 +286,12 @@ pub fn run(args: Args) -> Result<()> {
         if args.splat {
             let gpu = engine
                 .gpu()
-                .context("--splat draws on the GPU, and there is no adapter")?;
+                .context("--splat draws on the GPU: there is no adapter, or --renderer reference asked for the CPU")?;
+            if frame == frames.first && !scene.meshes.is_empty() {
+                bar.suspend(|| {
+                    eprintln!("notice: the splat preview draws the fluids, not the meshes")
+                });
+            }
             let image =
                 nimbus_render::splat::preview(gpu, &scene).map_err(|e| anyhow::anyhow!(on(&e)))?;
             nimbus_io::image::write(&out, &image, scene.render.background, None)
