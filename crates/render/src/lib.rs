@@ -4,6 +4,7 @@
 //! ends, a one-shot [`render`], and a progressive [`Session`]: prepare a scene, add samples, read
 //! the image so far, swap in an edited scene.
 
+pub mod interactive;
 mod settings;
 pub mod splat;
 
