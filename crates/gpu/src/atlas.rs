@@ -270,7 +270,7 @@ impl Uploaded {
         })
     }
 
-    /// The bind group entries of the surfaces' buffers and depth maps (none without meshes).
+    /// The bind group entries of the surfaces' buffers (none without meshes).
     pub fn surface_entries(&self) -> impl Iterator<Item = wgpu::BindGroupEntry<'_>> {
         crate::surfaces::BINDINGS
             .into_iter()
@@ -279,7 +279,11 @@ impl Uploaded {
                 binding,
                 resource: buffer.as_entire_binding(),
             })
-            .chain(self.depth_maps.iter().flat_map(|m| m.entries()))
+    }
+
+    /// The bind group entries of the depth maps (none without depth-map lights): the march's.
+    pub fn depth_entries(&self) -> impl Iterator<Item = wgpu::BindGroupEntry<'_>> {
+        self.depth_maps.iter().flat_map(|m| m.entries())
     }
 
     /// Takes the values of `scene` (laid out as `layout`), an edit of the scene this was uploaded

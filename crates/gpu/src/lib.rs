@@ -15,6 +15,7 @@ pub mod atlas;
 pub mod bindings;
 pub mod cache_rules;
 mod depth_maps;
+mod depth_views;
 pub mod device;
 pub mod error;
 pub mod frame;

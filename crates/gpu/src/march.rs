@@ -179,7 +179,8 @@ impl MarchPass {
                 storage_entry(bindings::ACCUMULATION, false),
             ]
             .into_iter()
-            .chain(crate::surfaces::layout_entries(&up.layout)),
+            .chain(crate::surfaces::layout_entries(&up.layout))
+            .chain(crate::depth_maps::layout_entries(&up.layout)),
         );
         let compile = std::time::Instant::now();
         let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);
@@ -237,7 +238,8 @@ impl MarchPass {
                 },
             ]
             .into_iter()
-            .chain(up.surface_entries()),
+            .chain(up.surface_entries())
+            .chain(up.depth_entries()),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("march"),

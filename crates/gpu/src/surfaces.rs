@@ -309,7 +309,6 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     let mut s = String::from(SURFACE_HIT);
     if !has_meshes {
         s.push_str("const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {\n    return false;\n}\n");
-        s.push_str(&crate::depth_maps::source(up));
         return s;
     }
     s.push_str("const SURFACES: bool = true;\n");
@@ -329,12 +328,12 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     // every mesh casts shadows (the usual case): shadow rays test every triangle unasked
     let _ = writeln!(s, "const ALL_CAST: bool = {};", up.all_cast);
     s.push_str(include_str!("../shaders/surface.wgsl"));
-    s.push_str(&crate::depth_maps::source(up));
     s
 }
 
 /// The WGSL the march reads surfaces with: [`trace_source`], then without meshes a shading
-/// that is never asked; with them shaders/surface_shading.wgsl (`trace_scene`) and
+/// that is never asked; with them the depth maps' lookups (crate::depth_maps; only the march's
+/// surfaces read them), shaders/surface_shading.wgsl (`trace_scene`) and
 /// `surface_radiance`, the lights of docs/shading.md §surfaces, each blocked by the meshes and
 /// dimmed by the fluids that cast shadows from it.
 pub(crate) fn source(up: &Layout) -> String {
@@ -343,6 +342,7 @@ pub(crate) fn source(up: &Layout) -> String {
         s.push_str("fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max, false);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n");
         return s;
     }
+    s.push_str(&crate::depth_maps::source(up));
     // the lights whose shadows meshes cast by ray, numbered for trace_scene's shadow rays (the
     // others' come from their depth maps)
     let depth_light = |j: usize| up.depth_lights.iter().position(|d| d.light == j);
@@ -449,15 +449,13 @@ pub(crate) fn source(up: &Layout) -> String {
     s
 }
 
-/// The layout entries of the surface buffers and depth maps a pass reads (none without meshes;
-/// they mirror `Uploaded::surface_entries`).
+/// The layout entries of the surface buffers a pass reads (none without meshes; they mirror
+/// `Uploaded::surface_entries`).
 pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
     if !up.has_meshes {
         return Vec::new();
     }
     BINDINGS
         .map(|b| crate::atlas::storage_entry(b, true))
-        .into_iter()
-        .chain(crate::depth_maps::layout_entries(up))
-        .collect()
+        .to_vec()
 }

@@ -950,6 +950,27 @@ fn depth_aware_upsampling_leaves_no_halos() {
 /// Meshes shadow meshes (ray-traced, both renderers): a box standing on a floor under a spot
 /// light and a directional one, GPU against the reference; and a lit floor alone is lit the same
 /// everywhere (no shadow acne from the floor shadowing itself).
+/// A matte grey (the mesh shadow tests' material).
+fn grey() -> nimbus_scene::mesh::Material {
+    nimbus_scene::mesh::Material {
+        color: glam::Vec3::splat(0.7),
+        diffuse: 1.0,
+        ..nimbus_scene::mesh::Material::default()
+    }
+}
+
+/// A grey box standing on a grey floor under `lights`.
+fn box_on_floor(lights: &str) -> Scene {
+    let mut boxed = scene("box on a floor", lights);
+    boxed.meshes.push(floor(-0.5, 3.0, grey()));
+    boxed.meshes.push(cube(
+        glam::Vec3::new(-0.2, -0.5, -0.2),
+        glam::Vec3::new(0.2, 0.1, 0.2),
+        grey(),
+    ));
+    boxed
+}
+
 /// A spot and a sun over a box on a floor, and a little ambient light (the mesh shadow tests).
 const BOX_LIGHTS: &str = r#"
 [camera]
@@ -976,19 +997,8 @@ fn meshes_shadow_meshes_alike_and_without_acne() {
     let Some(gpu) = testing::device("meshes_shadow_meshes_alike_and_without_acne") else {
         return;
     };
-    use nimbus_scene::mesh::Material;
-    let grey = Material {
-        color: glam::Vec3::splat(0.7),
-        diffuse: 1.0,
-        ..Material::default()
-    };
-    let mut boxed = scene("box on a floor", BOX_LIGHTS);
-    boxed.meshes.push(floor(-0.5, 3.0, grey.clone()));
-    boxed.meshes.push(cube(
-        glam::Vec3::new(-0.2, -0.5, -0.2),
-        glam::Vec3::new(0.2, 0.1, 0.2),
-        grey.clone(),
-    ));
+    let grey = grey();
+    let boxed = box_on_floor(BOX_LIGHTS);
     let reference = nimbus_reference::render(&boxed, &Options::default(), &|_| {});
     // the box's shadow is in the picture: floor pixels at the ambient level alone
     let ambient = 0.1 * 0.7;
@@ -1113,12 +1123,7 @@ fn light_links_decide_what_each_light_lights() {
     let Some(gpu) = testing::device("light_links_decide_what_each_light_lights") else {
         return;
     };
-    use nimbus_scene::mesh::Material;
-    let grey = Material {
-        color: glam::Vec3::splat(0.7),
-        diffuse: 1.0,
-        ..Material::default()
-    };
+    let grey = grey();
     let mut linked = scene("light links", LIGHTS_SHADOWED);
     linked.meshes.push(floor(-0.55, 3.0, grey.clone()));
     linked.meshes.push(cube(
@@ -1191,12 +1196,7 @@ fn depth_map_shadows_agree_with_the_reference() {
         return;
     };
     use nimbus_scene::light::{DepthMap, ShadowFilter, ShadowSampling};
-    use nimbus_scene::mesh::Material;
-    let grey = Material {
-        color: glam::Vec3::splat(0.7),
-        diffuse: 1.0,
-        ..Material::default()
-    };
+    let grey = grey();
     let map = DepthMap {
         resolution: 2048,
         ..DepthMap::default()
@@ -1204,13 +1204,7 @@ fn depth_map_shadows_agree_with_the_reference() {
     let mut cases: Vec<(&str, Scene, f64)> = Vec::new();
     // a box on a floor under a spot and a sun
     let box_lights = BOX_LIGHTS.replace("intensity = 3.0", "intensity = 1.5");
-    let mut boxed = scene("box on a floor", &box_lights);
-    boxed.meshes.push(floor(-0.5, 3.0, grey.clone()));
-    boxed.meshes.push(cube(
-        glam::Vec3::new(-0.2, -0.5, -0.2),
-        glam::Vec3::new(0.2, 0.1, 0.2),
-        grey.clone(),
-    ));
+    let boxed = box_on_floor(&box_lights);
     for (name, filter) in [
         ("box on a floor, hard", ShadowFilter::Hard),
         ("box on a floor, PCF", ShadowFilter::Pcf),
@@ -1390,12 +1384,7 @@ fn depth_maps_show_no_acne_gaps_or_seams() {
         return;
     };
     use nimbus_scene::light::{DepthMap, LightKind, ShadowFilter};
-    use nimbus_scene::mesh::Material;
-    let grey = Material {
-        color: glam::Vec3::splat(0.7),
-        diffuse: 1.0,
-        ..Material::default()
-    };
+    let grey = grey();
     // acne: a floor alone (it casts, so it is in its own maps) under a low sun, a spot and a
     // point light, each filter
     for filter in [ShadowFilter::Hard, ShadowFilter::Pcf, ShadowFilter::Pcss] {
