@@ -24,6 +24,8 @@ enum Command {
     Info(cmd::info::Args),
     /// Compare two images: PSNR, RMSE, mean and max absolute error, a difference image.
     Compare(cmd::compare::Args),
+    /// Open a window that renders a file as it is edited and navigated (Maya's Alt+mouse).
+    View(nimbus_viewer::Args),
     /// Time the GPU renderer and the reference side by side on the benchmark scenes.
     Bench(cmd::bench::Args),
 }
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Info(args) => cmd::info::run(args),
         Command::Compare(args) => cmd::compare::run(args),
         Command::Bench(args) => cmd::bench::run(args),
+        Command::View(args) => nimbus_viewer::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

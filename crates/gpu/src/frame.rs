@@ -150,6 +150,13 @@ impl<'g> Prepared<'g> {
     /// the same and [`Gpu::program`] has them). False, and nothing changed, where the edit moves
     /// the atlas (containers, lights, which grids are read): prepare it anew.
     pub fn edit_values(&mut self, scene: &Scene) -> Result<bool, Error> {
+        self.edit(scene, self.options.fluid_scale)
+    }
+
+    /// [`Prepared::edit_values`] with the volume pass at `fluid_scale` from now on (a viewer
+    /// marches smaller while the camera moves): the passes are rebuilt at the new size, which
+    /// compiles nothing once the upsample pass has been compiled.
+    pub fn edit(&mut self, scene: &Scene, fluid_scale: f32) -> Result<bool, Error> {
         let gpu = self.gpu;
         let output = (scene.render.width, scene.render.height);
         let layout = crate::layout::Layout::new(scene);
@@ -172,8 +179,13 @@ impl<'g> Prepared<'g> {
                 timings.cache_compile = self.cache.compile_seconds;
                 timings.cache_run = start.elapsed().as_secs_f64() - self.cache.compile_seconds;
             }
+            let options = Options {
+                fluid_scale,
+                ..self.options
+            };
             let (march, upsample, compile) =
-                passes(gpu, scene, &self.atlas, &self.cache, &self.options)?;
+                passes(gpu, scene, &self.atlas, &self.cache, &options)?;
+            self.options = options;
             timings.march_compile = compile;
             self.march = march;
             self.upsample = upsample;

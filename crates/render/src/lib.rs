@@ -191,6 +191,8 @@ pub struct Session<'e> {
     state: State<'e>,
     samples: u32,
     notice: Option<String>,
+    /// The GPU time of the last sample's march, where the device has timestamp queries.
+    gpu_seconds: Option<f64>,
 }
 
 impl<'e> Session<'e> {
@@ -206,6 +208,7 @@ impl<'e> Session<'e> {
             state: State::Empty,
             samples: 0,
             notice: None,
+            gpu_seconds: None,
         };
         session.prepare()?;
         Ok(session)
@@ -253,6 +256,17 @@ impl<'e> Session<'e> {
         }
     }
 
+    /// The GPU time of the last sample's march (None off the GPU, or where the device has no
+    /// timestamp queries).
+    pub fn gpu_seconds(&self) -> Option<f64> {
+        self.gpu_seconds
+    }
+
+    /// The fluid scale the GPU marches at.
+    pub fn fluid_scale(&self) -> f32 {
+        self.options.fluid_scale
+    }
+
     /// The samples per pixel rendered so far.
     pub fn samples(&self) -> u32 {
         self.samples
@@ -270,7 +284,7 @@ impl<'e> Session<'e> {
             State::Empty => {}
             State::Gpu(p) => {
                 for sample in range {
-                    p.march(sample)?;
+                    self.gpu_seconds = p.march_timed(sample)?.1;
                 }
             }
             State::Reference(sum) => {
@@ -328,13 +342,26 @@ impl<'e> Session<'e> {
         self.scene = scene;
         if let State::Gpu(p) = &mut self.state
             && same_grids
-            && p.edit_values(&self.scene)?
+            && p.edit(&self.scene, self.options.fluid_scale)?
         {
             self.samples = 0;
             return Ok(());
         }
         self.notice = None;
         self.prepare()
+    }
+
+    /// [`Session::set_scene`] with the volume pass at `fluid_scale` from now on (GPU only, in
+    /// [0.05, 1]): a viewer marches smaller while the camera moves and at full size once it
+    /// stops. A change of scale alone compiles nothing once each size's passes exist.
+    pub fn set_scene_at(&mut self, scene: Scene, fluid_scale: f32) -> Result<(), Error> {
+        let options = RenderOptions {
+            fluid_scale,
+            ..self.options
+        };
+        options.validate()?;
+        self.options = options;
+        self.set_scene(scene)
     }
 }
 

@@ -37,6 +37,37 @@ impl Image {
         }
     }
 
+    /// A stereo pair side by side, left eye on the left (the eyes are the same size).
+    pub fn side_by_side(left: &Image, right: &Image) -> Self {
+        let (w, h) = (left.width as usize, left.height as usize);
+        let mut pixels = Vec::with_capacity(2 * w * h);
+        for y in 0..h {
+            pixels.extend_from_slice(&left.pixels[y * w..(y + 1) * w]);
+            pixels.extend_from_slice(&right.pixels[y * w..(y + 1) * w]);
+        }
+        Self {
+            width: 2 * left.width,
+            height: left.height,
+            pixels,
+        }
+    }
+
+    /// A red-cyan anaglyph of a stereo pair: red from the left eye, green and blue from the
+    /// right.
+    pub fn anaglyph(left: &Image, right: &Image) -> Self {
+        let pixels = left
+            .pixels
+            .iter()
+            .zip(&right.pixels)
+            .map(|(l, r)| [l[0], r[1], r[2], l[3].max(r[3])])
+            .collect();
+        Self {
+            width: left.width,
+            height: left.height,
+            pixels,
+        }
+    }
+
     /// This image resampled bilinearly to `width`×`height` (pixel centres aligned, edges
     /// clamped): how a reduced-resolution volume pass is brought to the output size.
     pub fn upsample(&self, width: u32, height: u32) -> Self {

@@ -409,17 +409,13 @@ fn render_frame<'e>(
 /// The stereo rig the flags ask for around `scene`'s camera: the zero-parallax distance given or
 /// the middle of the scene's bounds along the view, the interaxial given or 1/30 of it.
 fn stereo_rig(args: &Args, scene: &nimbus_scene::scene::Scene) -> Result<Stereo> {
-    let camera = &scene.camera;
-    let zero_parallax = match args.zero_parallax {
-        Some(d) => d,
-        None => nimbus_scene::scene::world_bounds(&scene.containers, &scene.meshes)
-            .map(|(lo, hi)| {
-                let forward = camera.world_from_view.transform_vector3(glam::DVec3::NEG_Z);
-                (0.5 * (lo + hi) - camera.position()).dot(forward.normalize())
-            })
-            .filter(|d| *d > 0.0)
-            .unwrap_or(10.0),
+    let mode = match args.stereo_mode {
+        StereoMode::OffAxis => nimbus_scene::camera::StereoMode::OffAxis,
+        StereoMode::Converged => nimbus_scene::camera::StereoMode::Converged,
+        StereoMode::Parallel => nimbus_scene::camera::StereoMode::Parallel,
     };
+    let rig = nimbus_scene::scene::default_stereo(scene, mode);
+    let zero_parallax = args.zero_parallax.unwrap_or(rig.zero_parallax);
     let interaxial = args.interaxial.unwrap_or(zero_parallax / 30.0);
     if !(zero_parallax.is_finite() && zero_parallax > 0.0) {
         bail!("--zero-parallax {zero_parallax} must be a distance in front of the camera (> 0)");
@@ -428,11 +424,7 @@ fn stereo_rig(args: &Args, scene: &nimbus_scene::scene::Scene) -> Result<Stereo>
         bail!("--interaxial {interaxial} must be finite and not negative");
     }
     Ok(Stereo {
-        mode: match args.stereo_mode {
-            StereoMode::OffAxis => nimbus_scene::camera::StereoMode::OffAxis,
-            StereoMode::Converged => nimbus_scene::camera::StereoMode::Converged,
-            StereoMode::Parallel => nimbus_scene::camera::StereoMode::Parallel,
-        },
+        mode,
         interaxial,
         zero_parallax,
     })
@@ -460,30 +452,14 @@ fn stereo_outputs(
             };
             vec![(named("left"), left), (named("right"), right)]
         }
-        StereoOutput::SideBySide => {
-            let (w, h) = (left.width as usize, left.height as usize);
-            let mut pixels = Vec::with_capacity(2 * w * h);
-            for y in 0..h {
-                pixels.extend_from_slice(&left.pixels[y * w..(y + 1) * w]);
-                pixels.extend_from_slice(&right.pixels[y * w..(y + 1) * w]);
-            }
-            let image = nimbus_scene::image::Image {
-                width: 2 * left.width,
-                height: left.height,
-                pixels,
-            };
-            vec![(out.to_owned(), image)]
-        }
-        StereoOutput::Anaglyph => {
-            let pixels = left
-                .pixels
-                .iter()
-                .zip(&right.pixels)
-                .map(|(l, r)| [l[0], r[1], r[2], l[3].max(r[3])])
-                .collect();
-            let image = nimbus_scene::image::Image { pixels, ..left };
-            vec![(out.to_owned(), image)]
-        }
+        StereoOutput::SideBySide => vec![(
+            out.to_owned(),
+            nimbus_scene::image::Image::side_by_side(&left, &right),
+        )],
+        StereoOutput::Anaglyph => vec![(
+            out.to_owned(),
+            nimbus_scene::image::Image::anaglyph(&left, &right),
+        )],
     })
 }
 

@@ -480,6 +480,26 @@ pub fn frame_containers(
     )
 }
 
+/// The stereo rig a viewer or `nimbus render --stereo` starts from around `scene`'s camera: zero
+/// parallax at the middle of the scene's bounds along the view (10 units where that is behind the
+/// camera or there is nothing), the interaxial 1/30 of it.
+pub fn default_stereo(scene: &Scene, mode: crate::camera::StereoMode) -> crate::camera::Stereo {
+    let camera = &scene.camera;
+    let forward = camera
+        .world_from_view
+        .transform_vector3(DVec3::NEG_Z)
+        .normalize();
+    let zero_parallax = world_bounds(&scene.containers, &scene.meshes)
+        .map(|(lo, hi)| (0.5 * (lo + hi) - camera.position()).dot(forward))
+        .filter(|d| *d > 0.0)
+        .unwrap_or(10.0);
+    crate::camera::Stereo {
+        mode,
+        interaxial: zero_parallax / 30.0,
+        zero_parallax,
+    }
+}
+
 /// The default key light: directional, from above left of the camera.
 pub fn key_light(camera: &Camera) -> Light {
     let direction = camera
