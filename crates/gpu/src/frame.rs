@@ -194,6 +194,18 @@ impl<'g> Prepared<'g> {
         })
     }
 
+    /// Takes `camera` for the next samples, where nothing but the camera changed since the scene
+    /// was prepared or edited: the march's view is all that moves (the light cache does not
+    /// follow the camera). False, and nothing changed, where a depth map follows it (cascades)
+    /// and the edit must go through [`Prepared::edit`].
+    pub fn set_camera(&mut self, camera: &nimbus_scene::camera::Camera) -> bool {
+        if !self.atlas.layout.depth_lights.is_empty() {
+            return false;
+        }
+        self.march.set_camera(camera);
+        true
+    }
+
     /// Records one march of sample `sample` (added to the accumulation unless it is the first).
     pub fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, sample: u32) {
         self.march.encode(self.gpu, encoder, sample);

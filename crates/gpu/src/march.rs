@@ -269,6 +269,14 @@ impl MarchPass {
         &self.accumulation
     }
 
+    /// Looks through `camera` from the next sample on (the output's rays; the reduced pixels
+    /// tile the same frustum).
+    pub fn set_camera(&mut self, camera: &nimbus_scene::camera::Camera) {
+        let (w, h) = (self.frame.output.x, self.frame.output.y);
+        self.frame.world_from_clip =
+            nimbus_scene::camera::RayGenerator::new(camera, w, h).world_from_clip();
+    }
+
     /// Records sample `sample` (added to the accumulation unless it is the first).
     pub fn encode(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, sample: u32) {
         self.frame.resolution_frame_sample.z = self.seed;

@@ -33,16 +33,28 @@ impl Pace {
         self.scale
     }
 
-    /// Learns from a moving frame that took `seconds` at [`Pace::moving_scale`]: the next scale
-    /// is the one that would have taken the target (pixels ∝ scale²), moved halfway there so one
-    /// slow frame does not swing it, within [MIN_SCALE, 1].
+    /// Learns from a moving frame that took `seconds` at [`Pace::moving_scale`]. Between 80 %
+    /// of the target and the target the scale stays (a new scale rebuilds the passes, and a camera
+    /// that keeps moving at one scale costs only its march); otherwise the next scale is the
+    /// one that would have taken the target (pixels ∝ scale²), moved halfway there so one slow
+    /// frame does not swing it, in steps of 1/20 away from the current one, within
+    /// [MIN_SCALE, 1].
     pub fn moved(&mut self, seconds: f64) {
         if !(seconds.is_finite() && seconds > 0.0) {
             return;
         }
-        let ideal = f64::from(self.scale) * (self.target / seconds).sqrt();
-        let next = 0.5 * (f64::from(self.scale) + ideal);
-        self.scale = (next as f32).clamp(MIN_SCALE, 1.0);
+        let ratio = self.target / seconds;
+        if (1.0..=1.25).contains(&ratio) {
+            return;
+        }
+        let scale = f64::from(self.scale);
+        let next = 0.5 * (scale + scale * ratio.sqrt());
+        let stepped = if next > scale {
+            (next * 20.0).ceil()
+        } else {
+            (next * 20.0).floor()
+        } / 20.0;
+        self.scale = (stepped as f32).clamp(MIN_SCALE, 1.0);
     }
 
     /// The scale once the camera is still: full, accumulating samples.
@@ -96,7 +108,11 @@ mod tests {
             pace.moved(cost(s));
         }
         let s = pace.moving_scale();
-        assert!((cost(s) - 1.0 / 15.0).abs() < 1e-3, "{s}: {}", cost(s));
+        let ratio = (1.0 / 15.0) / cost(s);
+        assert!((1.0..=1.25).contains(&ratio), "{s}: {}", cost(s));
+        // and stays there
+        pace.moved(cost(s));
+        assert_eq!(pace.moving_scale(), s);
         assert_eq!(pace.still_scale(), 1.0);
         // a cheap scene stays at full scale; an impossible one stops at the floor
         let mut cheap = Pace::new(15.0);

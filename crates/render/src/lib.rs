@@ -360,9 +360,36 @@ impl<'e> Session<'e> {
             ..self.options
         };
         options.validate()?;
+        // a camera move alone (navigation) only moves the march's view
+        if let State::Gpu(p) = &mut self.state
+            && options == self.options
+            && same_but_camera(&self.scene, &scene)
+            && p.set_camera(&scene.camera)
+        {
+            self.scene = scene;
+            self.samples = 0;
+            return Ok(());
+        }
         self.options = options;
         self.set_scene(scene)
     }
+}
+
+/// Whether `a` and `b` differ in their camera at most (the grids compared by identity).
+fn same_but_camera(a: &Scene, b: &Scene) -> bool {
+    a.render == b.render
+        && a.lights == b.lights
+        && a.meshes == b.meshes
+        && a.containers.len() == b.containers.len()
+        && a.containers.iter().zip(&b.containers).all(|(x, y)| {
+            std::sync::Arc::ptr_eq(&x.grids, &y.grids)
+                && x.name == y.name
+                && x.resolution == y.resolution
+                && x.dimensions == y.dimensions
+                && x.world_from_local == y.world_from_local
+                && x.shading == y.shading
+                && x.unlit_by == y.unlit_by
+        })
 }
 
 /// A finished render.

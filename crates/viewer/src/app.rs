@@ -3,17 +3,17 @@
 //! sample), then the panel, whose edits reach the render in the next frame.
 
 use crate::document::Document;
+use crate::gfx::{Blit, Gfx};
 use crate::panel::{Actions, Handles, Settings, panel};
 use crate::view::{Mode, StereoView, View, display_bytes};
 use crate::{Args, StereoArg};
 use anyhow::{Context, Result, anyhow};
 use egui::{Color32, Pos2, Rect, Sense, Vec2};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::window::{Window, WindowId};
+use winit::window::WindowId;
 
 /// The side panel's width, in points.
 const PANEL_WIDTH: f32 = 380.0;
@@ -33,17 +33,6 @@ pub struct Launch<'e> {
     pub notices: Vec<String>,
 }
 
-/// The window's drawing state.
-struct Gfx {
-    window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    config: wgpu::SurfaceConfiguration,
-    egui: egui_winit::State,
-    renderer: egui_wgpu::Renderer,
-}
-
 struct App<'e> {
     args: Args,
     doc: Document,
@@ -51,7 +40,12 @@ struct App<'e> {
     settings: Settings,
     ctx: egui::Context,
     gfx: Option<Gfx>,
+    /// The image as egui draws it, where the window cannot take copies.
     texture: Option<egui::TextureHandle>,
+    /// The image's bytes as the window shows them.
+    display: Option<(Vec<u8>, u32, u32)>,
+    /// The overlay's text, refreshed a few times a second (a new text redraws the panel).
+    stats: (String, Instant),
     handles: Handles,
     image_rect: Rect,
     /// Frame times of the last second, for the fps figure.
@@ -63,6 +57,31 @@ struct App<'e> {
     /// A render error since the last edit: nothing renders until the next one.
     stalled: bool,
     last_watch: Instant,
+    /// `--bench-tumble`: where the measurement is.
+    bench: Option<Bench>,
+}
+
+/// A `--bench-tumble` measurement.
+#[derive(Clone, Copy, Debug)]
+enum Bench {
+    /// Waiting for the first converged image.
+    Starting { opened: Instant },
+    /// Tumbling until `until`: `frames` new images since `since`, and since halfway (the
+    /// steady pace, once the scale has settled).
+    Tumbling {
+        since: Instant,
+        until: Instant,
+        frames: u32,
+        late: u32,
+        first: f64,
+    },
+    /// Stopped at `since`, `fps` while moving (all, and the second half); waiting for the
+    /// image to converge.
+    Converging {
+        since: Instant,
+        fps: (f64, f64),
+        first: f64,
+    },
 }
 
 /// Runs the window until it closes.
@@ -104,6 +123,8 @@ pub fn run(launch: Launch<'_>) -> Result<()> {
         ctx: egui::Context::default(),
         gfx: None,
         texture: None,
+        display: None,
+        stats: (String::new(), Instant::now()),
         handles: Vec::new(),
         image_rect: Rect::NOTHING,
         frames: Vec::new(),
@@ -112,7 +133,13 @@ pub fn run(launch: Launch<'_>) -> Result<()> {
         fatal: None,
         stalled: false,
         last_watch: Instant::now(),
+        bench: None,
     };
+    if app.args.bench_tumble.is_some() {
+        app.bench = Some(Bench::Starting {
+            opened: Instant::now(),
+        });
+    }
     event_loop
         .run_app(&mut app)
         .map_err(|e| anyhow!("the window's event loop failed: {e}"))?;
@@ -129,138 +156,6 @@ fn stereo_view(s: StereoArg) -> StereoView {
     }
 }
 
-impl Gfx {
-    fn new(event_loop: &ActiveEventLoop, ctx: &egui::Context, image: [u32; 2]) -> Result<Self> {
-        let size = winit::dpi::LogicalSize::new(
-            (image[0] as f32).clamp(320.0, 1600.0) + PANEL_WIDTH,
-            (image[1] as f32).clamp(720.0, 1000.0),
-        );
-        let attributes = Window::default_attributes()
-            .with_title("nimbus view")
-            .with_inner_size(size);
-        let window = Arc::new(
-            event_loop
-                .create_window(attributes)
-                .map_err(|e| anyhow!("cannot create the window: {e}"))?,
-        );
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| anyhow!("cannot draw into the window: {e}"))?;
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            compatible_surface: Some(&surface),
-            ..Default::default()
-        }))
-        .map_err(|e| anyhow!("no GPU adapter can draw into the window ({e})"))?;
-        let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))
-            .context("the window's GPU device")?;
-        let inner = window.inner_size();
-        let config = surface
-            .get_default_config(&adapter, inner.width.max(1), inner.height.max(1))
-            .context("the window's surface has no format this adapter draws")?;
-        surface.configure(&device, &config);
-        let egui = egui_winit::State::new(
-            ctx.clone(),
-            egui::ViewportId::ROOT,
-            &window,
-            Some(window.scale_factor() as f32),
-            None,
-            Some(device.limits().max_texture_dimension_2d as usize),
-        );
-        let renderer = egui_wgpu::Renderer::new(&device, config.format, Default::default());
-        Ok(Self {
-            window,
-            surface,
-            device,
-            queue,
-            config,
-            egui,
-            renderer,
-        })
-    }
-
-    fn resize(&mut self, width: u32, height: u32) {
-        if width > 0 && height > 0 {
-            self.config.width = width;
-            self.config.height = height;
-            self.surface.configure(&self.device, &self.config);
-        }
-    }
-
-    /// Paints egui's output into the window.
-    fn paint(&mut self, ctx: &egui::Context, output: egui::FullOutput) -> Result<()> {
-        self.egui
-            .handle_platform_output(&self.window, output.platform_output);
-        let primitives = ctx.tessellate(output.shapes, output.pixels_per_point);
-        for (id, deltas) in &output.textures_delta.set {
-            for delta in deltas {
-                self.renderer
-                    .update_texture(&self.device, &self.queue, *id, delta);
-            }
-        }
-        let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            other => {
-                // lost or outdated: configure again and draw next time
-                self.surface.configure(&self.device, &self.config);
-                log_once(&format!("the window's surface: {other:?}"));
-                return Ok(());
-            }
-        };
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [self.config.width, self.config.height],
-            pixels_per_point: output.pixels_per_point,
-        };
-        let view = frame.texture.create_view(&Default::default());
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        let mut buffers = self.renderer.update_buffers(
-            &self.device,
-            &self.queue,
-            &mut encoder,
-            &primitives,
-            &screen,
-        );
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        resolve_target: None,
-                        depth_slice: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                .forget_lifetime();
-            self.renderer.render(&mut pass, &primitives, &screen);
-        }
-        buffers.push(encoder.finish());
-        self.queue.submit(buffers);
-        self.queue.present(frame);
-        for id in &output.textures_delta.free {
-            self.renderer.free_texture(id);
-        }
-        Ok(())
-    }
-}
-
-fn log_once(message: &str) {
-    static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
-    let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
-    if !seen.iter().any(|m| m == message) {
-        eprintln!("notice: {message}");
-        seen.push(message.to_owned());
-    }
-}
-
 impl App<'_> {
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
         self.fatal = Some(e);
@@ -269,11 +164,33 @@ impl App<'_> {
 
     /// One frame: the render loop's next sample, then the panel.
     fn redraw(&mut self) -> Result<()> {
+        if let Some(Bench::Tumbling { until, .. }) = self.bench
+            && Instant::now() < until
+        {
+            // a steady drag: 4 pixels a frame
+            self.doc.orbit.tumble(4.0, 0.0);
+            self.view.touch();
+        }
         let scene = self.doc.render_scene();
         if !self.stalled && self.view.busy(&scene) {
-            let first = self.texture.is_none();
+            let first = self.display.is_none();
             match self.view.tick(&scene) {
-                Ok(true) => self.upload(),
+                Ok(true) => {
+                    self.upload();
+                    if let Some(Bench::Tumbling {
+                        frames,
+                        late,
+                        since,
+                        until,
+                        ..
+                    }) = &mut self.bench
+                    {
+                        *frames += 1;
+                        if Instant::now() >= *since + (*until - *since) / 2 {
+                            *late += 1;
+                        }
+                    }
+                }
                 Ok(false) => {}
                 // the first image failing (no GPU memory for the scene, ...) ends the viewer
                 Err(e) if first => {
@@ -304,11 +221,95 @@ impl App<'_> {
         let ctx = self.ctx.clone();
         let mut actions = Actions::default();
         let output = ctx.run_ui(input, |ui| actions = self.ui(ui));
+        let painting = Instant::now();
+        let ppp = f64::from(ctx.pixels_per_point());
+        let area = self.image_rect;
+        let blit = self.display.as_ref().map(|(rgba, width, height)| {
+            let px = |v: f32| (f64::from(v) * ppp).round() as i64;
+            let room = [
+                px(area.left()),
+                px(area.top()),
+                px(area.right()),
+                px(area.bottom()),
+            ];
+            // 1:1, centred in the room
+            let at = [
+                (room[0] + room[2] - i64::from(*width)) / 2,
+                (room[1] + room[3] - i64::from(*height)) / 2,
+            ];
+            Blit {
+                rgba,
+                width: *width,
+                height: *height,
+                at,
+                room,
+            }
+        });
         let gfx = self.gfx.as_mut().context("no window")?;
-        gfx.paint(&ctx, output)?;
+        gfx.paint(&ctx, output, blit)?;
+        self.view.overhead = painting.elapsed().as_secs_f64();
         self.apply(actions);
         self.report();
+        self.bench_step();
         Ok(())
+    }
+
+    /// Moves a `--bench-tumble` measurement on; true once it is done.
+    fn bench_step(&mut self) -> bool {
+        let Some(bench) = self.bench else {
+            return false;
+        };
+        let scene = self.doc.render_scene();
+        let converged = !self.view.busy(&scene);
+        let seconds = self.args.bench_tumble.unwrap_or(1.0);
+        let now = Instant::now();
+        self.bench = Some(match bench {
+            Bench::Starting { opened } if converged => {
+                let first = opened.elapsed().as_secs_f64();
+                Bench::Tumbling {
+                    since: now,
+                    until: now + Duration::from_secs_f64(seconds),
+                    frames: 0,
+                    late: 0,
+                    first,
+                }
+            }
+            Bench::Tumbling {
+                since,
+                until,
+                frames,
+                late,
+                first,
+            } if now >= until => {
+                let all = since.elapsed().as_secs_f64();
+                Bench::Converging {
+                    since: now,
+                    fps: (f64::from(frames) / all, f64::from(late) / (0.5 * all)),
+                    first,
+                }
+            }
+            Bench::Converging { since, fps, first } if converged => {
+                let (spp, _) = self.view.samples(&scene);
+                let r = &scene.render;
+                println!(
+                    "{}: {}x{} on {}: first converged image {first:.2} s after the window opened; \
+                     tumbling {:.1} fps ({:.1} fps over its second half; fluid scale {:.2} at the \
+                     end); converged ({spp} spp) {:.2} s after the camera stopped",
+                    self.doc.path.display(),
+                    r.width,
+                    r.height,
+                    self.view.adapter(),
+                    fps.0,
+                    fps.1,
+                    self.view.moving_scale(),
+                    since.elapsed().as_secs_f64()
+                );
+                self.bench = None;
+                return true;
+            }
+            other => other,
+        });
+        false
     }
 
     fn upload(&mut self) {
@@ -316,20 +317,24 @@ impl App<'_> {
             return;
         };
         let bytes = display_bytes(image);
-        let color = egui::ColorImage::from_rgba_unmultiplied(
-            [image.width as usize, image.height as usize],
-            &bytes,
-        );
-        match &mut self.texture {
-            Some(t) => t.set(color, egui::TextureOptions::LINEAR),
-            None => {
-                self.texture = Some(self.ctx.load_texture(
-                    "render",
-                    color,
-                    egui::TextureOptions::LINEAR,
-                ));
+        let copies = self.gfx.as_ref().is_some_and(Gfx::copies_images);
+        if !copies {
+            let color = egui::ColorImage::from_rgba_unmultiplied(
+                [image.width as usize, image.height as usize],
+                &bytes,
+            );
+            match &mut self.texture {
+                Some(t) => t.set(color, egui::TextureOptions::LINEAR),
+                None => {
+                    self.texture = Some(self.ctx.load_texture(
+                        "render",
+                        color,
+                        egui::TextureOptions::LINEAR,
+                    ));
+                }
             }
         }
+        self.display = Some((bytes, image.width, image.height));
     }
 
     fn set_frame(&mut self, frame: i32) {
@@ -345,12 +350,14 @@ impl App<'_> {
     /// The panel and the image.
     fn ui(&mut self, ui: &mut egui::Ui) -> Actions {
         let mut actions = Actions::default();
+        let stats = self.stats();
         let screen = ui.max_rect();
         egui::Panel::right("panel")
             .exact_size(PANEL_WIDTH)
             .resizable(false)
             .show_separator_line(false)
             .show(ui, |ui| {
+                ui.monospace(&stats);
                 actions = panel(ui, &mut self.doc, &mut self.settings, &mut self.handles);
             });
         // the image fills what the panel leaves
@@ -361,7 +368,6 @@ impl App<'_> {
                 screen.max.y,
             ),
         );
-        ui.painter().rect_filled(area, 0.0, Color32::from_gray(30));
         self.image_area(ui, area, &mut actions);
         // keys, where no text field has the keyboard (each key with the modifiers it was
         // pressed with, not those held when the frame is drawn)
@@ -389,7 +395,8 @@ impl App<'_> {
     /// The image, fitted to the central area, with navigation on it and the overlay.
     fn image_area(&mut self, ui: &mut egui::Ui, area: Rect, actions: &mut Actions) {
         let response = ui.interact(area, ui.scope_id().with("image"), Sense::click_and_drag());
-        let Some(texture) = &self.texture else {
+        self.image_rect = area;
+        let Some((_, width, height)) = &self.display else {
             ui.painter().text(
                 area.center(),
                 egui::Align2::CENTER_CENTER,
@@ -399,18 +406,20 @@ impl App<'_> {
             );
             return;
         };
-        let size = texture.resolution_vec2();
-        let fit = (area.width() / size.x)
-            .min(area.height() / size.y)
-            .max(1e-3);
-        let rect = Rect::from_center_size(area.center(), size * fit);
-        self.image_rect = rect;
-        ui.painter().image(
-            texture.id(),
-            rect,
-            Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
-            Color32::WHITE,
-        );
+        // the image 1:1 (the window copies it in), or drawn by egui fitted to the area
+        let mut shown = Vec2::new(*width as f32, *height as f32) / ui.ctx().pixels_per_point();
+        if let Some(texture) = &self.texture {
+            let fit = (area.width() / shown.x)
+                .min(area.height() / shown.y)
+                .max(1e-3);
+            shown *= fit;
+            ui.painter().image(
+                texture.id(),
+                Rect::from_center_size(area.center(), shown),
+                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                Color32::WHITE,
+            );
+        }
         let (delta, alt, wheel) = ui.input(|i| {
             let wheel: f32 = i
                 .events
@@ -433,8 +442,8 @@ impl App<'_> {
                 orbit.tumble(dx, dy);
                 moved = true;
             } else if response.dragged_by(egui::PointerButton::Middle) {
-                let aspect = f64::from(rect.width() / rect.height());
-                orbit.track(dx, dy, aspect, rect.height().round() as u32);
+                let aspect = f64::from(shown.x / shown.y);
+                orbit.track(dx, dy, aspect, shown.y.round() as u32);
                 moved = true;
             } else if response.dragged_by(egui::PointerButton::Secondary) {
                 orbit.dolly((dx + dy) / 40.0);
@@ -446,39 +455,33 @@ impl App<'_> {
             moved = true;
         }
         actions.edited |= moved;
-        self.overlay(ui, area);
     }
 
-    fn overlay(&self, ui: &egui::Ui, area: Rect) {
-        let scene = &self.doc.scene;
-        let (done, target) = self.view.samples(scene);
-        let fps = self.frames.len();
+    /// The stats line: fps, frame and GPU time, samples, scale; refreshed once a second
+    /// (each new text redraws the panel).
+    fn stats(&mut self) -> String {
+        if self.stats.1.elapsed() < Duration::from_secs(1) && !self.stats.0.is_empty() {
+            return self.stats.0.clone();
+        }
+        let (done, target) = self.view.samples(&self.doc.scene);
         let gpu = self
             .view
             .gpu_seconds
             .map_or_else(|| "—".to_owned(), |s| format!("{:.1} ms", 1e3 * s));
-        let mut text = format!(
-            "{fps} fps · frame {:.1} ms · GPU {gpu} · {done}/{target} spp · scale {:.2}",
-            1e3 * self.view.frame_seconds,
-            self.view.scale()
-        );
-        if self.view.mode == Mode::Splat {
-            text = format!("splat preview · {:.1} ms", 1e3 * self.view.frame_seconds);
-        }
+        let mut text = match self.view.mode {
+            Mode::Splat => format!("splat preview · {:.1} ms", 1e3 * self.view.frame_seconds),
+            Mode::March => format!(
+                "{} fps · frame {:.1} ms · GPU {gpu}\n{done}/{target} spp · fluid scale {:.2}",
+                self.frames.len(),
+                1e3 * self.view.frame_seconds,
+                self.view.scale()
+            ),
+        };
         if let Some(n) = &self.view.notice {
             text.push_str(&format!("\n{n}"));
         }
-        let pos = area.left_top() + Vec2::new(6.0, 4.0);
-        let galley = ui.painter().layout(
-            text,
-            egui::FontId::monospace(12.0),
-            Color32::WHITE,
-            area.width() - 12.0,
-        );
-        let back = Rect::from_min_size(pos, galley.size()).expand(3.0);
-        ui.painter()
-            .rect_filled(back, 3.0, Color32::from_black_alpha(150));
-        ui.painter().galley(pos, galley, Color32::WHITE);
+        self.stats = (text.clone(), Instant::now());
+        text
     }
 
     /// What the panel and the keys asked for.
@@ -586,7 +589,11 @@ impl ApplicationHandler for App<'_> {
             return;
         }
         let r = &self.doc.scene.render;
-        match Gfx::new(event_loop, &self.ctx, [r.width, r.height]) {
+        let size = winit::dpi::LogicalSize::new(
+            (r.width as f32).clamp(320.0, 1600.0) + PANEL_WIDTH,
+            (r.height as f32).clamp(720.0, 1000.0),
+        );
+        match Gfx::new(event_loop, &self.ctx, size) {
             Ok(gfx) => {
                 gfx.window.request_redraw();
                 self.gfx = Some(gfx);
@@ -602,8 +609,11 @@ impl ApplicationHandler for App<'_> {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => gfx.resize(size.width, size.height),
             WindowEvent::RedrawRequested => {
+                let benching = self.bench.is_some();
                 if let Err(e) = self.redraw() {
                     self.fail(event_loop, e);
+                } else if benching && self.bench.is_none() {
+                    event_loop.exit();
                 }
             }
             _ => {}
@@ -629,7 +639,10 @@ impl ApplicationHandler for App<'_> {
             }
         }
         let scene = self.doc.render_scene();
-        if (!self.stalled && self.view.busy(&scene)) || self.settings.playing {
+        if (!self.stalled && self.view.busy(&scene))
+            || self.settings.playing
+            || self.bench.is_some()
+        {
             gfx.window.request_redraw();
             event_loop.set_control_flow(ControlFlow::Poll);
         } else {

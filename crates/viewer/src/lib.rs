@@ -7,6 +7,7 @@
 
 mod app;
 pub mod document;
+mod gfx;
 mod panel;
 mod ramp_editor;
 pub mod view;
@@ -77,6 +78,11 @@ pub struct Args {
     /// Start in stereo, shown this way.
     #[arg(long, value_enum)]
     pub stereo: Option<StereoArg>,
+    /// Measure: tumble the camera by itself for this many seconds (as a steady Alt+drag would),
+    /// then let the image converge, print the frames a second while moving and the time to
+    /// converge, and close (docs/performance.md).
+    #[arg(long, value_name = "SECONDS")]
+    pub bench_tumble: Option<f64>,
     /// Write the viewer's state (samples, compiles, the ramp handles' positions) to this TOML
     /// file every frame: for scripted input and tests.
     #[arg(long, hide = true)]
@@ -102,6 +108,12 @@ const REFERENCE_PIXELS: u64 = 320 * 240;
 pub fn run(args: Args) -> Result<()> {
     if args.spp == Some(0) {
         bail!("--spp must be at least 1");
+    }
+    if args
+        .bench_tumble
+        .is_some_and(|s| !(s.is_finite() && s > 0.0))
+    {
+        bail!("--bench-tumble must be a positive number of seconds");
     }
     if !(args.fps.is_finite() && args.fps > 0.0) {
         bail!("--fps {} must be a positive number", args.fps);

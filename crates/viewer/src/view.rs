@@ -55,6 +55,12 @@ pub struct View<'e> {
     pub frame_seconds: f64,
     /// The GPU time of the last march (where the device has timestamps).
     pub gpu_seconds: Option<f64>,
+    /// Seconds a frame costs beyond the tick (the window's paint): counted in the pace.
+    pub overhead: f64,
+    /// The moving frames' time, smoothed.
+    smoothed: f64,
+    /// When the last frame after a change started.
+    last_paced: Option<Instant>,
     /// Why the reference draws, or what the splat preview cannot do.
     pub notice: Option<String>,
 }
@@ -75,6 +81,9 @@ impl<'e> View<'e> {
             image: None,
             frame_seconds: 0.0,
             gpu_seconds: None,
+            overhead: 0.0,
+            smoothed: 0.0,
+            last_paced: None,
             notice: None,
         }
     }
@@ -93,6 +102,18 @@ impl<'e> View<'e> {
     /// Shader modules and pipelines the GPU has created so far (0 on the reference).
     pub fn compiles(&self) -> usize {
         self.engine.gpu().map_or(0, |g| g.compiles())
+    }
+
+    /// The adapter drawing ("CPU reference" without one).
+    pub fn adapter(&self) -> String {
+        self.engine
+            .gpu()
+            .map_or_else(|| "the CPU reference".to_owned(), |g| g.info.name.clone())
+    }
+
+    /// The scale the next moving frame marches at.
+    pub fn moving_scale(&self) -> f32 {
+        self.pace.moving_scale()
     }
 
     /// The fluid scale of the image shown.
@@ -146,9 +167,24 @@ impl<'e> View<'e> {
             return Ok(true);
         }
         let moving = self.moving();
-        // the first frame after a change is the one the user waits for: it sets the pace
+        // a frame after a change is one the user waits for: the time since the last such
+        // frame (everything the window did in between) sets the pace
         let paced = moving && self.dirty;
         if paced {
+            if let Some(last) = self
+                .last_paced
+                .filter(|t| start.duration_since(*t) < SETTLE)
+            {
+                let t = start.duration_since(last).as_secs_f64();
+                // smoothed: one slow frame (the panel drawn again) does not move the scale
+                self.smoothed = if self.smoothed > 0.0 {
+                    0.7 * self.smoothed + 0.3 * t
+                } else {
+                    t
+                };
+                self.pace.moved(self.smoothed);
+            }
+            self.last_paced = Some(start);
             self.prepare(scene, self.pace.moving_scale())?;
         } else if self.sessions.is_empty() {
             self.prepare(scene, self.still_scale)?;
@@ -184,8 +220,9 @@ impl<'e> View<'e> {
                 .ok_or(nimbus_render::Error::NoSamples)?,
         });
         self.frame_seconds = start.elapsed().as_secs_f64();
-        if paced {
-            self.pace.moved(self.frame_seconds);
+        if paced && self.smoothed == 0.0 {
+            // the first moving frame: its own cost, the window's paint included
+            self.pace.moved(self.frame_seconds + self.overhead);
         }
         Ok(true)
     }
