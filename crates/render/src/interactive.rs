@@ -37,8 +37,8 @@ impl Pace {
     /// of the target and the target the scale stays (a new scale rebuilds the passes, and a camera
     /// that keeps moving at one scale costs only its march); otherwise the next scale is the
     /// one that would have taken the target (pixels ∝ scale²), moved halfway there so one slow
-    /// frame does not swing it, in steps of 1/20 away from the current one, within
-    /// [MIN_SCALE, 1].
+    /// frame does not swing it (straight there from a frame over four times the target), in
+    /// steps of 1/20 away from the current one, within [MIN_SCALE, 1].
     pub fn moved(&mut self, seconds: f64) {
         if !(seconds.is_finite() && seconds > 0.0) {
             return;
@@ -48,7 +48,13 @@ impl Pace {
             return;
         }
         let scale = f64::from(self.scale);
-        let next = 0.5 * (scale + scale * ratio.sqrt());
+        let ideal = scale * ratio.sqrt();
+        // far too slow (a first moving frame at full scale of a heavy scene): straight there
+        let next = if ratio < 0.25 {
+            ideal
+        } else {
+            0.5 * (scale + ideal)
+        };
         let stepped = if next > scale {
             (next * 20.0).ceil()
         } else {

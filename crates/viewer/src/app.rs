@@ -48,7 +48,7 @@ struct App<'e> {
     stats: (String, Instant),
     handles: Handles,
     image_rect: Rect,
-    /// Frame times of the last second, for the fps figure.
+    /// When the images of the last second were shown, for the fps figure.
     frames: Vec<Instant>,
     saved_scenes: u32,
     saved_images: u32,
@@ -177,6 +177,7 @@ impl App<'_> {
             match self.view.tick(&scene) {
                 Ok(true) => {
                     self.upload();
+                    self.frames.push(Instant::now());
                     if let Some(Bench::Tumbling {
                         frames,
                         late,
@@ -212,10 +213,6 @@ impl App<'_> {
                 self.set_frame(next);
             }
         }
-        let now = Instant::now();
-        self.frames
-            .retain(|t| now.duration_since(*t) < Duration::from_secs(1));
-        self.frames.push(now);
         let gfx = self.gfx.as_mut().context("no window")?;
         let input = gfx.egui.take_egui_input(&gfx.window);
         let ctx = self.ctx.clone();
@@ -464,6 +461,10 @@ impl App<'_> {
             return self.stats.0.clone();
         }
         let (done, target) = self.view.samples(&self.doc.scene);
+        // images shown in the last second
+        let now = Instant::now();
+        self.frames
+            .retain(|t| now.duration_since(*t) < Duration::from_secs(1));
         let gpu = self
             .view
             .gpu_seconds

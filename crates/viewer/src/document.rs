@@ -123,7 +123,8 @@ impl Document {
     }
 
     /// The edited scene as a scene file: the input's own file with each container's shading
-    /// from the edits, the lights as shown and the current view as the camera.
+    /// from the edits, the lights as shown, the current view as the camera and the view's
+    /// samples per pixel.
     pub fn scene_file(&self) -> Result<SceneFile> {
         let Input::Scene { file, .. } = &self.input else {
             bail!(
@@ -157,6 +158,8 @@ impl Document {
             .map(|(spec, light)| light_spec(spec, light))
             .collect();
         file.camera = self.orbit.camera_spec();
+        // the samples the view accumulates to
+        file.render.spp = self.scene.render.spp;
         Ok(file)
     }
 
@@ -194,13 +197,19 @@ impl Document {
     }
 }
 
+/// The samples a still view accumulates to at least, where `--spp` does not say.
+pub const VIEW_SPP: u32 = 16;
+
 /// The scene of `input` at `frame`, jittered (a viewer accumulates samples as `nimbus render`
-/// does).
+/// does), with at least [`VIEW_SPP`] samples unless the overrides name them.
 fn resolve(input: &Input, frame: i32, overrides: &Overrides, loader: &FileLoader) -> Result<Scene> {
     let mut scene = input
         .resolve(frame, overrides, loader)
         .with_context(|| format!("frame {frame}"))?;
     scene.render.jitter = true;
+    if overrides.spp.is_none() {
+        scene.render.spp = scene.render.spp.max(VIEW_SPP);
+    }
     Ok(scene)
 }
 
@@ -331,9 +340,9 @@ cone_angle = 50.0
         doc.save_scene(&path).unwrap();
         assert!(!doc.reload_if_changed().unwrap());
         std::thread::sleep(std::time::Duration::from_millis(20));
-        std::fs::write(&path, SCENE.replace("spp = 2", "spp = 3")).unwrap();
+        std::fs::write(&path, SCENE.replace("spp = 2", "spp = 30")).unwrap();
         assert!(doc.reload_if_changed().unwrap());
-        assert_eq!(doc.scene.render.spp, 3);
+        assert_eq!(doc.scene.render.spp, 30);
         assert_ne!(doc.scene.containers[0].shading.density_scale, 3.0);
         std::fs::remove_dir_all(dir).unwrap();
     }

@@ -50,7 +50,8 @@ pub struct Args {
     /// Image size WIDTHxHEIGHT (default: the file's).
     #[arg(long, value_parser = parse_resolution)]
     pub res: Option<[u32; 2]>,
-    /// Samples per pixel the still image accumulates to (default: the file's).
+    /// Samples per pixel the still image accumulates to (default: the file's, at least 16);
+    /// `Save scene` writes it as the scene's.
     #[arg(long)]
     pub spp: Option<u32>,
     /// The frame to open at (default: the file's own).
@@ -123,7 +124,12 @@ pub fn run(args: Args) -> Result<()> {
         RendererArg::Gpu => nimbus_render::Renderer::Gpu,
         RendererArg::Reference => nimbus_render::Renderer::Reference,
     };
-    let (engine, notice) = Engine::new(choice).context("--renderer gpu")?;
+    let (mut engine, notice) = Engine::new(choice).context("--renderer gpu")?;
+    // with a GPU, a scene it cannot take is an error here: the reference would stand in at the
+    // full size, far too slow to look at
+    if let Engine::Gpu { auto, .. } = &mut engine {
+        *auto = false;
+    }
     let mut overrides = nimbus_io::scene::Overrides {
         resolution: args.res,
         spp: args.spp,
