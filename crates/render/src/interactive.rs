@@ -33,8 +33,8 @@ impl Pace {
         self.scale
     }
 
-    /// Learns from a moving frame that took `seconds` at [`Pace::moving_scale`]. Between 80 %
-    /// of the target and the target the scale stays (a new scale rebuilds the passes, and a camera
+    /// Learns from a moving frame that took `seconds` at [`Pace::moving_scale`]. Between two
+    /// thirds of the target and the target the scale stays (a new scale rebuilds the passes, and a camera
     /// that keeps moving at one scale costs only its march); otherwise the next scale is the
     /// one that would have taken the target (pixels ∝ scale²), moved halfway there so one slow
     /// frame does not swing it (straight there from a frame over four times the target), in
@@ -44,7 +44,7 @@ impl Pace {
             return;
         }
         let ratio = self.target / seconds;
-        if (1.0..=1.25).contains(&ratio) {
+        if (1.0..=1.5).contains(&ratio) {
             return;
         }
         let scale = f64::from(self.scale);
@@ -115,7 +115,7 @@ mod tests {
         }
         let s = pace.moving_scale();
         let ratio = (1.0 / 15.0) / cost(s);
-        assert!((1.0..=1.25).contains(&ratio), "{s}: {}", cost(s));
+        assert!((1.0..=1.5).contains(&ratio), "{s}: {}", cost(s));
         // and stays there
         pace.moved(cost(s));
         assert_eq!(pace.moving_scale(), s);

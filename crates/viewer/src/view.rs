@@ -61,6 +61,8 @@ pub struct View<'e> {
     smoothed: f64,
     /// When the last frame after a change started.
     last_paced: Option<Instant>,
+    /// Whether the pace has seen a frame's cost.
+    learned: bool,
     /// Why the reference draws, or what the splat preview cannot do.
     pub notice: Option<String>,
 }
@@ -84,6 +86,7 @@ impl<'e> View<'e> {
             overhead: 0.0,
             smoothed: 0.0,
             last_paced: None,
+            learned: false,
             notice: None,
         }
     }
@@ -220,9 +223,11 @@ impl<'e> View<'e> {
                 .ok_or(nimbus_render::Error::NoSamples)?,
         });
         self.frame_seconds = start.elapsed().as_secs_f64();
-        if paced && self.smoothed == 0.0 {
-            // the first moving frame: its own cost, the window's paint included
+        if paced && self.smoothed == 0.0 || !moving && !self.learned && self.scale() == 1.0 {
+            // the first moving frame's own cost, or before any move a still frame's at full
+            // scale (so a heavy scene's first move does not wait for a full-size frame)
             self.pace.moved(self.frame_seconds + self.overhead);
+            self.learned = true;
         }
         Ok(true)
     }
