@@ -1,6 +1,6 @@
-//! The window: winit's event loop, egui drawn on the window's own wgpu surface, the render
-//! loop's image shown as an egui texture. Each redraw draws what the view needs next (one
-//! sample), then the panel, whose edits reach the render in the next frame.
+//! The window: winit's event loop, the panel (egui) and the render loop's image drawn by
+//! [`crate::gfx`]. Each redraw draws what the view needs next (one sample), then the panel,
+//! whose edits reach the render in the next frame.
 
 use crate::document::Document;
 use crate::gfx::{Blit, Gfx};
@@ -44,7 +44,7 @@ struct App<'e> {
     texture: Option<egui::TextureHandle>,
     /// The image's bytes as the window shows them.
     display: Option<(Vec<u8>, u32, u32)>,
-    /// The overlay's text, refreshed a few times a second (a new text redraws the panel).
+    /// The stats line and when it was made (a new text draws the panel again).
     stats: (String, Instant),
     handles: Handles,
     image_rect: Rect,
@@ -551,7 +551,7 @@ impl App<'_> {
         };
         let ppp = self.ctx.pixels_per_point();
         let (done, target) = self.view.samples(&self.doc.scene);
-        let compiles = self.view_compiles();
+        let compiles = self.view.compiles();
         let r = self.image_rect;
         let mut text = format!(
             "samples = {done}\ntarget = {target}\ncompiles = {compiles}\nmoving = {}\nbusy = {}\nframe = {}\nsaved_scenes = {}\nsaved_images = {}\nimage_rect = [{}, {}, {}, {}]\nstatus = {:?}\n[handles]\n",
@@ -577,10 +577,6 @@ impl App<'_> {
         if std::fs::write(&tmp, text).is_ok() {
             let _ = std::fs::rename(&tmp, path);
         }
-    }
-
-    fn view_compiles(&self) -> usize {
-        self.view.compiles()
     }
 }
 

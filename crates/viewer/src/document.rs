@@ -7,13 +7,12 @@
 //! with the edited shading, the lights as they are shown and the current view as its `[camera]`.
 
 use anyhow::{Context, Result, bail};
-use glam::DVec3;
 use nimbus_io::scene::{FileLoader, Input, Overrides};
 use nimbus_render::interactive::Watch;
 use nimbus_scene::frames::FrameRange;
 use nimbus_scene::light::Light;
 use nimbus_scene::navigate::Orbit;
-use nimbus_scene::scene::{LightSpec, Scene, SceneFile, world_bounds};
+use nimbus_scene::scene::{LightSpec, Scene, SceneFile, view_distance, world_bounds};
 use std::path::{Path, PathBuf};
 
 /// The viewer's document.
@@ -218,19 +217,10 @@ fn folder(path: &Path) -> PathBuf {
     std::path::absolute(parent).unwrap_or_else(|_| parent.to_owned())
 }
 
-/// The camera of `scene` turning around the middle of what it sees (the scene's bounds along the
-/// view; 10 units in front where that is behind it or there is nothing).
+/// The camera of `scene` turning around the middle of what it sees
+/// (nimbus_scene::scene::view_distance).
 fn orbit_for(scene: &Scene) -> Orbit {
-    let camera = &scene.camera;
-    let forward = camera
-        .world_from_view
-        .transform_vector3(DVec3::NEG_Z)
-        .normalize();
-    let distance = world_bounds(&scene.containers, &scene.meshes)
-        .map(|(lo, hi)| (0.5 * (lo + hi) - camera.position()).dot(forward))
-        .filter(|d| *d > 1e-6)
-        .unwrap_or(10.0);
-    Orbit::new(camera.clone(), distance)
+    Orbit::new(scene.camera.clone(), view_distance(scene))
 }
 
 /// `spec` with what the viewer shows of `light`: its kind, colour, intensity, position, direction

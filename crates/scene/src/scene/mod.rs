@@ -128,7 +128,7 @@ fn source_text(path: &Path, container: &str, message: &str) -> String {
 mod resolve;
 mod spec;
 
-pub use resolve::{default_stereo, frame_containers, key_light, world_bounds};
+pub use resolve::{default_stereo, frame_containers, key_light, view_distance, world_bounds};
 pub use spec::*;
 
 /// A grid source loaded from a file.

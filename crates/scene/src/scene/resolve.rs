@@ -480,19 +480,25 @@ pub fn frame_containers(
     )
 }
 
-/// The stereo rig a viewer or `nimbus render --stereo` starts from around `scene`'s camera: zero
-/// parallax at the middle of the scene's bounds along the view (10 units where that is behind the
-/// camera or there is nothing), the interaxial 1/30 of it.
-pub fn default_stereo(scene: &Scene, mode: crate::camera::StereoMode) -> crate::camera::Stereo {
+/// How far in front of `scene`'s camera the middle of the scene's bounds lies, along the view (10
+/// units where that is behind the camera or there is nothing): what a viewer turns around and
+/// where a stereo rig's eyes agree by default.
+pub fn view_distance(scene: &Scene) -> f64 {
     let camera = &scene.camera;
     let forward = camera
         .world_from_view
         .transform_vector3(DVec3::NEG_Z)
         .normalize();
-    let zero_parallax = world_bounds(&scene.containers, &scene.meshes)
+    world_bounds(&scene.containers, &scene.meshes)
         .map(|(lo, hi)| (0.5 * (lo + hi) - camera.position()).dot(forward))
-        .filter(|d| *d > 0.0)
-        .unwrap_or(10.0);
+        .filter(|d| *d > 1e-6)
+        .unwrap_or(10.0)
+}
+
+/// The stereo rig a viewer or `nimbus render --stereo` starts from around `scene`'s camera: zero
+/// parallax at [`view_distance`], the interaxial 1/30 of it.
+pub fn default_stereo(scene: &Scene, mode: crate::camera::StereoMode) -> crate::camera::Stereo {
+    let zero_parallax = view_distance(scene);
     crate::camera::Stereo {
         mode,
         interaxial: zero_parallax / 30.0,
