@@ -202,16 +202,18 @@ impl App<'_> {
                     self.stalled = true;
                 }
             }
-            if self.settings.playing
-                && let Some(range) = self.doc.frames
-            {
-                let next = if self.doc.frame + range.step > range.last {
-                    range.first
-                } else {
-                    self.doc.frame + range.step
-                };
-                self.set_frame(next);
-            }
+        }
+        // playing: the next frame once this one has been shown
+        if self.settings.playing
+            && self.display.is_some()
+            && let Some(range) = self.doc.frames
+        {
+            let next = if self.doc.frame + range.step > range.last {
+                range.first
+            } else {
+                self.doc.frame + range.step
+            };
+            self.set_frame(next);
         }
         let gfx = self.gfx.as_mut().context("no window")?;
         let input = gfx.egui.take_egui_input(&gfx.window);
