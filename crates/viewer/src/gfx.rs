@@ -143,8 +143,9 @@ impl Gfx {
         self.egui
             .handle_platform_output(&self.window, output.platform_output);
         let primitives = ctx.tessellate(output.shapes, output.pixels_per_point);
-        let textures_changed = !output.textures_delta.set.is_empty();
-        for (id, deltas) in &output.textures_delta.set {
+        let mut textures = output.textures_delta;
+        let textures_changed = !textures.set.is_empty();
+        for (id, deltas) in &textures.set {
             for delta in deltas {
                 self.renderer
                     .update_texture(&self.device, &self.queue, *id, delta);
@@ -158,6 +159,7 @@ impl Gfx {
                 self.surface.configure(&self.device, &self.config);
                 self.ui_cache = None;
                 log_once(&format!("the window's surface: {other:?}"));
+                self.free(&mut textures);
                 return Ok(());
             }
         };
@@ -210,10 +212,16 @@ impl Gfx {
         buffers.push(encoder.finish());
         self.queue.submit(buffers);
         self.queue.present(frame);
-        for id in &output.textures_delta.free {
+        self.free(&mut textures);
+        Ok(())
+    }
+
+    /// Frees the textures egui let go of; the deltas are then all applied (egui checks).
+    fn free(&mut self, textures: &mut egui::TexturesDelta) {
+        for id in &textures.free {
             self.renderer.free_texture(id);
         }
-        Ok(())
+        textures.clear();
     }
 
     fn draw_ui(
