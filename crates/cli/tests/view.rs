@@ -6,6 +6,7 @@
 mod common;
 
 use common::{nimbus, stderr};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -144,7 +145,8 @@ fn the_viewer_takes_real_input_and_saves_what_nimbus_render_renders() {
         if std::env::var_os("CI").is_some() {
             panic!("CI is set: {message}");
         }
-        eprintln!("\n*** SKIPPED: {message} ***\n");
+        // straight to stderr: the test harness captures eprintln!
+        let _ = writeln!(std::io::stderr(), "\n*** SKIPPED: {message} ***\n");
         return;
     }
     let dir = std::env::temp_dir().join(format!("nimbus-view-test-{}", std::process::id()));
@@ -276,7 +278,9 @@ fn the_viewer_takes_real_input_and_saves_what_nimbus_render_renders() {
         .find_map(|l| l.strip_prefix("psnr"))
         .map(|v| v.trim().trim_end_matches("dB").trim().parse().unwrap())
         .unwrap_or_else(|| panic!("no PSNR in `nimbus compare`: {said}"));
-    eprintln!("viewer vs nimbus render: {psnr} dB");
+    // measured: ∞ on lavapipe (the viewer's converged image is the batch render, sample for
+    // sample)
+    assert!(psnr >= 35.0, "viewer vs nimbus render: {psnr} dB\n{said}");
     // a scene the GPU cannot take: a message naming the file and the problem, exit 1 (with
     // the reference, which draws any size reduced, there is nothing to refuse)
     if int(&first, "compiles") > 0 {

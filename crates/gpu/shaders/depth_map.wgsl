@@ -200,7 +200,7 @@ fn depth_visibility(k: u32, q: vec3<f32>, n: vec3<f32>, key: u32) -> f32 {
     }
     var turn = 0.0;
     if dl.taps == TAPS_ROTATED && key != 0u {
-        let h = hash(key ^ hash(bitcast<u32>(q.x) ^ hash(bitcast<u32>(q.y) ^ hash(bitcast<u32>(q.z)))));
+        let h = hash(key ^ point_hash(q));
         turn = f32(h >> 8u) * (6.2831855 / 16777216.0);
     }
     var lit = 0.0;

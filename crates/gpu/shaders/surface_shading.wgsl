@@ -104,7 +104,7 @@ fn toward_area(l: LightParams, q: vec3<f32>, to: ToLight, rays: u32, k: u32) -> 
     if !jittered {
         return to;
     }
-    let h = hash(frame.sample ^ hash(k ^ hash(bitcast<u32>(q.x) ^ hash(bitcast<u32>(q.y) ^ hash(bitcast<u32>(q.z))))));
+    let h = hash(frame.sample ^ hash(k ^ point_hash(q)));
     let u = vec2<f32>(f32(h >> 8u), f32(hash(h) >> 8u)) * (1.0 / 16777216.0);
     return toward_source(l, q, to, source_point(frame.sample % rays, rays, u, true));
 }

@@ -177,9 +177,10 @@ impl DepthMaps {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
+        let seen = views(scene, lights, size);
         let views = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("depth views"),
-            contents: &view_bytes(&views(scene, lights, size), view_slots(lights)),
+            contents: &view_bytes(&seen, view_slots(lights)),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let maps = Self {
@@ -188,7 +189,7 @@ impl DepthMaps {
             views,
             size,
         };
-        maps.draw(gpu, scene, lights)?;
+        maps.draw(gpu, scene, lights, &seen)?;
         Ok(Some(maps))
     }
 
@@ -199,17 +200,21 @@ impl DepthMaps {
         if side(lights) != self.size {
             return Ok(false);
         }
-        gpu.queue.write_buffer(
-            &self.views,
-            0,
-            &view_bytes(&views(scene, lights, self.size), view_slots(lights)),
-        );
-        self.draw(gpu, scene, lights)?;
+        let seen = views(scene, lights, self.size);
+        gpu.queue
+            .write_buffer(&self.views, 0, &view_bytes(&seen, view_slots(lights)));
+        self.draw(gpu, scene, lights, &seen)?;
         Ok(true)
     }
 
-    /// Draws every view: the casting meshes' triangles, depth only.
-    fn draw(&self, gpu: &Gpu, scene: &Scene, lights: &[DepthLight]) -> Result<(), Error> {
+    /// Draws every view (`views`, of `lights`): the casting meshes' triangles, depth only.
+    fn draw(
+        &self,
+        gpu: &Gpu,
+        scene: &Scene,
+        lights: &[DepthLight],
+        views: &[DepthView],
+    ) -> Result<(), Error> {
         let device = &gpu.device;
         let positions: Vec<f32> = scene
             .meshes
@@ -228,7 +233,6 @@ impl DepthMaps {
             contents: bytemuck::cast_slice(&positions),
             usage: wgpu::BufferUsages::VERTEX,
         });
-        let views = views(scene, lights, self.size);
         // each view's matrix at its own 256-byte offset
         let stride = u64::from(gpu.limits.min_uniform_buffer_offset_alignment).max(64);
         let mut matrices = vec![0u8; stride as usize * views.len().max(1)];

@@ -123,10 +123,7 @@ pub(crate) fn views(scene: &Scene, lights: &[DepthLight], size: u32) -> Vec<Dept
                 let z1 = along.iter().copied().fold(f64::MIN, f64::max) + pad;
                 let camera = &scene.camera;
                 let eye = camera.position();
-                let forward = camera
-                    .world_from_view
-                    .transform_vector3(DVec3::NEG_Z)
-                    .normalize();
+                let forward = camera.forward();
                 let rays = nimbus_scene::camera::RayGenerator::new(
                     camera,
                     scene.render.width,

@@ -196,8 +196,9 @@ impl<'g> Prepared<'g> {
 
     /// Takes `camera` for the next samples, where nothing but the camera changed since the scene
     /// was prepared or edited: the march's view is all that moves (the light cache does not
-    /// follow the camera). False, and nothing changed, where a depth map follows it (cascades)
-    /// and the edit must go through [`Prepared::edit`].
+    /// follow the camera). False, and nothing changed, where the scene has depth-map lights (a
+    /// directional light's cascades follow the camera, and the maps are drawn again with any
+    /// edit): the edit must go through [`Prepared::edit`].
     pub fn set_camera(&mut self, camera: &nimbus_scene::camera::Camera) -> bool {
         if !self.atlas.layout.depth_lights.is_empty() {
             return false;

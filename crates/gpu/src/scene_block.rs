@@ -271,12 +271,12 @@ pub(crate) fn toward(receiver: usize, light: LightRef) -> String {
     }
 }
 
-/// The WGSL `ToLight` from world point `q` towards scene light `j`.
 /// Whether light `j`'s shadows let a colour through (a black shadowColor is structure).
 pub(crate) fn shadow_coloured(up: &Layout, j: usize) -> bool {
     up.lights[j].shadow_color != glam::Vec3::ZERO
 }
 
+/// The WGSL `ToLight` from world point `q` towards scene light `j`.
 pub(crate) fn toward_light(j: usize) -> String {
     format!("toward(L{j}(), q)")
 }

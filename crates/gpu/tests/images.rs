@@ -947,9 +947,6 @@ fn depth_aware_upsampling_leaves_no_halos() {
     );
 }
 
-/// Meshes shadow meshes (ray-traced, both renderers): a box standing on a floor under a spot
-/// light and a directional one, GPU against the reference; and a lit floor alone is lit the same
-/// everywhere (no shadow acne from the floor shadowing itself).
 /// A matte grey (the mesh shadow tests' material).
 fn grey() -> nimbus_scene::mesh::Material {
     nimbus_scene::mesh::Material {
@@ -992,6 +989,9 @@ type = "ambient"
 intensity = 0.1
 "#;
 
+/// Meshes shadow meshes (ray-traced, both renderers): a box standing on a floor under a spot
+/// light and a directional one, GPU against the reference; and a lit floor alone is lit the same
+/// everywhere (no shadow acne from the floor shadowing itself).
 #[test]
 fn meshes_shadow_meshes_alike_and_without_acne() {
     let Some(gpu) = testing::device("meshes_shadow_meshes_alike_and_without_acne") else {

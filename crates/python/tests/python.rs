@@ -5,6 +5,7 @@
 //! them); without them this says so loudly and passes, and with `CI` set it fails. pytest
 //! collecting no test is a failure, never a silent pass.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -49,7 +50,8 @@ fn the_python_package_passes_its_tests() {
         if std::env::var_os("CI").is_some() {
             panic!("CI is set but {why}");
         }
-        eprintln!("PYTHON TESTS SKIPPED: {why}");
+        // straight to stderr: the test harness captures eprintln!
+        let _ = writeln!(std::io::stderr(), "PYTHON TESTS SKIPPED: {why}");
         return;
     }
     let repo = repo();

@@ -14,6 +14,7 @@ use nimbus_gpu::Gpu;
 use nimbus_gpu::frame::{Prepared, Timings};
 use nimbus_scene::image::Image;
 use nimbus_scene::scene::Scene;
+use std::sync::Arc;
 
 /// Which renderer draws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -283,8 +284,14 @@ impl<'e> Session<'e> {
         match &mut self.state {
             State::Empty => {}
             State::Gpu(p) => {
+                // only the last sample is timed: reading its timestamps back is one more wait
+                let last = range.end.saturating_sub(1);
                 for sample in range {
-                    self.gpu_seconds = p.march_timed(sample)?.1;
+                    if sample == last {
+                        self.gpu_seconds = p.march_timed(sample)?.1;
+                    } else {
+                        p.march(sample)?;
+                    }
                 }
             }
             State::Reference(sum) => {
@@ -338,7 +345,10 @@ impl<'e> Session<'e> {
                 .containers
                 .iter()
                 .zip(&scene.containers)
-                .all(|(a, b)| a.resolution == b.resolution && a.grids == b.grids);
+                .all(|(a, b)| {
+                    a.resolution == b.resolution
+                        && (Arc::ptr_eq(&a.grids, &b.grids) || a.grids == b.grids)
+                });
         self.scene = scene;
         if let State::Gpu(p) = &mut self.state
             && same_grids
@@ -351,6 +361,23 @@ impl<'e> Session<'e> {
         self.prepare()
     }
 
+    /// Looks through `camera` from the next sample on, the scene otherwise as it is (a viewer's
+    /// navigation): on the GPU only the march's view moves — nothing is uploaded, compiled or
+    /// allocated — unless a depth map follows the camera, where the scene is edited as by
+    /// [`Session::set_scene`].
+    pub fn set_camera(&mut self, camera: nimbus_scene::camera::Camera) -> Result<(), Error> {
+        if let State::Gpu(p) = &mut self.state
+            && p.set_camera(&camera)
+        {
+            self.scene.camera = camera;
+            self.samples = 0;
+            return Ok(());
+        }
+        let mut scene = self.scene.clone();
+        scene.camera = camera;
+        self.set_scene(scene)
+    }
+
     /// [`Session::set_scene`] with the volume pass at `fluid_scale` from now on (GPU only, in
     /// [0.05, 1]): a viewer marches smaller while the camera moves and at full size once it
     /// stops. A change of scale alone compiles nothing once each size's passes exist.
@@ -360,36 +387,9 @@ impl<'e> Session<'e> {
             ..self.options
         };
         options.validate()?;
-        // a camera move alone (navigation) only moves the march's view
-        if let State::Gpu(p) = &mut self.state
-            && options == self.options
-            && same_but_camera(&self.scene, &scene)
-            && p.set_camera(&scene.camera)
-        {
-            self.scene = scene;
-            self.samples = 0;
-            return Ok(());
-        }
         self.options = options;
         self.set_scene(scene)
     }
-}
-
-/// Whether `a` and `b` differ in their camera at most (the grids compared by identity).
-fn same_but_camera(a: &Scene, b: &Scene) -> bool {
-    a.render == b.render
-        && a.lights == b.lights
-        && a.meshes == b.meshes
-        && a.containers.len() == b.containers.len()
-        && a.containers.iter().zip(&b.containers).all(|(x, y)| {
-            std::sync::Arc::ptr_eq(&x.grids, &y.grids)
-                && x.name == y.name
-                && x.resolution == y.resolution
-                && x.dimensions == y.dimensions
-                && x.world_from_local == y.world_from_local
-                && x.shading == y.shading
-                && x.unlit_by == y.unlit_by
-        })
 }
 
 /// A finished render.

@@ -28,12 +28,7 @@ pub fn splats(scene: &Scene) -> Vec<Splat> {
     // every stride-th voxel along each axis
     let stride = ((voxels as f64 / MAX_SPLATS as f64).cbrt().ceil() as u32).max(1);
     let eye = scene.camera.position().as_vec3();
-    let forward = scene
-        .camera
-        .world_from_view
-        .transform_vector3(glam::DVec3::NEG_Z)
-        .normalize()
-        .as_vec3();
+    let forward = scene.camera.forward().as_vec3();
     let mut out: Vec<(f32, Splat)> = Vec::new();
     for c in &scene.containers {
         let v = nimbus_reference::Volume::new(c);
@@ -66,6 +61,9 @@ pub fn splats(scene: &Scene) -> Vec<Splat> {
                         continue;
                     }
                     let alpha = 1.0 - (-sigma * depth).exp();
+                    if alpha <= 1e-4 {
+                        continue;
+                    }
                     let p = world.transform_point3(u);
                     // the lights it is linked to (or its built-in light), and its ambient
                     let sh = &c.shading;
@@ -80,9 +78,6 @@ pub fn splats(scene: &Scene) -> Vec<Splat> {
                         light += Vec3::from(sh.light_color) * sh.light_brightness;
                     }
                     let radiance = s.emission + s.color * light;
-                    if alpha <= 1e-4 {
-                        continue;
-                    }
                     // footprints 1.5 voxels wide overlap into a smooth field; each carries the share
                     // of the voxel's opacity that keeps the overlapped sum at the voxel's
                     let a = alpha * OVERLAP;

@@ -3,6 +3,7 @@
 
 use nimbus_render::{Engine, Error, RenderOptions, Renderer, Session, render};
 use nimbus_scene::scene::{NoFiles, Scene, SceneFile};
+use std::io::Write;
 use std::path::Path;
 
 /// A small self-shadowed smoke, jittered, `containers` copies side by side.
@@ -171,7 +172,8 @@ fn gpu_engine(test: &str) -> Option<Engine> {
             panic!("CI is set but there is no GPU adapter")
         }
         Err(_) => {
-            eprintln!("NO GPU ADAPTER: skipped {test}");
+            // straight to stderr: the test harness captures eprintln!
+            let _ = writeln!(std::io::stderr(), "NO GPU ADAPTER: skipped {test}");
             None
         }
     }

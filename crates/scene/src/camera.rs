@@ -165,6 +165,13 @@ impl Camera {
         self.world_from_view.w_axis.truncate()
     }
 
+    /// The direction the camera looks, in world space (its −Z), unit length.
+    pub fn forward(&self) -> DVec3 {
+        self.world_from_view
+            .transform_vector3(DVec3::NEG_Z)
+            .normalize()
+    }
+
     /// Where a world point lands: normalised device coordinates (x, y in [−1, 1] across the image,
     /// y up; depth in [0, 1]); `None` behind the camera.
     pub fn project(&self, aspect: f64, world: DVec3) -> Option<DVec3> {

@@ -11,8 +11,8 @@ use glam::{DMat4, DVec3};
 
 /// Degrees a tumble turns per pixel dragged (Maya's default feel).
 pub const TUMBLE_DEGREES_PER_PIXEL: f64 = 0.25;
-/// How much one wheel notch (or 100 pixels of Alt+RMB drag) dollies: the distance to the centre
-/// of interest shrinks by this factor.
+/// How much one wheel notch dollies (the viewer counts 40 pixels of Alt+RMB drag as a notch): the
+/// distance to the centre of interest shrinks by this factor.
 pub const DOLLY_PER_NOTCH: f64 = 0.85;
 
 /// A camera and the point it turns around.
@@ -27,10 +27,7 @@ pub struct Orbit {
 impl Orbit {
     /// `camera`, turning around the point `distance` in front of it.
     pub fn new(camera: Camera, distance: f64) -> Self {
-        let forward = camera
-            .world_from_view
-            .transform_vector3(DVec3::NEG_Z)
-            .normalize();
+        let forward = camera.forward();
         let centre_of_interest = camera.position() + forward * distance.max(1e-6);
         Self {
             camera,
@@ -118,11 +115,7 @@ impl Orbit {
     pub fn frame(&mut self, lo: DVec3, hi: DVec3, aspect: f64) {
         let centre = 0.5 * (lo + hi);
         let radius = (0.5 * (hi - lo).length()).max(1e-6);
-        let forward = self
-            .camera
-            .world_from_view
-            .transform_vector3(DVec3::NEG_Z)
-            .normalize();
+        let forward = self.camera.forward();
         let (fw, fh) = self.camera.fitted_film(aspect);
         if self.camera.orthographic {
             // the sphere's diameter across the narrower side of the film

@@ -2,11 +2,11 @@
 //! [`crate::gfx`]. Each redraw draws what the view needs next (one sample), then the panel,
 //! whose edits reach the render in the next frame.
 
+use crate::Args;
 use crate::document::Document;
 use crate::gfx::{Blit, Gfx};
 use crate::panel::{Actions, Handles, Settings, panel};
-use crate::view::{Mode, StereoView, View, display_bytes};
-use crate::{Args, StereoArg};
+use crate::view::{Mode, View, display_bytes};
 use anyhow::{Context, Result, anyhow};
 use egui::{Color32, Pos2, Rect, Sense, Vec2};
 use std::time::{Duration, Instant};
@@ -106,10 +106,10 @@ pub fn run(launch: Launch<'_>) -> Result<()> {
         notices,
     } = launch;
     let rig = nimbus_scene::scene::default_stereo(&doc.render_scene(), Default::default());
-    view.stereo = args.stereo.map(|s| (rig, stereo_view(s)));
+    view.stereo = args.stereo.map(|s| (rig, s));
     let settings = Settings {
         mode: view.mode,
-        stereo: args.stereo.map(stereo_view),
+        stereo: args.stereo,
         rig,
         still_scale: view.still_scale,
         playing: false,
@@ -149,13 +149,6 @@ pub fn run(launch: Launch<'_>) -> Result<()> {
     }
 }
 
-fn stereo_view(s: StereoArg) -> StereoView {
-    match s {
-        StereoArg::Anaglyph => StereoView::Anaglyph,
-        StereoArg::SideBySide => StereoView::SideBySide,
-    }
-}
-
 impl App<'_> {
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
         self.fatal = Some(e);
@@ -169,12 +162,11 @@ impl App<'_> {
         {
             // a steady drag: 4 pixels a frame
             self.doc.orbit.tumble(4.0, 0.0);
-            self.view.touch();
+            self.view.touch_camera();
         }
-        let scene = self.doc.render_scene();
-        if !self.stalled && self.view.busy(&scene) {
+        if !self.stalled && self.view.busy(&self.doc.scene) {
             let first = self.display.is_none();
-            match self.view.tick(&scene) {
+            match self.view.tick(&self.doc.render_scene()) {
                 Ok(true) => {
                     self.upload();
                     self.frames.push(Instant::now());
@@ -203,6 +195,8 @@ impl App<'_> {
                 }
             }
         }
+        // the view may have left the splat preview (no GPU): the panel shows what it draws
+        self.settings.mode = self.view.mode;
         // playing: the next frame once this one has been shown
         if self.settings.playing
             && self.display.is_some()
@@ -253,13 +247,13 @@ impl App<'_> {
         Ok(())
     }
 
-    /// Moves a `--bench-tumble` measurement on; true once it is done.
-    fn bench_step(&mut self) -> bool {
+    /// Moves a `--bench-tumble` measurement on (None once it is done).
+    fn bench_step(&mut self) {
         let Some(bench) = self.bench else {
-            return false;
+            return;
         };
-        let scene = self.doc.render_scene();
-        let converged = !self.view.busy(&scene);
+        let scene = &self.doc.scene;
+        let converged = !self.view.busy(scene);
         let seconds = self.args.bench_tumble.unwrap_or(1.0);
         let now = Instant::now();
         self.bench = Some(match bench {
@@ -288,7 +282,7 @@ impl App<'_> {
                 }
             }
             Bench::Converging { since, fps, first } if converged => {
-                let (spp, _) = self.view.samples(&scene);
+                let (spp, _) = self.view.samples(scene);
                 let r = &scene.render;
                 println!(
                     "{}: {}x{} on {}: first converged image {first:.2} s after the window opened; \
@@ -304,11 +298,10 @@ impl App<'_> {
                     since.elapsed().as_secs_f64()
                 );
                 self.bench = None;
-                return true;
+                return;
             }
             other => other,
         });
-        false
     }
 
     fn upload(&mut self) {
@@ -453,7 +446,7 @@ impl App<'_> {
             orbit.dolly(f64::from(wheel));
             moved = true;
         }
-        actions.edited |= moved;
+        actions.moved |= moved;
     }
 
     /// The stats line: fps, frame and GPU time, samples, scale; refreshed once a second
@@ -492,10 +485,13 @@ impl App<'_> {
         if actions.frame_all {
             self.doc.frame_all();
         }
-        if actions.edited || actions.frame_all {
+        if actions.edited {
             self.view.still_scale = self.settings.still_scale;
             self.stalled = false;
             self.view.touch();
+        } else if actions.moved || actions.frame_all {
+            self.stalled = false;
+            self.view.touch_camera();
         }
         if actions.reset {
             self.view.mode = self.settings.mode;
@@ -558,7 +554,7 @@ impl App<'_> {
         let mut text = format!(
             "samples = {done}\ntarget = {target}\ncompiles = {compiles}\nmoving = {}\nbusy = {}\nframe = {}\nsaved_scenes = {}\nsaved_images = {}\nimage_rect = [{}, {}, {}, {}]\nstatus = {:?}\n[handles]\n",
             self.view.moving(),
-            self.view.busy(&self.doc.render_scene()),
+            self.view.busy(&self.doc.scene),
             self.doc.frame,
             self.saved_scenes,
             self.saved_images,
@@ -637,8 +633,7 @@ impl ApplicationHandler for App<'_> {
                 Err(e) => self.settings.status = format!("not reloaded: {e:#}"),
             }
         }
-        let scene = self.doc.render_scene();
-        if (!self.stalled && self.view.busy(&scene))
+        if (!self.stalled && self.view.busy(&self.doc.scene))
             || self.settings.playing
             || self.bench.is_some()
         {

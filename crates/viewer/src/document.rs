@@ -26,7 +26,8 @@ pub struct Document {
     pub frames: Option<FrameRange>,
     /// The frame shown.
     pub frame: i32,
-    /// The scene shown: the file's at `frame`, with the panel's edits and the navigated camera.
+    /// The scene shown: the file's at `frame`, with the panel's edits (the camera is the
+    /// orbit's: [`Document::render_scene`] puts the two together).
     pub scene: Scene,
     /// The camera as navigation moves it.
     pub orbit: Orbit,

@@ -29,15 +29,6 @@ pub enum RendererArg {
     Reference,
 }
 
-/// How a stereo pair is shown.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum StereoArg {
-    /// Red from the left eye, green and blue from the right.
-    Anaglyph,
-    /// The eyes side by side.
-    SideBySide,
-}
-
 /// `nimbus view`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -78,7 +69,7 @@ pub struct Args {
     pub splat: bool,
     /// Start in stereo, shown this way.
     #[arg(long, value_enum)]
-    pub stereo: Option<StereoArg>,
+    pub stereo: Option<view::StereoView>,
     /// Measure: tumble the camera by itself for this many seconds (as a steady Alt+drag would),
     /// then let the image converge, print the frames a second while moving and the time to
     /// converge, and close (docs/performance.md).

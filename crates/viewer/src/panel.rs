@@ -18,6 +18,8 @@ use nimbus_scene::texture::{Texture, TextureType};
 pub struct Actions {
     /// A value of the scene changed.
     pub edited: bool,
+    /// The camera moved (navigation on the image).
+    pub moved: bool,
     /// The mode or the stereo rig changed: prepare anew.
     pub reset: bool,
     /// Show this frame of the sequence.

@@ -24,8 +24,8 @@ pub enum Mode {
     Splat,
 }
 
-/// How a stereo pair is shown.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How a stereo pair is shown (`--stereo`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum StereoView {
     /// Red from the left eye, green and blue from the right.
     Anaglyph,
@@ -43,6 +43,8 @@ pub struct View<'e> {
     changed_at: Option<Instant>,
     /// A change not yet in the sessions.
     dirty: bool,
+    /// Whether that change is more than the camera.
+    values_changed: bool,
     /// What is drawn.
     pub mode: Mode,
     /// Stereo, and how it is shown.
@@ -77,6 +79,7 @@ impl<'e> View<'e> {
             pace: Pace::new(fps),
             changed_at: None,
             dirty: false,
+            values_changed: false,
             mode: Mode::March,
             stereo: None,
             still_scale: options.fluid_scale,
@@ -134,8 +137,15 @@ impl<'e> View<'e> {
         self.changed_at.is_some() || done < target || self.sessions.is_empty()
     }
 
-    /// Says the scene changed (its values, the camera or the frame): the next frames move.
+    /// Says the scene changed (its values or the frame): the next frames move.
     pub fn touch(&mut self) {
+        self.values_changed = true;
+        self.touch_camera();
+    }
+
+    /// Says only the camera moved (navigation): the next frames move, and the sessions only
+    /// look through the new camera.
+    pub fn touch_camera(&mut self) {
         self.changed_at = Some(Instant::now());
         self.dirty = true;
         if self.mode == Mode::Splat {
@@ -246,6 +256,7 @@ impl<'e> View<'e> {
                 .to_vec(),
         };
         if self.sessions.len() != scenes.len() {
+            self.values_changed = false;
             let options = RenderOptions {
                 fluid_scale: scale,
                 ..self.options
@@ -257,8 +268,13 @@ impl<'e> View<'e> {
             self.notice = self.sessions[0].notice().map(str::to_owned);
             return Ok(());
         }
+        let camera_only = !std::mem::take(&mut self.values_changed);
         for (session, s) in self.sessions.iter_mut().zip(scenes) {
-            session.set_scene_at(s, scale)?;
+            if camera_only && session.fluid_scale() == scale {
+                session.set_camera(s.camera)?;
+            } else {
+                session.set_scene_at(s, scale)?;
+            }
         }
         Ok(())
     }

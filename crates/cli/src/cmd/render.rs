@@ -52,7 +52,6 @@ impl From<Upsampling> for nimbus_gpu::frame::Upsampling {
     }
 }
 
-/// Reconstruction filter of the reference.
 /// How a stereo render is written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum StereoOutput {
@@ -75,6 +74,7 @@ pub enum StereoMode {
     Parallel,
 }
 
+/// Reconstruction filter of the reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Filter {
     /// Uniform over the pixel.

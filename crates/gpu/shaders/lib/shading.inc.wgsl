@@ -129,6 +129,11 @@ fn hash(x: u32) -> u32 {
     return h;
 }
 
+/// A hash of world point `q`'s bits (a per-point key for sample rotations and strata).
+fn point_hash(q: vec3<f32>) -> u32 {
+    return hash(bitcast<u32>(q.x) ^ hash(bitcast<u32>(q.y) ^ hash(bitcast<u32>(q.z))));
+}
+
 // mirrors nimbus_scene::shading::integration_step: (the sources' weight T_acc(1 − e^−σΔ), the
 // transmittance behind the segment)
 struct Step {

@@ -485,10 +485,7 @@ pub fn frame_containers(
 /// where a stereo rig's eyes agree by default.
 pub fn view_distance(scene: &Scene) -> f64 {
     let camera = &scene.camera;
-    let forward = camera
-        .world_from_view
-        .transform_vector3(DVec3::NEG_Z)
-        .normalize();
+    let forward = camera.forward();
     world_bounds(&scene.containers, &scene.meshes)
         .map(|(lo, hi)| (0.5 * (lo + hi) - camera.position()).dot(forward))
         .filter(|d| *d > 1e-6)
