@@ -352,15 +352,38 @@ fn cell_hash(c: [i32; 3], octave: u32) -> u32 {
     crate::generate::lowbias32(h)
 }
 
+/// The squared distance from q's coordinate (fraction `f` of its cell) to the nearest puff centre
+/// the cell `d` cells along can hold (within ½·`randomness` of that cell's centre).
+fn billow_gap(d: i32, f: f32, randomness: f32) -> f32 {
+    let lo = d as f32 + 0.5 - 0.5 * randomness - f;
+    let hi = d as f32 + 0.5 + 0.5 * randomness - f;
+    let gap = lo.max(-hi).max(0.0);
+    gap * gap
+}
+
+/// Squared distances past which no puff reaches q: a radius is at most 1 (the margin covers the
+/// rounding of the distance itself, so skipping such a cell changes no value).
+const BILLOW_REACH: f32 = 1.0001;
+
 /// One Billow octave at q (texture units): the sum of the puffs of the 27 cells around it, ≥ 0
-/// (so Billow combines its octaves like turbulence: threshold + amplitude · Σ).
+/// (so Billow combines its octaves like turbulence: threshold + amplitude · Σ). A cell whose
+/// puff cannot reach q, wherever its centre and whatever its radius, adds 0 and is skipped
+/// before it is hashed (the reference on BillowyClouds.ma: 2.47 → 2.19 s; the GPU adds up all 27,
+/// the same value: on lavapipe the skip made its frame 35 % slower).
 fn billow_octave(q: Vec3, t: &TextureParams, octave: u32) -> f32 {
     let [density, spottyness, size_rand, randomness] = t.billow.to_array();
     let base = q.floor();
+    let f = q - base;
+    let gaps = |f: f32| [-1, 0, 1].map(|d| billow_gap(d, f, randomness));
+    let (gx, gy, gz) = (gaps(f.x), gaps(f.y), gaps(f.z));
     let mut sum = 0.0;
     for dz in -1..=1 {
         for dy in -1..=1 {
             for dx in -1..=1 {
+                let (ix, iy, iz) = ((dx + 1) as usize, (dy + 1) as usize, (dz + 1) as usize);
+                if gx[ix] + gy[iy] + gz[iz] >= BILLOW_REACH {
+                    continue;
+                }
                 let c = [base.x as i32 + dx, base.y as i32 + dy, base.z as i32 + dz];
                 let h = cell_hash(c, octave);
                 let h1 = crate::generate::lowbias32(h ^ 0x68e3_1da4);
@@ -540,6 +563,62 @@ mod tests {
             assert!((0.0..=1.0).contains(&lo) && hi <= 1.0, "{kind}: {lo}..{hi}");
             assert!(hi - lo > 0.2, "type {kind} hardly varies: {lo}..{hi}");
         }
+    }
+
+    #[test]
+    fn billow_skips_only_cells_that_add_nothing() {
+        // every cell's puff added up, none skipped, against billow_octave at random points, for
+        // each falloff and the extremes of randomness and size
+        let every_cell = |q: Vec3, t: &TextureParams, octave: u32| {
+            let [density, spottyness, size_rand, randomness] = t.billow.to_array();
+            let mut sum = 0.0;
+            for n in 0..27 {
+                let d = [n % 3 - 1, (n / 3) % 3 - 1, n / 9 - 1];
+                let c = [0, 1, 2].map(|a| q[a].floor() as i32 + d[a]);
+                let h = cell_hash(c, octave);
+                let h1 = crate::generate::lowbias32(h ^ 0x68e3_1da4);
+                let h2 = crate::generate::lowbias32(h1 ^ 0xb529_7a4d);
+                let h3 = crate::generate::lowbias32(h2 ^ 0x1b56_c4e9);
+                let h4 = crate::generate::lowbias32(h3 ^ 0x7f4a_7c15);
+                let h5 = crate::generate::lowbias32(h4 ^ 0x2545_f491);
+                let jitter = Vec3::new(unit(h1), unit(h2), unit(h3)) - 0.5;
+                let centre = Vec3::from_array(c.map(|v| v as f32)) + 0.5 + jitter * randomness;
+                let radius = (1.0 - size_rand * unit(h4)).max(0.05);
+                let d = ((q - centre).length() / radius).min(1.0);
+                let profile = match t.falloff {
+                    0 => 1.0 - d,
+                    1 => 1.0 - d * d * (3.0 - 2.0 * d),
+                    3 => 4.0 * d * (1.0 - d),
+                    _ => (1.0 - d) * (1.0 - d),
+                };
+                let present = if unit(h) < density { 1.0 } else { 0.0 };
+                sum += present * profile * (1.0 - spottyness * unit(h5));
+            }
+            sum
+        };
+        let mut skipped_some = false;
+        for (falloff, randomness, size_rand) in
+            [(0, 1.0, 0.0), (1, 0.0, 0.5), (2, 0.5, 1.0), (3, 1.0, 0.4)]
+        {
+            let mut t = Texture {
+                texture_type: TextureType::Billow,
+                ..Default::default()
+            }
+            .params();
+            t.falloff = falloff;
+            t.billow.z = size_rand;
+            t.billow.w = randomness;
+            for i in 0..4000u32 {
+                let r = |k: u32| unit(crate::generate::lowbias32(i * 3 + k + 1)) * 20.0 - 10.0;
+                let q = Vec3::new(r(0), r(1), r(2));
+                let (a, b) = (billow_octave(q, &t, i % 3), every_cell(q, &t, i % 3));
+                assert!((a - b).abs() <= 1e-6, "{q}: {a} against {b}");
+                let f = q - q.floor();
+                skipped_some |=
+                    (0..3).map(|k| billow_gap(1, f[k], randomness)).sum::<f32>() >= BILLOW_REACH;
+            }
+        }
+        assert!(skipped_some);
     }
 
     #[test]
