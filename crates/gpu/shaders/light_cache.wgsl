@@ -15,7 +15,10 @@
 // the light, bilinear between its vertices) plus the segment between, sampled at the receiver's
 // step: O(vertices) samples instead of a whole ray per vertex. A vertex whose upstream point lies
 // outside the container (the first K slices, and where the light enters through a side face)
-// marches its whole ray.
+// marches its whole ray. Where the light's direction in voxels is rational with a small
+// denominator (a light along an axis, a diagonal, (1, −1, −0.5)), the jump is the shortest that
+// lands on vertices: the same samples as K and no interpolation, so the same optical depth for
+// fewer samples a vertex.
 //
 // Meshes that cast shadows (nimbus_gpu::surfaces::trace_source, `layer_meshes()`) block a
 // vertex's light where `surface_blocked` finds one toward it — along the whole ray, or, in the
@@ -35,6 +38,10 @@
 @group(0) @binding(BINDING_LIGHT_CACHE) var light_cache: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(BINDING_RING) var<storage, read_write> ring: array<vec4<f32>>;
 @group(0) @binding(BINDING_SWEEP_SLICE) var<uniform> slice: SweepSlice;
+
+// The sweep's jump lands on vertices (light_cache.rs `layer_record`): the upstream value is read
+// there, not interpolated between four.
+override ALIGNED: bool = false;
 
 fn world(u: vec3<f32>) -> vec3<f32> {
     return (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;
@@ -82,17 +89,22 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
     } else {
         reach = layer.segment;
         let s = u32(round(up[a]));
-        let f = floor(lateral);
-        let w = lateral - f;
-        let x0 = u32(f.x);
-        let y0 = u32(f.y);
-        let x1 = min(x0 + 1u, vb - 1u);
-        let y1 = min(y0 + 1u, vc - 1u);
-        let t00 = ring[ring_index(s, x0, y0, vb, vc)];
-        let t10 = ring[ring_index(s, x1, y0, vb, vc)];
-        let t01 = ring[ring_index(s, x0, y1, vb, vc)];
-        let t11 = ring[ring_index(s, x1, y1, vb, vc)];
-        let upstream = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
+        var upstream: vec4<f32>;
+        if ALIGNED {
+            upstream = ring[ring_index(s, u32(round(lateral.x)), u32(round(lateral.y)), vb, vc)];
+        } else {
+            let f = floor(lateral);
+            let w = lateral - f;
+            let x0 = u32(f.x);
+            let y0 = u32(f.y);
+            let x1 = min(x0 + 1u, vb - 1u);
+            let y1 = min(y0 + 1u, vc - 1u);
+            let t00 = ring[ring_index(s, x0, y0, vb, vc)];
+            let t10 = ring[ring_index(s, x1, y0, vb, vc)];
+            let t01 = ring[ring_index(s, x0, y1, vb, vc)];
+            let t11 = ring[ring_index(s, x1, y1, vb, vc)];
+            upstream = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
+        }
         tau = upstream.xyz;
         blocked = upstream.w;
         if min(min(tau.x, tau.y), tau.z) < TAU_CAP {

@@ -114,7 +114,11 @@ enum Fill {
     /// One whole shadow ray per vertex.
     Rays,
     /// Slice by slice along the record's axis, in this order, K slices a dispatch.
-    Sweep { slices: Vec<u32>, jump: u32 },
+    Sweep {
+        slices: Vec<u32>,
+        jump: u32,
+        aligned: bool,
+    },
 }
 
 /// The record and fill of one layer: a sweep where the light is directional, rays otherwise.
@@ -150,8 +154,8 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
     if !voxels.is_finite() || voxels[axis] == 0.0 {
         return (record, Fill::Rays);
     }
-    let k = SWEEP_JUMP.min(n[axis]).max(1);
-    let jump = voxels / voxels[axis].abs() * k as f32;
+    let per_slice = voxels / voxels[axis].abs();
+    let (k, jump, aligned) = jump(per_slice, SWEEP_JUMP.min(n[axis]).max(1));
     let texture_jump = jump / n.as_vec3();
     record.jump = jump;
     record.axis = axis as u32;
@@ -169,7 +173,27 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
     } else {
         (0..=n[axis]).collect()
     };
-    (record, Fill::Sweep { slices, jump: k })
+    (
+        record,
+        Fill::Sweep {
+            slices,
+            jump: k,
+            aligned,
+        },
+    )
+}
+
+/// The sweep's jump for a light whose direction moves `per_slice` voxels a slice (±1 along the
+/// axis): the fewest slices, up to `most`, after which it lands on a vertex (then exactly, and
+/// `true`: the upstream value is read, not interpolated), else `most`.
+fn jump(per_slice: Vec3, most: u32) -> (u32, Vec3, bool) {
+    for k in 1..=most {
+        let jump = per_slice * k as f32;
+        if (jump - jump.round()).abs().max_element() < 1e-4 {
+            return (k, jump.round(), true);
+        }
+    }
+    (most, per_slice * most as f32, false)
 }
 
 /// The bake shader's glue: `layer_tau(q)` per layer, a switch on the `LAYER` override that sums
@@ -294,11 +318,19 @@ pub(crate) fn encode(
             Fill::Rays => "main",
             Fill::Sweep { .. } => "sweep",
         };
-        let pipeline = program.pipeline(device, entry, &[("LAYER", n as f64)]);
+        let aligned = matches!(fill, Fill::Sweep { aligned: true, .. });
+        let pipeline = program.pipeline(
+            device,
+            entry,
+            &[
+                ("LAYER", n as f64),
+                ("ALIGNED", f64::from(u8::from(aligned))),
+            ],
+        );
         let v = record.resolution + 1;
         let (ring_bytes, dispatches) = match &fill {
             Fill::Rays => (16, vec![SweepSlice::new(0, 0, 0)]),
-            Fill::Sweep { slices, jump } => {
+            Fill::Sweep { slices, jump, .. } => {
                 let lateral = [1, 2, 0][record.axis as usize];
                 let per_slice = u64::from(v[lateral]) * u64::from(v[(lateral + 1) % 3]);
                 let step = if slices.len() > 1 && slices[1] < slices[0] {
@@ -394,4 +426,32 @@ pub(crate) fn encode(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sweep_jumps_to_the_first_vertex_on_its_light_ray() {
+        // along an axis: every slice; S1b's (1, −1, −0.5): every second; off the lattice: K,
+        // interpolated
+        assert_eq!(
+            jump(Vec3::new(0.0, -1.0, 0.0), 4),
+            (1, Vec3::new(0.0, -1.0, 0.0), true)
+        );
+        assert_eq!(
+            jump(Vec3::new(1.0, -1.0, -0.5), 4),
+            (2, Vec3::new(2.0, -2.0, -1.0), true)
+        );
+        assert_eq!(
+            jump(Vec3::new(1.0, 0.25, 0.0), 4),
+            (4, Vec3::new(4.0, 1.0, 0.0), true)
+        );
+        let (k, j, aligned) = jump(Vec3::new(1.0, 0.3, -0.7), 4);
+        assert_eq!((k, aligned), (4, false));
+        assert!((j - Vec3::new(4.0, 1.2, -2.8)).abs().max_element() < 1e-6);
+        // a receiver too thin for K slices
+        assert_eq!(jump(Vec3::new(1.0, 0.3, 0.0), 2).0, 2);
+    }
 }
