@@ -119,30 +119,43 @@ fn centre(i: u32, n: u32, d: f64) -> f64 {
     ((f64::from(i) + 0.5) / f64::from(n) - 0.5) * d
 }
 
-/// The grid of `f` at the voxel centres of `res` over `dims`, one z slice per task (the 128³ S1
-/// smoke: 0.4 s single-threaded, half that on two cores).
+/// The grids of the N fields `f` gives at the voxel centres of `res` over `dims` (evaluated once
+/// a voxel for all N), one z slice per task (the 128³ S1 smoke: 0.4 s single-threaded, half that
+/// on two cores).
+fn fields<const N: usize>(
+    res: UVec3,
+    dims: DVec3,
+    f: impl Fn(DVec3) -> [f64; N] + Sync,
+) -> Result<[ScalarGrid; N], GridError> {
+    use rayon::prelude::*;
+    let (nx, ny) = (res.x as usize, res.y as usize);
+    let slice = (nx * ny).max(1);
+    let mut data = vec![[0.0f32; N]; nx * ny * res.z as usize];
+    data.par_chunks_mut(slice).enumerate().for_each(|(k, out)| {
+        let z = centre(k as u32, res.z, dims.z);
+        for (n, v) in out.iter_mut().enumerate() {
+            let (i, j) = ((n % nx) as u32, (n / nx) as u32);
+            let p = DVec3::new(centre(i, res.x, dims.x), centre(j, res.y, dims.y), z);
+            *v = f(p).map(|x| x as f32);
+        }
+    });
+    let mut grids = Vec::with_capacity(N);
+    for c in 0..N {
+        grids.push(ScalarGrid::new(res, data.iter().map(|v| v[c]).collect())?);
+    }
+    Ok(grids
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("N grids were made")))
+}
+
+/// One field's grid ([`fields`]).
 fn scalar(
     res: UVec3,
     dims: DVec3,
     f: impl Fn(DVec3) -> f64 + Sync,
 ) -> Result<ScalarGrid, GridError> {
-    use rayon::prelude::*;
-    let (nx, ny) = (res.x as usize, res.y as usize);
-    let mut data = vec![0.0f32; nx * ny * res.z as usize];
-    data.par_chunks_mut((nx * ny).max(1))
-        .enumerate()
-        .for_each(|(k, slice)| {
-            let z = centre(k as u32, res.z, dims.z);
-            for (n, v) in slice.iter_mut().enumerate() {
-                let (i, j) = ((n % nx) as u32, (n / nx) as u32);
-                *v = f(DVec3::new(
-                    centre(i, res.x, dims.x),
-                    centre(j, res.y, dims.y),
-                    z,
-                )) as f32;
-            }
-        });
-    ScalarGrid::new(res, data)
+    let [grid] = fields(res, dims, |p| [f(p)])?;
+    Ok(grid)
 }
 
 /// Runs generator `kind` at `resolution` voxels along its longest axis with `seed`.
@@ -178,10 +191,9 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
                     h,
                 )
             };
-            let density = scalar(res, dims, |p| shape(p).0)?;
-            let temperature = scalar(res, dims, |p| {
+            let [density, temperature] = fields(res, dims, |p| {
                 let (d, h) = shape(p);
-                d * (1.0 - h).powi(3)
+                [d, d * (1.0 - h).powi(3)]
             })?;
             Ok(Generated {
                 grids: Grids {
@@ -202,13 +214,14 @@ pub fn generate(kind: GeneratorKind, resolution: u32, seed: u32) -> Result<Gener
                 let density = smoothstep(1.05, 0.75, r) * (0.5 + 0.5 * fbm(p, 3, 11.0, seed + 7));
                 let heat = smoothstep(0.95, 0.2, r) * (0.6 + 0.6 * n);
                 let fuel = smoothstep(0.7, 0.1, r) * fbm(p, 2, 8.0, seed + 13);
-                (density, heat, fuel)
+                [density, heat, fuel]
             };
+            let [density, temperature, fuel] = fields(res, dims, field)?;
             Ok(Generated {
                 grids: Grids {
-                    density: Some(scalar(res, dims, |p| field(p).0)?),
-                    temperature: Some(scalar(res, dims, |p| field(p).1)?),
-                    fuel: Some(scalar(res, dims, |p| field(p).2)?),
+                    density: Some(density),
+                    temperature: Some(temperature),
+                    fuel: Some(fuel),
                     ..Grids::default()
                 },
                 dimensions: dims,
