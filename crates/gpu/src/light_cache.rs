@@ -3,7 +3,8 @@
 //! marched through every container that shadows it, as the reference marches its shadow rays.
 //! For a point or spot light each vertex marches its own ray; for a directional light (every
 //! shadow ray parallel) the vertices are swept slice by slice from the light's side, each vertex
-//! continuing the optical depth of the slice [`SWEEP_JUMP`] slices upstream (S1b 128³: 1.13 s →
+//! continuing the optical depth of the slice one [`jump`] upstream, at most [`SWEEP_JUMP`] slices
+//! and fewer where the light's ray lands on a vertex sooner (S1b 128³: 1.13 s →
 //! 0.46 s of cache on lavapipe, 256³: 15.6 → 2.4 s; a light direction off the voxel lattice costs
 //! 65.1 → 58.7 dB against the reference through the interpolation).
 //!
