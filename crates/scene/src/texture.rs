@@ -365,16 +365,39 @@ fn billow_gap(d: i32, f: f32, randomness: f32) -> f32 {
 /// rounding of the distance itself, so skipping such a cell changes no value).
 const BILLOW_REACH: f32 = 1.0001;
 
+/// The puff of lattice cell `c` in octave `octave` at q: present with probability
+/// billow_density, its centre within ½·randomness of the cell's, its radius at most 1.
+fn billow_puff(q: Vec3, c: [i32; 3], t: &TextureParams, octave: u32) -> f32 {
+    let [density, spottyness, size_rand, randomness] = t.billow.to_array();
+    let h = cell_hash(c, octave);
+    let h1 = crate::generate::lowbias32(h ^ 0x68e3_1da4);
+    let h2 = crate::generate::lowbias32(h1 ^ 0xb529_7a4d);
+    let h3 = crate::generate::lowbias32(h2 ^ 0x1b56_c4e9);
+    let h4 = crate::generate::lowbias32(h3 ^ 0x7f4a_7c15);
+    let h5 = crate::generate::lowbias32(h4 ^ 0x2545_f491);
+    let present = if unit(h) < density { 1.0 } else { 0.0 };
+    let jitter = Vec3::new(unit(h1), unit(h2), unit(h3)) - 0.5;
+    let centre = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) + 0.5 + jitter * randomness;
+    let radius = (1.0 - size_rand * unit(h4)).max(0.05);
+    let d = ((q - centre).length() / radius).min(1.0);
+    let profile = match t.falloff {
+        0 => 1.0 - d,
+        1 => 1.0 - d * d * (3.0 - 2.0 * d),
+        3 => 4.0 * d * (1.0 - d),
+        _ => (1.0 - d) * (1.0 - d),
+    };
+    present * profile * (1.0 - spottyness * unit(h5))
+}
+
 /// One Billow octave at q (texture units): the sum of the puffs of the 27 cells around it, ≥ 0
 /// (so Billow combines its octaves like turbulence: threshold + amplitude · Σ). A cell whose
 /// puff cannot reach q, wherever its centre and whatever its radius, adds 0 and is skipped
 /// before it is hashed (the reference on BillowyClouds.ma: 2.47 → 2.19 s; the GPU adds up all 27,
 /// the same value: on lavapipe the skip made its frame 35 % slower).
 fn billow_octave(q: Vec3, t: &TextureParams, octave: u32) -> f32 {
-    let [density, spottyness, size_rand, randomness] = t.billow.to_array();
     let base = q.floor();
     let f = q - base;
-    let gaps = |f: f32| [-1, 0, 1].map(|d| billow_gap(d, f, randomness));
+    let gaps = |f: f32| [-1, 0, 1].map(|d| billow_gap(d, f, t.billow.w));
     let (gx, gy, gz) = (gaps(f.x), gaps(f.y), gaps(f.z));
     let mut sum = 0.0;
     for dz in -1..=1 {
@@ -385,25 +408,7 @@ fn billow_octave(q: Vec3, t: &TextureParams, octave: u32) -> f32 {
                     continue;
                 }
                 let c = [base.x as i32 + dx, base.y as i32 + dy, base.z as i32 + dz];
-                let h = cell_hash(c, octave);
-                let h1 = crate::generate::lowbias32(h ^ 0x68e3_1da4);
-                let h2 = crate::generate::lowbias32(h1 ^ 0xb529_7a4d);
-                let h3 = crate::generate::lowbias32(h2 ^ 0x1b56_c4e9);
-                let h4 = crate::generate::lowbias32(h3 ^ 0x7f4a_7c15);
-                let h5 = crate::generate::lowbias32(h4 ^ 0x2545_f491);
-                let present = if unit(h) < density { 1.0 } else { 0.0 };
-                let jitter = Vec3::new(unit(h1), unit(h2), unit(h3)) - 0.5;
-                let centre =
-                    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) + 0.5 + jitter * randomness;
-                let radius = (1.0 - size_rand * unit(h4)).max(0.05);
-                let d = ((q - centre).length() / radius).min(1.0);
-                let profile = match t.falloff {
-                    0 => 1.0 - d,
-                    1 => 1.0 - d * d * (3.0 - 2.0 * d),
-                    3 => 4.0 * d * (1.0 - d),
-                    _ => (1.0 - d) * (1.0 - d),
-                };
-                sum += present * profile * (1.0 - spottyness * unit(h5));
+                sum += billow_puff(q, c, t, octave);
             }
         }
     }
@@ -570,31 +575,12 @@ mod tests {
         // every cell's puff added up, none skipped, against billow_octave at random points, for
         // each falloff and the extremes of randomness and size
         let every_cell = |q: Vec3, t: &TextureParams, octave: u32| {
-            let [density, spottyness, size_rand, randomness] = t.billow.to_array();
-            let mut sum = 0.0;
-            for n in 0..27 {
-                let d = [n % 3 - 1, (n / 3) % 3 - 1, n / 9 - 1];
-                let c = [0, 1, 2].map(|a| q[a].floor() as i32 + d[a]);
-                let h = cell_hash(c, octave);
-                let h1 = crate::generate::lowbias32(h ^ 0x68e3_1da4);
-                let h2 = crate::generate::lowbias32(h1 ^ 0xb529_7a4d);
-                let h3 = crate::generate::lowbias32(h2 ^ 0x1b56_c4e9);
-                let h4 = crate::generate::lowbias32(h3 ^ 0x7f4a_7c15);
-                let h5 = crate::generate::lowbias32(h4 ^ 0x2545_f491);
-                let jitter = Vec3::new(unit(h1), unit(h2), unit(h3)) - 0.5;
-                let centre = Vec3::from_array(c.map(|v| v as f32)) + 0.5 + jitter * randomness;
-                let radius = (1.0 - size_rand * unit(h4)).max(0.05);
-                let d = ((q - centre).length() / radius).min(1.0);
-                let profile = match t.falloff {
-                    0 => 1.0 - d,
-                    1 => 1.0 - d * d * (3.0 - 2.0 * d),
-                    3 => 4.0 * d * (1.0 - d),
-                    _ => (1.0 - d) * (1.0 - d),
-                };
-                let present = if unit(h) < density { 1.0 } else { 0.0 };
-                sum += present * profile * (1.0 - spottyness * unit(h5));
-            }
-            sum
+            (0..27)
+                .map(|n| {
+                    let d = [n % 3 - 1, (n / 3) % 3 - 1, n / 9 - 1];
+                    billow_puff(q, [0, 1, 2].map(|a| q[a].floor() as i32 + d[a]), t, octave)
+                })
+                .sum::<f32>()
         };
         let mut skipped_some = false;
         for (falloff, randomness, size_rand) in
