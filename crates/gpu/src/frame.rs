@@ -256,17 +256,19 @@ impl<'g> Prepared<'g> {
     }
 }
 
-/// Runs `f` with the device's out-of-memory and validation errors caught and returned.
+/// Runs `f` with the device's out-of-memory, validation and internal errors caught and returned
+/// (an internal one: a backend that cannot translate a shader, e.g. GL and WGSL's `textureLoad`
+/// from a depth texture).
 fn checked<T>(gpu: &Gpu, f: impl FnOnce() -> Result<T, Error>) -> Result<T, Error> {
     let device = &gpu.device;
     let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let result = f();
-    if let Some(e) = pollster::block_on(validation.pop()) {
-        return Err(Error::Device(e.to_string()));
-    }
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(Error::Device(e.to_string()));
+    for popped in [validation.pop(), internal.pop(), scope.pop()] {
+        if let Some(e) = pollster::block_on(popped) {
+            return Err(Error::Device(e.to_string()));
+        }
     }
     result
 }

@@ -269,9 +269,10 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
         let start = Instant::now();
+        let file = args.input.display();
         let on = |e: &dyn std::fmt::Display| match engine.gpu() {
-            Some(gpu) => format!("frame {frame} on {}: {e}", gpu.info.name),
-            None => format!("frame {frame}: {e}"),
+            Some(gpu) => format!("{file}: frame {frame} on {}: {e}", gpu.info.name),
+            None => format!("{file}: frame {frame}: {e}"),
         };
         // one image, or a stereo pair's two (each eye its own session)
         let cameras = match args.stereo {

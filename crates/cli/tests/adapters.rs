@@ -1,0 +1,98 @@
+//! `nimbus render` on an adapter that cannot take a scene: an error naming the file and the
+//! problem (never a panic), and in `auto` the CPU reference instead.
+
+use std::process::{Command, Output};
+
+mod common;
+use common::{nimbus, stderr};
+
+/// `nimbus render` with the Vulkan drivers hidden: wgpu then takes GL where the machine has it
+/// (Mesa's llvmpipe through EGL), else finds no adapter.
+fn render_without_vulkan(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nimbus"))
+        .arg("render")
+        .args(args)
+        .env("VK_ICD_FILENAMES", "/nonexistent")
+        .env("VK_DRIVER_FILES", "/nonexistent")
+        .output()
+        .expect("run nimbus")
+}
+
+/// On GL, WGSL's `textureLoad` from a depth texture does not translate, so the march of a scene
+/// with depth-map shadows cannot be built: found on a machine whose only adapter was GL, where
+/// the render panicked inside wgpu (an internal error, which no error scope caught).
+#[test]
+fn a_scene_the_adapter_cannot_build_is_an_error_and_auto_falls_back() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../target/test-output/cli/adapters");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/percolator/scene.toml")
+        .to_string_lossy()
+        .into_owned();
+    let out = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let size = ["--res", "32x24", "--spp", "1"];
+
+    let gpu = render_without_vulkan(
+        &[
+            &[scene.as_str(), "--renderer", "gpu", "-o", &out("gpu.png")],
+            &size[..],
+        ]
+        .concat(),
+    );
+    let err = stderr(&gpu);
+    assert!(!err.contains("panicked"), "{err}");
+    match gpu.status.code() {
+        // GL took it, or will once wgpu translates the lookup
+        Some(0) => assert!(dir.join("gpu.png").exists()),
+        // no GL either: nothing to try the scene on
+        Some(1) if err.contains("no GPU adapter") => {
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "no adapter once Vulkan is hidden (no GL): the GL refusal went untried"
+            );
+        }
+        // refused: the file and the problem named, nothing written
+        Some(1) => {
+            assert!(
+                err.starts_with("error: ") && err.contains("percolator"),
+                "{err}"
+            );
+            assert!(!dir.join("gpu.png").exists());
+        }
+        code => panic!("status {code:?}: {err}"),
+    }
+
+    // the scene itself is fine: the reference renders it
+    let first = nimbus(
+        &[
+            &[
+                "render",
+                scene.as_str(),
+                "--renderer",
+                "reference",
+                "-o",
+                &out("first.png"),
+            ],
+            &size[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
+
+    let auto = render_without_vulkan(
+        &[
+            &[scene.as_str(), "--renderer", "auto", "-o", &out("auto.png")],
+            &size[..],
+        ]
+        .concat(),
+    );
+    let err = stderr(&auto);
+    assert_eq!(auto.status.code(), Some(0), "{err}");
+    assert!(dir.join("auto.png").exists(), "{err}");
+    if gpu.status.code() == Some(1) && !stderr(&gpu).contains("no GPU adapter") {
+        assert!(err.contains("rendering with the CPU reference"), "{err}");
+    }
+}
