@@ -96,3 +96,60 @@ fn a_scene_the_adapter_cannot_build_is_an_error_and_auto_falls_back() {
         assert!(err.contains("rendering with the CPU reference"), "{err}");
     }
 }
+
+/// Self-shadowed smoke on GL agrees with the reference as on Vulkan: wgpu's GL backend binds
+/// only the first z slice of a 3D storage texture, so a light cache written into one came out
+/// unshadowed beyond it (S1 smoke 12.9 dB against the reference; now written through a buffer,
+/// 64.5 dB).
+#[test]
+fn self_shadowed_smoke_agrees_with_the_reference_without_vulkan() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../target/test-output/cli/adapters-smoke");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/s1-smoke/scene.toml")
+        .to_string_lossy()
+        .into_owned();
+    let out = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let size = ["--res", "80x60", "--spp", "1", "--no-jitter"];
+    let gpu = render_without_vulkan(
+        &[
+            &[scene.as_str(), "--renderer", "gpu", "-o", &out("gl.exr")],
+            &size[..],
+        ]
+        .concat(),
+    );
+    if gpu.status.code() != Some(0) && stderr(&gpu).contains("no GPU adapter") {
+        use std::io::Write as _;
+        let _ = writeln!(
+            std::io::stderr(),
+            "no adapter once Vulkan is hidden (no GL): skipped the GL light cache check"
+        );
+        return;
+    }
+    assert_eq!(gpu.status.code(), Some(0), "{}", stderr(&gpu));
+    let reference = nimbus(
+        &[
+            &[
+                "render",
+                scene.as_str(),
+                "--renderer",
+                "reference",
+                "-o",
+                &out("reference.exr"),
+            ],
+            &size[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(reference.status.code(), Some(0), "{}", stderr(&reference));
+    let compare = nimbus(&["compare", &out("gl.exr"), &out("reference.exr")]);
+    let text = String::from_utf8_lossy(&compare.stdout);
+    let psnr: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("psnr"))
+        .and_then(|v| v.trim().trim_end_matches("dB").trim().parse().ok())
+        .unwrap_or_else(|| panic!("no psnr in {text}"));
+    assert!(psnr >= 55.0, "GL against the reference: {psnr} dB < 55 dB");
+}

@@ -5,7 +5,7 @@
 @group(0) @binding(BINDING_UNIFORM) var<uniform> bake: BakeParams;
 @group(0) @binding(BINDING_BAKE_MAPS) var<storage, read> maps: array<MapParams>;
 @group(0) @binding(BINDING_BAKE_COEFFICIENTS) var<storage, read> coefficients: array<f32>;
-@group(0) @binding(BINDING_BAKE_CACHE) var light_cache: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(BINDING_BAKE_CACHE) var<storage, read_write> light_cache: array<vec2<u32>>;
 
 // The optical depth per unit opacity at depth d from one texel's coefficients (its series spans
 // depths coefficients[base] to coefficients[base + 1]).
@@ -77,5 +77,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let depth = map_depth(m, pos.xy, pos.z);
         tau += depth * m.sigma;
     }
-    textureStore(light_cache, vec3<u32>(id.xy, id.z + bake.origin_z), vec4<f32>(min(tau, vec3<f32>(TAU_CAP)), 0.0));
+    // rgba16float texels, `bake.row` a row (shadow.rs CacheTarget)
+    let texel = ((id.z + bake.origin_z) * bake.rows + id.y) * bake.row + id.x;
+    light_cache[texel] = vec2<u32>(pack2x16float(min(tau.xy, vec2<f32>(TAU_CAP))), pack2x16float(vec2<f32>(min(tau.z, TAU_CAP), 0.0)));
 }

@@ -35,13 +35,19 @@
 // CacheLayer and SweepSlice come from their Rust descriptions (light_cache.rs), ahead of this file.
 
 @group(0) @binding(BINDING_UNIFORM) var<uniform> layer: CacheLayer;
-@group(0) @binding(BINDING_LIGHT_CACHE) var light_cache: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(BINDING_LIGHT_CACHE) var<storage, read_write> light_cache: array<vec2<u32>>;
 @group(0) @binding(BINDING_RING) var<storage, read_write> ring: array<vec4<f32>>;
 @group(0) @binding(BINDING_SWEEP_SLICE) var<uniform> slice: SweepSlice;
 
 // The sweep's jump lands on vertices (light_cache.rs `layer_record`): the upstream value is read
 // there, not interpolated between four.
 override ALIGNED: bool = false;
+
+// Writes texel v of the cache (rgba16float, `layer.row` texels a row; copied into the 3D texture
+// the march samples: shadow.rs CacheTarget).
+fn store_cache(v: vec3<u32>, value: vec4<f32>) {
+    light_cache[(v.z * layer.rows + v.y) * layer.row + v.x] = vec2<u32>(pack2x16float(value.xy), pack2x16float(value.zw));
+}
 
 fn world(u: vec3<f32>) -> vec3<f32> {
     return (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;
@@ -121,7 +127,7 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
     }
     tau = min(tau, vec3<f32>(TAU_CAP));
     ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = vec4<f32>(tau, blocked);
-    textureStore(light_cache, vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, blocked));
+    store_cache(vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, blocked));
 }
 
 // One invocation per lateral vertex fills it in each of the dispatch's slices (they are
@@ -149,5 +155,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let tau = min(layer_tau(q), vec3<f32>(TAU_CAP));
     // a mesh between the vertex and the light
     let blocked = select(0.0, 1.0, layer_meshes() && surface_blocked(q, layer_toward(q)));
-    textureStore(light_cache, vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, blocked));
+    store_cache(vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, blocked));
 }

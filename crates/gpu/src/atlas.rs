@@ -399,19 +399,10 @@ pub(crate) fn pass_layout_entries(
     entries
 }
 
-/// A write-only rgba16float 3D storage texture layout entry (the light cache as its passes
-/// fill it).
+/// The light cache as its passes fill it: a storage buffer of rgba16float texels
+/// ([`crate::shadow::CacheTarget`]), copied into the 3D texture the march samples.
 pub(crate) fn cache_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
-            format: wgpu::TextureFormat::Rgba16Float,
-            view_dimension: wgpu::TextureViewDimension::D3,
-        },
-        count: None,
-    }
+    storage_entry(binding, false)
 }
 
 /// The bind group layout entries of the volume data (bindings::BRICKS … SAMPLER, VALUES).

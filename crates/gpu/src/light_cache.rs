@@ -54,10 +54,10 @@ pub struct CacheLayer {
     pub segment: f32,
     /// Sweep: the samples one jump takes.
     pub samples: u32,
-    /// Padding.
-    pub _pad0: u32,
-    /// Padding.
-    pub _pad1: u32,
+    /// The cache's texels a row (crate::shadow::CacheTarget).
+    pub row: u32,
+    /// The cache's rows a z slice.
+    pub rows: u32,
 }
 nimbus_scene::record!(CacheLayer {
     world_from_texture,
@@ -69,6 +69,8 @@ nimbus_scene::record!(CacheLayer {
     ring,
     segment,
     samples,
+    row,
+    rows,
 });
 
 /// The slices one sweep dispatch fills, at a 256-byte stride (the dynamic offset's alignment):
@@ -137,8 +139,8 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
         ring: 1,
         segment: 0.0,
         samples: 1,
-        _pad0: 0,
-        _pad1: 0,
+        row: 0,
+        rows: 0,
     };
     let to_light = match bake.light {
         LightRef::Builtin => Some(p.builtin_light_dir),
@@ -280,13 +282,13 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
     .concat()
 }
 
-/// Records the bake of every layer of `plan` into `cache` (an rgba16float storage view).
+/// Records the bake of every layer of `plan` into `cache`.
 pub(crate) fn encode(
     gpu: &Gpu,
     scene: &Scene,
     up: &Uploaded,
     plan: &Plan,
-    cache: &wgpu::TextureView,
+    cache: &crate::shadow::CacheTarget,
     encoder: &mut wgpu::CommandEncoder,
 ) -> Result<(), Error> {
     if plan.bakes.is_empty() {
@@ -314,7 +316,8 @@ pub(crate) fn encode(
     let program = gpu.program("light cache", source(&up.layout, plan), &entries);
     let stride = std::mem::size_of::<SweepSlice>() as u64;
     for (n, bake) in plan.bakes.iter().enumerate() {
-        let (record, fill) = layer_record(scene, &up.layout, bake);
+        let (mut record, fill) = layer_record(scene, &up.layout, bake);
+        (record.row, record.rows) = (cache.row, cache.rows);
         let entry = match fill {
             Fill::Rays => "main",
             Fill::Sweep { .. } => "sweep",
@@ -377,7 +380,7 @@ pub(crate) fn encode(
             [
                 wgpu::BindGroupEntry {
                     binding: bindings::LIGHT_CACHE,
-                    resource: wgpu::BindingResource::TextureView(cache),
+                    resource: cache.buffer.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: bindings::RING,

@@ -108,7 +108,9 @@ struct BakeParams {
     /// The maps to sum: `maps[first_map .. first_map + map_count]`.
     first_map: u32,
     map_count: u32,
-    _pad: [u32; 2],
+    /// The cache's texels a row and rows a slice ([`CacheTarget`]).
+    row: u32,
+    rows: u32,
 }
 nimbus_scene::record!(BakeParams {
     world_from_texture,
@@ -116,6 +118,8 @@ nimbus_scene::record!(BakeParams {
     origin_z,
     first_map,
     map_count,
+    row,
+    rows,
 });
 
 /// The layout test's view of the map records.
@@ -327,33 +331,47 @@ pub(crate) fn build(
             8,
         )?;
     }
+    let size = wgpu::Extent3d {
+        width: cache_size.x,
+        height: cache_size.y,
+        depth_or_array_layers: cache_size.z,
+    };
     let cache = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("light cache"),
-        size: wgpu::Extent3d {
-            width: cache_size.x,
-            height: cache_size.y,
-            depth_or_array_layers: cache_size.z,
-        },
+        size,
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D3,
         format: wgpu::TextureFormat::Rgba16Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     });
     let view = cache.create_view(&wgpu::TextureViewDescriptor::default());
     let mut compile_seconds = 0.0;
     if !plan.bakes.is_empty() {
+        let target = CacheTarget::new(gpu, scene, &plan, cache_size)?;
         let compile = std::time::Instant::now();
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("light cache"),
         });
         match method {
-            Method::Exact => light_cache::encode(gpu, scene, up, &plan, &view, &mut encoder)?,
+            Method::Exact => light_cache::encode(gpu, scene, up, &plan, &target, &mut encoder)?,
             Method::FourierOpacityMaps => {
-                encode_maps(gpu, scene, up, &plan, o, &view, &mut encoder)?;
+                encode_maps(gpu, scene, up, &plan, o, &target, &mut encoder)?;
             }
         }
+        encoder.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: &target.buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(target.row * TEXEL_BYTES),
+                    rows_per_image: Some(target.rows),
+                },
+            },
+            cache.as_image_copy(),
+            size,
+        );
         compile_seconds = compile.elapsed().as_secs_f64();
         gpu.queue.submit([encoder.finish()]);
         gpu.wait()?;
@@ -365,6 +383,54 @@ pub(crate) fn build(
     })
 }
 
+/// Bytes of one rgba16float texel of the light cache.
+const TEXEL_BYTES: u32 = 8;
+
+/// Where the light cache's passes write: a storage buffer of rgba16float texels, `row` texels a
+/// row (a multiple of 256 bytes, as a copy into a texture wants it), `rows` rows a z slice, then
+/// copied into the 3D texture the march samples. Not the texture itself: wgpu's GL backend binds
+/// only the first z slice of a 3D storage texture (S1b self-shadowed came out at 12.9 dB against
+/// the reference on GL llvmpipe).
+pub(crate) struct CacheTarget {
+    pub buffer: wgpu::Buffer,
+    pub row: u32,
+    pub rows: u32,
+}
+
+impl CacheTarget {
+    fn new(gpu: &Gpu, scene: &Scene, plan: &Plan, size: glam::UVec3) -> Result<Self, Error> {
+        let row = (size.x * TEXEL_BYTES).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            / TEXEL_BYTES;
+        let bytes = u64::from(row * TEXEL_BYTES) * u64::from(size.y) * u64::from(size.z);
+        let limit = gpu
+            .limits
+            .max_storage_buffer_binding_size
+            .min(gpu.limits.max_buffer_size);
+        if bytes > limit {
+            let receiver = plan
+                .bakes
+                .first()
+                .map_or("", |b| scene.containers[b.receiver].name.as_str());
+            return Err(Error::OutOfMemory {
+                what: format!("the light cache of container `{receiver}`"),
+                bytes,
+                limit,
+            });
+        }
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("light cache texels"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            buffer,
+            row,
+            rows: size.y,
+        })
+    }
+}
+
 /// Records the Fourier opacity maps of `plan`'s casters and the bake of every layer from them.
 fn encode_maps(
     gpu: &Gpu,
@@ -372,7 +438,7 @@ fn encode_maps(
     up: &Uploaded,
     plan: &Plan,
     o: &MapOptions,
-    view: &wgpu::TextureView,
+    target: &CacheTarget,
     encoder: &mut wgpu::CommandEncoder,
 ) -> Result<(), Error> {
     let device = &gpu.device;
@@ -489,7 +555,8 @@ fn encode_maps(
             origin_z: bake.origin_z,
             first_map: first,
             map_count: records.len() as u32 - first,
-            _pad: [0; 2],
+            row: target.row,
+            rows: target.rows,
         });
     }
     let record_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -532,7 +599,7 @@ fn encode_maps(
                 },
                 wgpu::BindGroupEntry {
                     binding: bindings::BAKE_CACHE,
-                    resource: wgpu::BindingResource::TextureView(view),
+                    resource: target.buffer.as_entire_binding(),
                 },
             ],
         });
