@@ -1,6 +1,7 @@
 //! `nimbus render` on an adapter that cannot take a scene: an error naming the file and the
 //! problem (never a panic), and in `auto` the CPU reference instead.
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
@@ -18,19 +19,22 @@ fn render_without_vulkan(args: &[&str]) -> Output {
         .expect("run nimbus")
 }
 
+/// A fresh output folder for test `name` and the path of example `example`'s scene.
+fn setup(name: &str, example: &str) -> (PathBuf, String) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = root.join("target/test-output/cli").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = root.join("examples").join(example).join("scene.toml");
+    (dir, scene.to_string_lossy().into_owned())
+}
+
 /// On GL, WGSL's `textureLoad` from a depth texture does not translate, so the march of a scene
 /// with depth-map shadows cannot be built: found on a machine whose only adapter was GL, where
 /// the render panicked inside wgpu (an internal error, which no error scope caught).
 #[test]
 fn a_scene_the_adapter_cannot_build_is_an_error_and_auto_falls_back() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../target/test-output/cli/adapters");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/percolator/scene.toml")
-        .to_string_lossy()
-        .into_owned();
+    let (dir, scene) = setup("adapters", "percolator");
     let out = |name: &str| dir.join(name).to_string_lossy().into_owned();
     let size = ["--res", "32x24", "--spp", "1"];
 
@@ -103,14 +107,7 @@ fn a_scene_the_adapter_cannot_build_is_an_error_and_auto_falls_back() {
 /// 64.5 dB).
 #[test]
 fn self_shadowed_smoke_agrees_with_the_reference_without_vulkan() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../target/test-output/cli/adapters-smoke");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/s1-smoke/scene.toml")
-        .to_string_lossy()
-        .into_owned();
+    let (dir, scene) = setup("adapters-smoke", "s1-smoke");
     let out = |name: &str| dir.join(name).to_string_lossy().into_owned();
     let size = ["--res", "80x60", "--spp", "1", "--no-jitter"];
     let gpu = render_without_vulkan(
