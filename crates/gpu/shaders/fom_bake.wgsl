@@ -77,7 +77,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let depth = map_depth(m, pos.xy, pos.z);
         tau += depth * m.sigma;
     }
-    // rgba16float texels, `bake.row` a row (shadow.rs CacheTarget)
-    let texel = ((id.z + bake.origin_z) * bake.rows + id.y) * bake.row + id.x;
-    light_cache[texel] = vec2<u32>(pack2x16float(min(tau.xy, vec2<f32>(TAU_CAP))), pack2x16float(vec2<f32>(min(tau.z, TAU_CAP), 0.0)));
+    store_cache(vec3<u32>(id.xy, id.z + bake.origin_z), bake.row, bake.rows, vec4<f32>(min(tau, vec3<f32>(TAU_CAP)), 0.0));
 }

@@ -17,8 +17,8 @@
 // outside the container (the first K slices, and where the light enters through a side face)
 // marches its whole ray. Where the light's direction in voxels is rational with a small
 // denominator (a light along an axis, a diagonal, (1, −1, −0.5)), the jump is the shortest that
-// lands on vertices: the same samples as K and no interpolation, so the same optical depth for
-// fewer samples a vertex.
+// lands on vertices: the midpoint rule over the same lattice with no interpolation, for fewer
+// samples a vertex.
 //
 // Meshes that cast shadows (nimbus_gpu::surfaces::trace_source, `layer_meshes()`) block a
 // vertex's light where `surface_blocked` finds one toward it — along the whole ray, or, in the
@@ -42,12 +42,6 @@
 // The sweep's jump lands on vertices (light_cache.rs `layer_record`): the upstream value is read
 // there, not interpolated between four.
 override ALIGNED: bool = false;
-
-// Writes texel v of the cache (rgba16float, `layer.row` texels a row; copied into the 3D texture
-// the march samples: shadow.rs CacheTarget).
-fn store_cache(v: vec3<u32>, value: vec4<f32>) {
-    light_cache[(v.z * layer.rows + v.y) * layer.row + v.x] = vec2<u32>(pack2x16float(value.xy), pack2x16float(value.zw));
-}
 
 fn world(u: vec3<f32>) -> vec3<f32> {
     return (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;
@@ -127,7 +121,7 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
     }
     tau = min(tau, vec3<f32>(TAU_CAP));
     ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = vec4<f32>(tau, blocked);
-    store_cache(vec3<u32>(v.xy, v.z + layer.origin_z), vec4<f32>(tau, blocked));
+    store_cache(vec3<u32>(v.xy, v.z + layer.origin_z), layer.row, layer.rows, vec4<f32>(tau, blocked));
 }
 
 // One invocation per lateral vertex fills it in each of the dispatch's slices (they are
@@ -155,5 +149,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let tau = min(layer_tau(q), vec3<f32>(TAU_CAP));
     // a mesh between the vertex and the light
     let blocked = select(0.0, 1.0, layer_meshes() && surface_blocked(q, layer_toward(q)));
-    store_cache(vec3<u32>(id.xy, id.z + layer.origin_z), vec4<f32>(tau, blocked));
+    store_cache(vec3<u32>(id.xy, id.z + layer.origin_z), layer.row, layer.rows, vec4<f32>(tau, blocked));
 }

@@ -277,6 +277,7 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
         &crate::surfaces::trace_source(up),
         &record::wgsl(&<CacheLayer as bytemuck::Zeroable>::zeroed()),
         &record::wgsl(&SweepSlice::new(0, 0, 0)),
+        shaders::CACHE_STORE,
         shaders::LIGHT_CACHE,
     ]
     .concat()

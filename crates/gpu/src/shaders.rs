@@ -26,6 +26,8 @@ pub const RESAMPLE: &str = include_str!("../shaders/lib/resample.inc.wgsl");
 pub const MARCH: &str = include_str!("../shaders/march.wgsl");
 /// A point light's cube faces (`cube_face`), read by the opacity maps and the depth maps.
 pub const CUBE: &str = include_str!("../shaders/lib/cube.inc.wgsl");
+/// The light cache passes' one writer of a cache texel (lib/cache_store.inc.wgsl).
+pub const CACHE_STORE: &str = include_str!("../shaders/lib/cache_store.inc.wgsl");
 /// Fourier opacity maps: records and lookups (`shadow.wgsl`).
 pub const SHADOW: &str = include_str!("../shaders/shadow.wgsl");
 /// The map build pass (`fom_build.wgsl`).

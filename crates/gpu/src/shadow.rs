@@ -293,6 +293,7 @@ pub fn bake_source(o: &MapOptions) -> String {
         &constants(o),
         shaders::CUBE,
         shaders::SHADOW,
+        shaders::CACHE_STORE,
         shaders::FOM_BAKE,
     ]
     .concat()
