@@ -15,10 +15,15 @@
 // the light, bilinear between its vertices) plus the segment between, sampled at the receiver's
 // step: O(vertices) samples instead of a whole ray per vertex. A vertex whose upstream point lies
 // outside the container (the first K slices, and where the light enters through a side face)
-// marches its whole ray. Where the light's direction in voxels is rational with a small
-// denominator (a light along an axis, a diagonal, (1, −1, −0.5)), the jump is the shortest that
-// lands on vertices: the midpoint rule over the same lattice with no interpolation, for fewer
-// samples a vertex.
+// marches its whole ray.
+//
+// `chains`, for a directional light whose direction in voxels is rational with a small
+// denominator (a light along an axis, a diagonal, (1, −1, −0.5)): the jump is the shortest that
+// lands on a vertex, so the vertices fall into chains along the light, each vertex's upstream
+// point the one before it. One invocation walks a chain from the vertex where it enters the
+// receiver (its whole ray marched there), adding one segment a vertex: the sweep's midpoint rule
+// over the same lattice with no interpolation, in one dispatch and with τ in registers (the
+// sweep's dispatch a slice pair cost lavapipe 1.7 ms each, S1b 65 of them).
 //
 // Meshes that cast shadows (nimbus_gpu::surfaces::trace_source, `layer_meshes()`) block a
 // vertex's light where `surface_blocked` finds one toward it — along the whole ray, or, in the
@@ -38,10 +43,6 @@
 @group(0) @binding(BINDING_LIGHT_CACHE) var<storage, read_write> light_cache: array<vec2<u32>>;
 @group(0) @binding(BINDING_RING) var<storage, read_write> ring: array<vec4<f32>>;
 @group(0) @binding(BINDING_SWEEP_SLICE) var<uniform> slice: SweepSlice;
-
-// The sweep's jump lands on vertices (light_cache.rs `layer_record`): the upstream value is read
-// there, not interpolated between four.
-override ALIGNED: bool = false;
 
 fn world(u: vec3<f32>) -> vec3<f32> {
     return (layer.world_from_texture * vec4<f32>(u, 1.0)).xyz;
@@ -89,39 +90,46 @@ fn sweep_vertex(index: u32, lateral_id: vec2<u32>) {
     } else {
         reach = layer.segment;
         let s = u32(round(up[a]));
-        var upstream: vec4<f32>;
-        if ALIGNED {
-            upstream = ring[ring_index(s, u32(round(lateral.x)), u32(round(lateral.y)), vb, vc)];
-        } else {
-            let f = floor(lateral);
-            let w = lateral - f;
-            let x0 = u32(f.x);
-            let y0 = u32(f.y);
-            let x1 = min(x0 + 1u, vb - 1u);
-            let y1 = min(y0 + 1u, vc - 1u);
-            let t00 = ring[ring_index(s, x0, y0, vb, vc)];
-            let t10 = ring[ring_index(s, x1, y0, vb, vc)];
-            let t01 = ring[ring_index(s, x0, y1, vb, vc)];
-            let t11 = ring[ring_index(s, x1, y1, vb, vc)];
-            upstream = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
-        }
-        tau = upstream.xyz;
+        let f = floor(lateral);
+        let w = lateral - f;
+        let x0 = u32(f.x);
+        let y0 = u32(f.y);
+        let x1 = min(x0 + 1u, vb - 1u);
+        let y1 = min(y0 + 1u, vc - 1u);
+        let t00 = ring[ring_index(s, x0, y0, vb, vc)];
+        let t10 = ring[ring_index(s, x1, y0, vb, vc)];
+        let t01 = ring[ring_index(s, x0, y1, vb, vc)];
+        let t11 = ring[ring_index(s, x1, y1, vb, vc)];
+        let upstream = mix(mix(t00, t10, w.x), mix(t01, t11, w.x), w.y);
+        tau = segment_tau(upstream.xyz, q, world(up / nf));
         blocked = upstream.w;
-        if min(min(tau.x, tau.y), tau.z) < TAU_CAP {
-            let q_up = world(up / nf);
-            var sum = vec3<f32>(0.0);
-            for (var j = 0u; j < layer.samples; j++) {
-                sum += layer_sigma(mix(q, q_up, (f32(j) + 0.5) / f32(layer.samples)), layer.to_light);
-            }
-            tau += sum * (layer.segment / f32(layer.samples));
-        }
     }
-    if layer_meshes() && blocked < 1.0 && surface_blocked(q, ToLight(layer.to_light, reach)) {
-        blocked = 1.0;
+    let value = finish_vertex(q, tau, blocked, reach);
+    ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = value;
+    store_cache(vec3<u32>(v.xy, v.z + layer.origin_z), layer.row, layer.rows, value);
+}
+
+// τ at q: `upstream`'s at q_up, one jump towards the light, plus the segment between (the
+// midpoint rule at the receiver's shadow step), unless it is already past the cap.
+fn segment_tau(upstream: vec3<f32>, q: vec3<f32>, q_up: vec3<f32>) -> vec3<f32> {
+    if min(min(upstream.x, upstream.y), upstream.z) >= TAU_CAP {
+        return upstream;
     }
-    tau = min(tau, vec3<f32>(TAU_CAP));
-    ring[ring_index(index, lateral_id.x, lateral_id.y, vb, vc)] = vec4<f32>(tau, blocked);
-    store_cache(vec3<u32>(v.xy, v.z + layer.origin_z), layer.row, layer.rows, vec4<f32>(tau, blocked));
+    var sum = vec3<f32>(0.0);
+    for (var j = 0u; j < layer.samples; j++) {
+        sum += layer_sigma(mix(q, q_up, (f32(j) + 0.5) / f32(layer.samples)), layer.to_light);
+    }
+    return upstream + sum * (layer.segment / f32(layer.samples));
+}
+
+// A vertex's texel: τ capped, and blocked where a mesh lies within `reach` towards the light
+// (the rest of the way is the upstream value's).
+fn finish_vertex(q: vec3<f32>, tau: vec3<f32>, blocked: f32, reach: f32) -> vec4<f32> {
+    var b = blocked;
+    if layer_meshes() && b < 1.0 && surface_blocked(q, ToLight(layer.to_light, reach)) {
+        b = 1.0;
+    }
+    return vec4<f32>(min(tau, vec3<f32>(TAU_CAP)), b);
 }
 
 // One invocation per lateral vertex fills it in each of the dispatch's slices (they are
@@ -136,6 +144,65 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     for (var j = 0u; j < slice.count; j++) {
         sweep_vertex(u32(i32(slice.first) + slice.step * i32(j)), id.xy);
+    }
+}
+
+// The vertex where chain `t` enters the receiver: the chains start in the slabs, |jump| vertices
+// thick, at the faces the light comes in through (upstream outside the receiver), one slab an
+// axis; a vertex in the slabs of two axes belongs to the first (the later one skips it).
+fn chain_start(t: u32) -> vec4<i32> {
+    let n = vec3<i32>(layer.resolution);
+    let j = vec3<i32>(layer.jump);
+    let depth = min(abs(j), n + 1);
+    var first = t;
+    for (var a = 0; a < 3; a++) {
+        let b = (a + 1) % 3;
+        let c = (a + 2) % 3;
+        let count = u32(depth[a] * (n[b] + 1) * (n[c] + 1));
+        if first >= count {
+            first -= count;
+            continue;
+        }
+        var v = vec3<i32>(0);
+        let d = i32(first) % depth[a];
+        let rest = i32(first) / depth[a];
+        v[a] = select(d, n[a] - d, j[a] > 0);
+        v[b] = rest % (n[b] + 1);
+        v[c] = rest / (n[b] + 1);
+        // already a start in an earlier axis's slab
+        for (var e = 0; e < a; e++) {
+            if (j[e] > 0 && v[e] > n[e] - depth[e]) || (j[e] < 0 && v[e] < depth[e]) {
+                return vec4<i32>(-1);
+            }
+        }
+        return vec4<i32>(v, 0);
+    }
+    return vec4<i32>(-1);
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn chains(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    load_values();
+    let start = chain_start(id.y * groups.x * 64u + id.x);
+    if start.w < 0 {
+        return;
+    }
+    let n = vec3<i32>(layer.resolution);
+    let nf = vec3<f32>(n);
+    let j = vec3<i32>(layer.jump);
+    var v = start.xyz;
+    var q = world(vec3<f32>(v) / nf);
+    var value = finish_vertex(q, layer_tau(q), 0.0, FAR);
+    loop {
+        store_cache(vec3<u32>(v) + vec3<u32>(0u, 0u, layer.origin_z), layer.row, layer.rows, value);
+        let next = v - j;
+        if any(next < vec3<i32>(0)) || any(next > n) {
+            break;
+        }
+        let q_next = world(vec3<f32>(next) / nf);
+        value = finish_vertex(q_next, segment_tau(value.xyz, q_next, q), value.w, layer.segment);
+        v = next;
+        q = q_next;
     }
 }
 

@@ -9,7 +9,7 @@ use crate::device::Gpu;
 use crate::error::Error;
 use crate::layout::{Layout, ramp_texels, values};
 use crate::shaders::RAMP_TEXELS;
-use glam::{UVec3, Vec3};
+use glam::UVec3;
 use half::f16;
 use nimbus_scene::scene::Scene;
 use wgpu::util::DeviceExt;
@@ -69,13 +69,14 @@ pub(crate) fn check_3d(
     Ok(())
 }
 
-/// The memory an upload of `texels` atlas texels takes: the host packs each texel as 16 bytes (32
-/// with velocity or falloff) and converts it to half floats (8 more, 16 with extras); on a CPU
-/// adapter (lavapipe) the textures live in host memory too.
+/// The memory an upload of `texels` atlas texels takes: the host packs each texel as half floats
+/// (8 bytes, 16 with velocity or falloff) and wgpu stages a copy of them; on a CPU adapter
+/// (lavapipe) the textures live in host memory too.
 fn upload_bytes(texels: u64, extras: bool, cpu_adapter: bool) -> u64 {
-    let mut per_texel = 16 + 8;
+    // the packed half floats and wgpu's staging copy of them
+    let mut per_texel = 8 + 8;
     if extras {
-        per_texel += 16 + 8;
+        per_texel += 8 + 8;
     }
     if cpu_adapter {
         per_texel += if extras { 16 } else { 8 };
@@ -84,7 +85,7 @@ fn upload_bytes(texels: u64, extras: bool, cpu_adapter: bool) -> u64 {
 }
 
 /// Refuses an upload that would not fit in the memory the machine has available: a 1024³ grid
-/// needs 24–64 GiB ([`upload_bytes`]), and a clear error (in auto mode, the reference) is better
+/// needs 16–48 GiB ([`upload_bytes`]), and a clear error (in auto mode, the reference) is better
 /// than the kernel's out-of-memory kill.
 fn check_host_memory(gpu: &Gpu, texels: u64, extras: bool) -> Result<(), Error> {
     let Some(available) = crate::device::available_memory() else {
@@ -105,16 +106,88 @@ fn check_host_memory(gpu: &Gpu, texels: u64, extras: bool) -> Result<(), Error> 
     Ok(())
 }
 
+/// One voxel of a container as [`pack`] visits it.
+struct Voxel {
+    voxel: glam::IVec3,
+    /// Its index in a grid of the container's resolution (x fastest).
+    index: usize,
+    resolution: UVec3,
+}
+
+impl Voxel {
+    /// The grid's value here, `none` without the grid (a grid of another resolution than its
+    /// container's is read clamped, as [`nimbus_scene::grid::ScalarGrid::voxel`] reads).
+    fn scalar(&self, grid: &Option<nimbus_scene::grid::ScalarGrid>, none: f32) -> f32 {
+        grid.as_ref().map_or(none, |g| {
+            if g.resolution() == self.resolution {
+                g.data()[self.index]
+            } else {
+                g.voxel(self.voxel.x, self.voxel.y, self.voxel.z)
+            }
+        })
+    }
+}
+
+/// The texels of an atlas of `size` as half floats, `C` a texel: each container's voxels
+/// (`texel(container, voxel)`) at its slot, `default` elsewhere; a z slice a task.
+fn pack<const C: usize>(
+    layout: &Layout,
+    containers: &[nimbus_scene::fluid::Container],
+    size: UVec3,
+    default: [f32; C],
+    texel: impl Fn(&nimbus_scene::fluid::Container, &Voxel) -> [f32; C] + Sync,
+) -> Vec<u16> {
+    use rayon::prelude::*;
+    let fill = default.map(|v| f16::from_f32(v).to_bits());
+    let slice = (size.x * size.y) as usize * C;
+    let mut out = vec![0u16; slice * size.z as usize];
+    out.par_chunks_mut(slice).enumerate().for_each(|(z, out)| {
+        for t in out.chunks_exact_mut(C) {
+            t.copy_from_slice(&fill);
+        }
+        let z = z as u32;
+        let Some((c, slot)) = containers
+            .iter()
+            .zip(&layout.slots)
+            .find(|(c, s)| (s.origin_z..s.origin_z + c.resolution.z).contains(&z))
+        else {
+            return;
+        };
+        if size == UVec3::ONE {
+            return;
+        }
+        let r = c.resolution;
+        let k = (z - slot.origin_z) as usize;
+        for y in 0..r.y as usize {
+            let row = (y * size.x as usize) * C;
+            let first = (y + r.y as usize * k) * r.x as usize;
+            for (x, t) in out[row..row + r.x as usize * C]
+                .chunks_exact_mut(C)
+                .enumerate()
+            {
+                let at = Voxel {
+                    voxel: glam::IVec3::new(x as i32, y as i32, k as i32),
+                    index: first + x,
+                    resolution: r,
+                };
+                for (t, v) in t.iter_mut().zip(texel(c, &at)) {
+                    *t = f16::from_f32(v).to_bits();
+                }
+            }
+        }
+    });
+    out
+}
+
 impl Uploaded {
-    pub(crate) fn new(gpu: &Gpu, scene: &Scene) -> Result<Self, Error> {
+    /// Uploads `scene`'s grids, laid out as `layout` ([`Layout::new`] of the scene).
+    pub(crate) fn new(gpu: &Gpu, scene: &Scene, layout: Layout) -> Result<Self, Error> {
         let (device, queue) = (&gpu.device, &gpu.queue);
         let containers = &scene.containers;
-        let layout = Layout::new(scene);
         for (c, slot) in containers.iter().zip(&layout.slots) {
             let size = layout.atlas.with_z(slot.origin_z + c.resolution.z);
             check_3d(gpu, "grid atlas", c, size, 8)?;
         }
-        let slots = &layout.slots;
         let atlas = layout.atlas;
         // without a velocity or falloff grid anywhere every extras texel is (0, 0, 0, 1): one
         // texel says the same (lookups clamp), and the atlas costs nothing
@@ -123,48 +196,42 @@ impl Uploaded {
             .any(|c| c.grids.velocity.is_some() || c.grids.falloff.is_some());
         let atlas_texels = atlas.as_u64vec3().element_product();
         check_host_memory(gpu, atlas_texels, any_extras)?;
-        let texel_count = atlas_texels as usize;
-        let mut grid_texels = vec![[0.0f32; 4]; texel_count];
         let extras_size = if any_extras { atlas } else { UVec3::ONE };
-        let mut extra_texels =
-            vec![[0.0, 0.0, 0.0, 1.0f32]; (extras_size.x * extras_size.y * extras_size.z) as usize];
-        for (c, slot) in containers.iter().zip(slots) {
-            let g = &c.grids;
-            let r = c.resolution;
-            let needs_extras = g.velocity.is_some() || g.falloff.is_some();
-            for z in 0..r.z {
-                for y in 0..r.y {
-                    for x in 0..r.x {
-                        let (xi, yi, zi) = (x as i32, y as i32, z as i32);
-                        let at = x as usize
-                            + atlas.x as usize
-                                * (y as usize + atlas.y as usize * (slot.origin_z + z) as usize);
-                        let v = |grid: &Option<nimbus_scene::grid::ScalarGrid>| {
-                            grid.as_ref().map_or(0.0, |g| g.voxel(xi, yi, zi))
-                        };
-                        grid_texels[at] =
-                            [v(&g.density), v(&g.temperature), v(&g.fuel), v(&g.pressure)];
-                        if needs_extras {
-                            let vel = g
-                                .velocity
-                                .as_ref()
-                                .map_or(Vec3::ZERO, |v| Vec3::from(v.voxel(xi, yi, zi)));
-                            let falloff = g.falloff.as_ref().map_or(1.0, |f| f.voxel(xi, yi, zi));
-                            extra_texels[at] = [vel.x, vel.y, vel.z, falloff];
-                        }
+        // r16float where only density is read, else rgba16float: density, temperature, fuel,
+        // pressure
+        let grid_texels = if layout.density_only {
+            pack(&layout, containers, atlas, [0.0], |c, at| {
+                [at.scalar(&c.grids.density, 0.0)]
+            })
+        } else {
+            pack(&layout, containers, atlas, [0.0; 4], |c, at| {
+                let g = &c.grids;
+                [&g.density, &g.temperature, &g.fuel, &g.pressure].map(|g| at.scalar(g, 0.0))
+            })
+        };
+        // velocity and the falloff grid
+        let extra_texels = pack(
+            &layout,
+            containers,
+            extras_size,
+            [0.0, 0.0, 0.0, 1.0],
+            |c, at| {
+                let g = &c.grids;
+                let [x, y, z] = g.velocity.as_ref().map_or([0.0; 3], |v| {
+                    if v.resolution() == at.resolution {
+                        v.data()[at.index]
+                    } else {
+                        v.voxel(at.voxel.x, at.voxel.y, at.voxel.z)
                     }
-                }
-            }
-        }
-        let atlas_texture = |label: &str, data: &[[f32; 4]], size: UVec3, density_only: bool| {
-            let (format, bytes) = if density_only {
-                let r: Vec<u8> = data
-                    .iter()
-                    .flat_map(|t| f16::from_f32(t[0]).to_bits().to_le_bytes())
-                    .collect();
-                (wgpu::TextureFormat::R16Float, r)
+                });
+                [x, y, z, at.scalar(&g.falloff, 1.0)]
+            },
+        );
+        let atlas_texture = |label: &str, data: &[u16], size: UVec3, density_only: bool| {
+            let format = if density_only {
+                wgpu::TextureFormat::R16Float
             } else {
-                (wgpu::TextureFormat::Rgba16Float, texels(data))
+                wgpu::TextureFormat::Rgba16Float
             };
             device.create_texture_with_data(
                 queue,
@@ -183,7 +250,7 @@ impl Uploaded {
                     view_formats: &[],
                 },
                 wgpu::util::TextureDataOrder::LayerMajor,
-                &bytes,
+                bytemuck::cast_slice(data),
             )
         };
         let view = |t: wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
@@ -467,9 +534,9 @@ mod tests {
     #[test]
     fn a_1024_cubed_upload_is_counted_before_anything_is_allocated() {
         let gib = 1u64 << 30;
-        assert_eq!(upload_bytes(1 << 30, false, false), 24 * gib);
-        assert_eq!(upload_bytes(1 << 30, false, true), 32 * gib);
-        assert_eq!(upload_bytes(1 << 30, true, true), 64 * gib);
+        assert_eq!(upload_bytes(1 << 30, false, false), 16 * gib);
+        assert_eq!(upload_bytes(1 << 30, false, true), 24 * gib);
+        assert_eq!(upload_bytes(1 << 30, true, true), 48 * gib);
         assert_eq!(upload_bytes(u64::MAX, true, true), u64::MAX);
         // Linux says what it has
         if cfg!(target_os = "linux") {

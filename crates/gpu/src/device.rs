@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Why no device could be made.
 #[derive(Debug, thiserror::Error)]
@@ -38,8 +38,9 @@ pub struct Gpu {
     pub features: wgpu::Features,
     /// Why the device was lost, once it has been.
     lost: Arc<Mutex<Option<String>>>,
-    /// The programs compiled so far ([`Gpu::program`]).
-    programs: Mutex<HashMap<ProgramKey, Arc<Program>>>,
+    /// The programs compiled so far ([`Gpu::program`]), each made once by whichever thread asks
+    /// first while other threads make others.
+    programs: Mutex<HashMap<ProgramKey, Made<Arc<Program>>>>,
     /// Shader modules and pipelines created so far ([`Gpu::compiles`]).
     compiles: Arc<AtomicUsize>,
     /// The depth-map pass (crate::depth_maps), made on first use.
@@ -50,6 +51,22 @@ pub struct Gpu {
 const KEPT_PROGRAMS: usize = 16;
 
 type ProgramKey = (&'static str, String, Vec<wgpu::BindGroupLayoutEntry>);
+
+/// A thing made once, outside the lock of the map that keeps it.
+type Made<T> = Arc<OnceLock<T>>;
+
+/// The cell of `key` in `map`, new where it has none (the map stays locked only for that).
+fn cell<K: Eq + std::hash::Hash, T>(
+    map: &Mutex<HashMap<K, Made<T>>>,
+    key: K,
+    keep: usize,
+) -> Made<T> {
+    let mut map = map.lock().unwrap_or_else(|e| e.into_inner());
+    if !map.contains_key(&key) && map.len() >= keep {
+        map.clear();
+    }
+    map.entry(key).or_default().clone()
+}
 
 /// A pipeline of a program: its entry point and override constants (as bits).
 type PipelineKey = (&'static str, Vec<(&'static str, u64)>);
@@ -64,7 +81,7 @@ pub struct Program {
     label: &'static str,
     module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<PipelineKey, wgpu::ComputePipeline>>,
+    pipelines: Mutex<HashMap<PipelineKey, Made<wgpu::ComputePipeline>>>,
     compiles: Arc<AtomicUsize>,
 }
 
@@ -80,10 +97,8 @@ impl Program {
             entry,
             constants.iter().map(|&(n, v)| (n, v.to_bits())).collect(),
         );
-        let mut pipelines = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
-        pipelines
-            .entry(key)
-            .or_insert_with(|| {
+        cell(&self.pipelines, key, usize::MAX)
+            .get_or_init(|| {
                 self.compiles.fetch_add(1, Ordering::Relaxed);
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(self.label),
@@ -220,11 +235,21 @@ impl Gpu {
         source: String,
         entries: &[wgpu::BindGroupLayoutEntry],
     ) -> Arc<Program> {
-        let key = (label, source, entries.to_vec());
-        let mut programs = self.programs.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(p) = programs.get(&key) {
-            return p.clone();
-        }
+        let made = cell(
+            &self.programs,
+            (label, source.clone(), entries.to_vec()),
+            KEPT_PROGRAMS,
+        );
+        made.get_or_init(|| self.compile(label, &source, entries))
+            .clone()
+    }
+
+    fn compile(
+        &self,
+        label: &'static str,
+        source: &str,
+        entries: &[wgpu::BindGroupLayoutEntry],
+    ) -> Arc<Program> {
         let device = &self.device;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(label),
@@ -233,26 +258,21 @@ impl Gpu {
         self.compiles.fetch_add(1, Ordering::Relaxed);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(key.1.as_str().into()),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(label),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let program = Arc::new(Program {
+        Arc::new(Program {
             layout,
             label,
             module,
             pipeline_layout,
             pipelines: Mutex::default(),
             compiles: self.compiles.clone(),
-        });
-        if programs.len() >= KEPT_PROGRAMS {
-            programs.clear();
-        }
-        programs.insert(key, program.clone());
-        program
+        })
     }
 
     /// The depth-map pass's bind group layout and pipeline (one for every scene).

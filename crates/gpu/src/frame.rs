@@ -6,8 +6,10 @@
 use crate::atlas::Uploaded;
 use crate::device::Gpu;
 use crate::error::Error;
-use crate::march::{MAX_CONTAINERS, MarchPass};
-use crate::plan::LightCache;
+use crate::layout::Layout;
+use crate::light_cache;
+use crate::march::{self, MAX_CONTAINERS, MarchPass};
+use crate::plan::{LightCache, Plan};
 use crate::shadow;
 use crate::upsample::Upsample;
 use nimbus_scene::image::Image;
@@ -115,18 +117,47 @@ impl<'g> Prepared<'g> {
         }
         checked(gpu, || {
             let clock = std::time::Instant::now();
-            let atlas = Uploaded::new(gpu, scene)?;
-            let upload = clock.elapsed().as_secs_f64();
-            let start = std::time::Instant::now();
-            let cache = shadow::build(gpu, scene, &atlas, options.shadows, &options.maps)?;
-            let mut timings = Timings {
-                upload,
-                cache_compile: cache.compile_seconds,
-                cache_run: start.elapsed().as_secs_f64() - cache.compile_seconds,
-                ..Timings::default()
-            };
-            let (march, upsample, compile) = passes(gpu, scene, &atlas, &cache, options)?;
-            timings.march_compile = compile;
+            let layout = Layout::new(scene);
+            let plan = Plan::new(&layout);
+            let (_, split) = march_size(scene, &layout, options);
+            // The pipelines compile on other threads while the grids upload and the light cache
+            // fills: the driver compiles on the calling thread (lavapipe, S1b: prepare … → … s).
+            // Each thread's errors are its own (wgpu's error scopes are per thread).
+            let (atlas, cache, mut timings) = std::thread::scope(|s| {
+                let exact = options.shadows == shadow::Method::Exact && !plan.bakes.is_empty();
+                let cache_ahead = exact.then(|| {
+                    s.spawn(|| {
+                        checked(gpu, || {
+                            light_cache::compile_pipelines(gpu, scene, &layout, &plan);
+                            Ok(())
+                        })
+                    })
+                });
+                let march_ahead = s.spawn(|| {
+                    checked(gpu, || {
+                        march::compile_pipelines(gpu, &layout, &plan.layers, split);
+                        Ok(())
+                    })
+                });
+                let atlas = Uploaded::new(gpu, scene, layout.clone())?;
+                let upload = clock.elapsed().as_secs_f64();
+                let wait = std::time::Instant::now();
+                cache_ahead.map_or(Ok(()), joined)?;
+                let waited = wait.elapsed().as_secs_f64();
+                let start = std::time::Instant::now();
+                let cache = shadow::build(gpu, scene, &atlas, options.shadows, &options.maps)?;
+                let timings = Timings {
+                    upload,
+                    cache_compile: waited + cache.compile_seconds,
+                    cache_run: start.elapsed().as_secs_f64() - cache.compile_seconds,
+                    ..Timings::default()
+                };
+                joined(march_ahead)?;
+                Ok::<_, Error>((atlas, cache, timings))
+            })?;
+            let wait = std::time::Instant::now();
+            let (march, upsample, _) = passes(gpu, scene, &atlas, &cache, options)?;
+            timings.march_compile = wait.elapsed().as_secs_f64();
             Ok(Self {
                 gpu,
                 output: (scene.render.width, scene.render.height),
@@ -283,16 +314,7 @@ fn passes(
     options: &Options,
 ) -> Result<(MarchPass, Option<Upsample>, f64), Error> {
     let output = (scene.render.width, scene.render.height);
-    // without a fluid there is nothing to march smaller: the surfaces are drawn at full size
-    let scale = if scene.containers.is_empty() {
-        1.0
-    } else {
-        options.fluid_scale.clamp(0.05, 1.0)
-    };
-    let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
-    let size = (reduce(output.0), reduce(output.1));
-    let split =
-        size != output && atlas.layout.has_meshes && options.upsampling == Upsampling::DepthAware;
+    let (size, split) = march_size(scene, &atlas.layout, options);
     let (march, compile) = MarchPass::new(gpu, scene, atlas, cache, size, output, split)?;
     let upsample = if size == output {
         None
@@ -307,6 +329,28 @@ fn passes(
         )?)
     };
     Ok((march, upsample, compile))
+}
+
+/// The size the march runs at, and whether it is split (the surfaces at the output size).
+fn march_size(scene: &Scene, layout: &Layout, options: &Options) -> ((u32, u32), bool) {
+    let output = (scene.render.width, scene.render.height);
+    // without a fluid there is nothing to march smaller: the surfaces are drawn at full size
+    let scale = if scene.containers.is_empty() {
+        1.0
+    } else {
+        options.fluid_scale.clamp(0.05, 1.0)
+    };
+    let reduce = |n: u32| ((n as f32 * scale).round() as u32).max(1);
+    let size = (reduce(output.0), reduce(output.1));
+    let split = size != output && layout.has_meshes && options.upsampling == Upsampling::DepthAware;
+    (size, split)
+}
+
+/// What a thread that compiles ahead returned (its panic goes on here).
+fn joined(thread: std::thread::ScopedJoinHandle<'_, Result<(), Error>>) -> Result<(), Error> {
+    thread
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
 }
 
 /// Whether `scene` renders as its background alone: no mesh and no container, or none that can

@@ -23,6 +23,7 @@ pub(crate) struct Slot {
 
 /// Where a scene's containers go in the atlases, and their records: what the shaders are
 /// specialised from (no GPU needed).
+#[derive(Clone)]
 pub(crate) struct Layout {
     pub params: Vec<ContainerParams>,
     pub lights: Vec<LightParams>,

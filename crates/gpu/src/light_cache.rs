@@ -117,11 +117,10 @@ enum Fill {
     /// One whole shadow ray per vertex.
     Rays,
     /// Slice by slice along the record's axis, in this order, K slices a dispatch.
-    Sweep {
-        slices: Vec<u32>,
-        jump: u32,
-        aligned: bool,
-    },
+    Sweep { slices: Vec<u32>, jump: u32 },
+    /// The jump lands on a vertex: one invocation walks each chain of vertices along the light
+    /// from the `starts` where the chains enter the receiver.
+    Chains { starts: u32 },
 }
 
 /// The record and fill of one layer: a sweep where the light is directional, rays otherwise.
@@ -176,14 +175,17 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
     } else {
         (0..=n[axis]).collect()
     };
-    (
-        record,
-        Fill::Sweep {
-            slices,
-            jump: k,
-            aligned,
-        },
-    )
+    if aligned {
+        // per axis, the slab of vertices whose upstream point is outside (light_cache.wgsl
+        // chain_start): |jump| vertices thick, the two other axes whole
+        let v = n + 1;
+        let depth = jump.abs().as_uvec3().min(v);
+        let starts = (0..3)
+            .map(|a| depth[a] * v[(a + 1) % 3] * v[(a + 2) % 3])
+            .sum();
+        return (record, Fill::Chains { starts });
+    }
+    (record, Fill::Sweep { slices, jump: k })
 }
 
 /// The sweep's jump for a light whose direction moves `per_slice` voxels a slice (±1 along the
@@ -283,19 +285,18 @@ pub(crate) fn source(up: &Layout, plan: &Plan) -> String {
     .concat()
 }
 
-/// Records the bake of every layer of `plan` into `cache`.
-pub(crate) fn encode(
+/// The bake program of `plan` and each layer's pipeline, in the plan's order (compiled once:
+/// [`Gpu::program`] keeps them, so frame.rs compiles them ahead on another thread while the grids
+/// upload).
+pub(crate) fn compile_pipelines(
     gpu: &Gpu,
     scene: &Scene,
-    up: &Uploaded,
+    layout: &Layout,
     plan: &Plan,
-    cache: &crate::shadow::CacheTarget,
-    encoder: &mut wgpu::CommandEncoder,
-) -> Result<(), Error> {
-    if plan.bakes.is_empty() {
-        return Ok(());
-    }
-    let device = &gpu.device;
+) -> (
+    std::sync::Arc<crate::device::Program>,
+    Vec<wgpu::ComputePipeline>,
+) {
     let entries = atlas::pass_layout_entries(
         [
             atlas::cache_storage_entry(bindings::LIGHT_CACHE),
@@ -312,29 +313,47 @@ pub(crate) fn encode(
             },
         ]
         .into_iter()
-        .chain(crate::surfaces::layout_entries(&up.layout)),
+        .chain(crate::surfaces::layout_entries(layout)),
     );
-    let program = gpu.program("light cache", source(&up.layout, plan), &entries);
+    let program = gpu.program("light cache", source(layout, plan), &entries);
+    let pipelines = plan
+        .bakes
+        .iter()
+        .enumerate()
+        .map(|(n, bake)| {
+            let entry = match layer_record(scene, layout, bake).1 {
+                Fill::Rays => "main",
+                Fill::Sweep { .. } => "sweep",
+                Fill::Chains { .. } => "chains",
+            };
+            program.pipeline(&gpu.device, entry, &[("LAYER", n as f64)])
+        })
+        .collect();
+    (program, pipelines)
+}
+
+/// Records the bake of every layer of `plan` into `cache`.
+pub(crate) fn encode(
+    gpu: &Gpu,
+    scene: &Scene,
+    up: &Uploaded,
+    plan: &Plan,
+    cache: &crate::shadow::CacheTarget,
+    encoder: &mut wgpu::CommandEncoder,
+) -> Result<(), Error> {
+    if plan.bakes.is_empty() {
+        return Ok(());
+    }
+    let device = &gpu.device;
+    let (program, pipelines) = compile_pipelines(gpu, scene, &up.layout, plan);
     let stride = std::mem::size_of::<SweepSlice>() as u64;
     for (n, bake) in plan.bakes.iter().enumerate() {
         let (mut record, fill) = layer_record(scene, &up.layout, bake);
         (record.row, record.rows) = (cache.row, cache.rows);
-        let entry = match fill {
-            Fill::Rays => "main",
-            Fill::Sweep { .. } => "sweep",
-        };
-        let aligned = matches!(fill, Fill::Sweep { aligned: true, .. });
-        let pipeline = program.pipeline(
-            device,
-            entry,
-            &[
-                ("LAYER", n as f64),
-                ("ALIGNED", f64::from(u8::from(aligned))),
-            ],
-        );
+        let pipeline = &pipelines[n];
         let v = record.resolution + 1;
         let (ring_bytes, dispatches) = match &fill {
-            Fill::Rays => (16, vec![SweepSlice::new(0, 0, 0)]),
+            Fill::Rays | Fill::Chains { .. } => (16, vec![SweepSlice::new(0, 0, 0)]),
             Fill::Sweep { slices, jump, .. } => {
                 let lateral = [1, 2, 0][record.axis as usize];
                 let per_slice = u64::from(v[lateral]) * u64::from(v[(lateral + 1) % 3]);
@@ -410,9 +429,21 @@ pub(crate) fn encode(
                     label: Some("light cache rays"),
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[0]);
                 pass.dispatch_workgroups(v.x.div_ceil(4), v.y.div_ceil(4), v.z.div_ceil(4));
+            }
+            Fill::Chains { starts } => {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("light cache chains"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bind, &[0]);
+                // 64 an invocation group, rows of at most 65535 groups (chain_start linearises)
+                let groups = starts.div_ceil(64);
+                let row = groups.clamp(1, 65535);
+                pass.dispatch_workgroups(row, groups.div_ceil(row), 1);
             }
             Fill::Sweep { .. } => {
                 let a = record.axis as usize;
@@ -422,7 +453,7 @@ pub(crate) fn encode(
                     label: Some("light cache sweep"),
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&pipeline);
+                pass.set_pipeline(pipeline);
                 for k in 0..dispatches.len() {
                     pass.set_bind_group(0, &bind, &[(k as u64 * stride) as u32]);
                     pass.dispatch_workgroups(v[b].div_ceil(8), v[c].div_ceil(8), 1);

@@ -106,6 +106,57 @@ impl Timestamps {
     }
 }
 
+/// The march's compiled pipelines: one, or a split march's three.
+pub(crate) enum Pipelines {
+    Whole(wgpu::ComputePipeline),
+    Split {
+        full: wgpu::ComputePipeline,
+        reduced: wgpu::ComputePipeline,
+        depth: wgpu::ComputePipeline,
+    },
+}
+
+/// The march program of a scene laid out as `up` with light cache `layers`, and its pipelines
+/// (compiled once: [`Gpu::program`] keeps them, so frame.rs compiles them ahead on another
+/// thread and [`MarchPass::new`] finds them made).
+pub(crate) fn compile_pipelines(
+    gpu: &Gpu,
+    up: &Layout,
+    layers: &crate::plan::Layers,
+    split: bool,
+) -> (std::sync::Arc<crate::device::Program>, Pipelines) {
+    let entries = pass_layout_entries(
+        [
+            wgpu::BindGroupLayoutEntry {
+                binding: bindings::LIGHT_CACHE,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D3,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            storage_entry(bindings::ACCUMULATION, false),
+        ]
+        .into_iter()
+        .chain(crate::surfaces::layout_entries(up))
+        .chain(crate::depth_maps::layout_entries(up)),
+    );
+    let program = gpu.program("march", source(up, layers), &entries);
+    let device = &gpu.device;
+    let pipelines = if split {
+        Pipelines::Split {
+            full: program.pipeline(device, "split_full", &[]),
+            reduced: program.pipeline(device, "split_reduced", &[]),
+            depth: program.pipeline(device, "split_depth", &[]),
+        }
+    } else {
+        Pipelines::Whole(program.pipeline(device, "main", &[]))
+    };
+    (program, pipelines)
+}
+
 /// A split march's second pipeline and sizes (shaders/march.wgsl `split_*`): the fluid at the
 /// pass's size, the surfaces at the output's.
 struct Split {
@@ -164,40 +215,23 @@ impl MarchPass {
                 limit: gpu.limits.max_storage_buffer_binding_size,
             });
         }
-        let entries = pass_layout_entries(
-            [
-                wgpu::BindGroupLayoutEntry {
-                    binding: bindings::LIGHT_CACHE,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D3,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                storage_entry(bindings::ACCUMULATION, false),
-            ]
-            .into_iter()
-            .chain(crate::surfaces::layout_entries(&up.layout))
-            .chain(crate::depth_maps::layout_entries(&up.layout)),
-        );
         let compile = std::time::Instant::now();
-        let program = gpu.program("march", source(&up.layout, &cache.layers), &entries);
-        let split = split.then(|| Split {
-            reduced: program.pipeline(device, "split_reduced", &[]),
-            depth: program.pipeline(device, "split_depth", &[]),
-            output,
-        });
-        let pipeline = program.pipeline(
-            device,
-            if split.is_some() {
-                "split_full"
-            } else {
-                "main"
-            },
-            &[],
-        );
+        let (program, pipelines) = compile_pipelines(gpu, &up.layout, &cache.layers, split);
+        let (pipeline, split) = match pipelines {
+            Pipelines::Whole(p) => (p, None),
+            Pipelines::Split {
+                full,
+                reduced,
+                depth,
+            } => (
+                full,
+                Some(Split {
+                    reduced,
+                    depth,
+                    output,
+                }),
+            ),
+        };
         let compile_seconds = compile.elapsed().as_secs_f64();
         // the output's camera: the reduced pixels tile the same frustum
         let background = Vec3::from(scene.render.background);
