@@ -4,9 +4,10 @@
 //! For a point or spot light each vertex marches its own ray; for a directional light (every
 //! shadow ray parallel) the vertices are swept slice by slice from the light's side, each vertex
 //! continuing the optical depth of the slice one [`jump`] upstream, at most [`SWEEP_JUMP`] slices
-//! and fewer where the light's ray lands on a vertex sooner (S1b 128³: 1.13 s →
-//! 0.46 s of cache on lavapipe, 256³: 15.6 → 2.4 s; a light direction off the voxel lattice costs
-//! 65.1 → 58.7 dB against the reference through the interpolation).
+//! (S1b 128³: 1.13 s → 0.46 s of cache on lavapipe, 256³: 15.6 → 2.4 s; a light direction off the
+//! voxel lattice costs 65.1 → 58.7 dB against the reference through the interpolation). Where the
+//! light's ray lands on a vertex sooner, the vertices form chains along the light, each walked by
+//! one invocation in a single dispatch (`Fill::Chains`: S1b's cache run 0.48 → 0.25 s).
 //!
 //! The cache holds τ, not the transmittance: the volume pass interpolates τ trilinearly between
 //! vertices and takes exp(−τ), which is exact through a homogeneous medium and keeps the lit face
