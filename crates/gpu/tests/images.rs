@@ -585,6 +585,7 @@ fn fourier_opacity_map_sweep() {
     for size in [128, 256, 512] {
         for harmonics in [2, 4, 8, 12] {
             let options = frame::Options {
+                shadows: nimbus_gpu::shadow::Method::FourierOpacityMaps,
                 maps: nimbus_gpu::shadow::MapOptions { size, harmonics },
                 ..Default::default()
             };
@@ -599,6 +600,36 @@ fn fourier_opacity_map_sweep() {
             );
         }
     }
+}
+
+/// The Fourier opacity maps (`shadow::Method::FourierOpacityMaps`, kept beside the exact cache)
+/// still fill the light cache: S1b held to the reference at a floor a few dB under its measured
+/// 44.4 dB, and not the exact cache's image (64.5 dB against the reference), so the method is
+/// not silently ignored.
+#[test]
+fn fourier_opacity_maps_fill_the_light_cache() {
+    let Some(gpu) = testing::device("fourier_opacity_maps_fill_the_light_cache") else {
+        return;
+    };
+    let scene = scene("s1b", include_str!("../../../examples/s1-smoke/scene.toml"));
+    let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+    let maps = frame::Options {
+        shadows: nimbus_gpu::shadow::Method::FourierOpacityMaps,
+        ..Default::default()
+    };
+    let image = frame::render(&gpu, &scene, &maps).unwrap();
+    let exact = frame::render(&gpu, &scene, &frame::Options::default()).unwrap();
+    let d = image.difference(&reference).unwrap();
+    let e = image.difference(&exact).unwrap();
+    eprintln!(
+        "opacity maps: {:.2} dB against the reference, {:.2} dB against the exact cache",
+        d.psnr, e.psnr
+    );
+    assert!(d.psnr > 41.0, "opacity maps against the reference: {d:?}");
+    assert!(
+        e.psnr < 60.0,
+        "the opacity maps made the exact cache's image: {e:?}"
+    );
 }
 
 /// shadow_diffusion softens the shadow the slab casts on the plume: the image changes, but only
