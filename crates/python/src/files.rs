@@ -77,3 +77,23 @@ pub(crate) fn read_ncache<'py>(
     d.set_item("shape", shape)?;
     Ok(d)
 }
+
+/// The frames `text` names (`N`, `A-B`, `A-BxSTEP`), read as `nimbus render --frames` reads them.
+#[pyfunction]
+pub(crate) fn parse_frames(text: &str) -> PyResult<Vec<i32>> {
+    nimbus_scene::frames::FrameRange::parse(text)
+        .map(|r| r.frames().collect())
+        .map_err(PyValueError::new_err)
+}
+
+/// `pattern` with its last run of `#` replaced by `frame`, zero-padded to the run's length: the
+/// name `nimbus render -o PATTERN` gives that frame.
+#[pyfunction]
+pub(crate) fn frame_path(pattern: &str, frame: i32) -> PyResult<String> {
+    if !nimbus_scene::frames::has_frame_pattern(pattern) {
+        return Err(PyValueError::new_err(format!(
+            "{pattern}: the output name needs a run of # for the frame number"
+        )));
+    }
+    Ok(nimbus_scene::frames::substitute_frame(pattern, frame))
+}

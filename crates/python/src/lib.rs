@@ -94,6 +94,8 @@ fn _nimbus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(files::read_image, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_vdb, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_ncache, m)?)?;
+    m.add_function(wrap_pyfunction!(files::parse_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(files::frame_path, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

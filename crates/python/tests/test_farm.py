@@ -25,6 +25,13 @@ def test_frames_and_chunks():
     assert farm.frame_path("out/f.####.exr", 7) == "out/f.0007.exr"
     with pytest.raises(ValueError):
         farm.parse_frames("6-1")
+    # as the renderer names and reads them: the last run of #, negative frames, an upper-case X
+    assert farm.frame_path("v##/f.####.exr", 7) == "v##/f.0007.exr"
+    assert farm.frame_path("f.####.exr", -7) == "f.-007.exr"
+    assert farm.parse_frames("-3--1") == [-3, -2, -1]
+    assert farm.parse_frames("1-5X2") == [1, 3, 5]
+    with pytest.raises(ValueError):
+        farm.frame_path("out/f.exr", 1)
 
 
 def openjd(*args):

@@ -8,23 +8,16 @@ writes. The binary is ``executable`` (default: ``nimbus`` on the PATH, or ``$NIM
 """
 
 import os
-import re
 import subprocess
+
+from ._nimbus import frame_path as _frame_path, parse_frames as _parse_frames
 
 
 def parse_frames(frames):
-    """``"1-24"``, ``"1-24x2"``, ``range(1, 25)`` or a list of ints → a sorted list of frames."""
+    """``"1-24"``, ``"1-24x2"``, ``range(1, 25)`` or a list of ints → a sorted list of frames
+    (a string read as ``nimbus render --frames`` reads it)."""
     if isinstance(frames, str):
-        m = re.fullmatch(r"\s*(-?\d+)\s*-\s*(-?\d+)\s*(?:x\s*(\d+))?\s*", frames)
-        if not m:
-            single = frames.strip()
-            if re.fullmatch(r"-?\d+", single):
-                return [int(single)]
-            raise ValueError(f"frames {frames!r}: write A-B or A-BxSTEP")
-        a, b, step = int(m.group(1)), int(m.group(2)), int(m.group(3) or 1)
-        if b < a or step < 1:
-            raise ValueError(f"frames {frames!r}: B must not be before A, STEP at least 1")
-        return list(range(a, b + 1, step))
+        return _parse_frames(frames)
     return sorted(int(f) for f in frames)
 
 
@@ -56,12 +49,9 @@ def render_chunk(scene, first, last, out, executable=None, extra=()):
 
 
 def frame_path(out, frame):
-    """``out`` with its run of ``#`` replaced by ``frame``, zero-padded to the run's length."""
-    out = os.fspath(out)
-    m = re.search(r"#+", out)
-    if not m:
-        raise ValueError(f"{out}: the output name needs a run of # for the frame number")
-    return out[: m.start()] + str(frame).zfill(len(m.group(0))) + out[m.end():]
+    """``out`` with its last run of ``#`` replaced by ``frame``, zero-padded to the run's length:
+    the name ``nimbus render -o OUT`` writes that frame to."""
+    return _frame_path(os.fspath(out), frame)
 
 
 def render_frames(scene, frames, out, client=None, chunk_size=4, executable=None, extra=()):
