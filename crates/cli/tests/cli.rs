@@ -333,6 +333,9 @@ fn damaged_vdb_files_fail_cleanly() {
             continue;
         }
         assert_fails(&o, &[name], &dir, cases.len());
+        // the file and its reason said once (the scene's error and its source said both twice)
+        let err = stderr(&o);
+        assert_eq!(err.matches(*name).count(), 1, "{err}");
         let info = nimbus(&["info", input.to_str().unwrap()]);
         if !info.status.success() {
             assert_fails(&info, &[name], &dir, cases.len());

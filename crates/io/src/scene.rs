@@ -237,7 +237,7 @@ fn maya_scene(maya: &MayaScene, frame: i32, overrides: &Overrides) -> Result<Sce
         let fail = |message: String| SceneError::Source {
             path: path.clone(),
             container: fluid.name.clone(),
-            source: message.into(),
+            error: message.into(),
         };
         let mut world_from_local = fluid.world_from_local;
         let grids = match &fluid.contents {
@@ -550,7 +550,7 @@ mod tests {
         .unwrap();
         let file = SceneFile::parse(&std::fs::read_to_string(&scene).unwrap(), &scene).unwrap();
         let e = file.resolve(&scene, &FileLoader::default()).unwrap_err();
-        let SceneError::Source { source, .. } = &e else {
+        let SceneError::Source { error: source, .. } = &e else {
             panic!("{e}")
         };
         let vdb = source

@@ -103,21 +103,33 @@ pub enum SceneError {
         message: String,
     },
     /// A grid source failed to load.
-    #[error("{}", source_text(path, container, &source.to_string()))]
+    #[error("{}", source_text(path, container, error.as_ref()))]
     Source {
         /// The scene file.
         path: PathBuf,
         /// Which container.
         container: String,
         /// Why: the loader's own error (naming its grid file; `downcast_ref` gives the format's
-        /// error type), or what is wrong with the container's entry.
-        source: SourceError,
+        /// error type), or what is wrong with the container's entry. The message says it with
+        /// its causes, so it is not also the error's `source()` (a report of the chain said it
+        /// twice).
+        error: SourceError,
     },
 }
 
-/// `path: container `c`: message`, naming the file once where the message already starts with it
-/// (a .vdb or .xml rendered directly is its own scene file).
-fn source_text(path: &Path, container: &str, message: &str) -> String {
+/// `path: container `c`: message: causes`, naming the file once where the message already starts
+/// with it (a .vdb or .xml rendered directly is its own scene file), and each cause the message
+/// does not already say.
+fn source_text(path: &Path, container: &str, error: &(dyn std::error::Error + 'static)) -> String {
+    let mut message = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !message.contains(&text) {
+            message = format!("{message}: {text}");
+        }
+        cause = c.source();
+    }
     let prefix = format!("{}: ", path.display());
     match message.strip_prefix(&prefix) {
         Some(rest) => format!("{prefix}container `{container}`: {rest}"),

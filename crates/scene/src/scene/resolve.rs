@@ -152,7 +152,7 @@ impl MeshSpec {
         let fail = |source: crate::scene::SourceError| SceneError::Source {
             path: path.to_owned(),
             container: name.clone(),
-            source,
+            error: source,
         };
 
         let transform = placement(self.translate, self.rotate, self.rotate_order, self.scale)
@@ -274,7 +274,7 @@ impl ContainerSpec {
         let failed = |source: crate::scene::SourceError| SceneError::Source {
             path: path.to_owned(),
             container: name.clone(),
-            source,
+            error: source,
         };
         let fail = |message: String| failed(message.into());
         let source = match (&self.file, &self.generator) {
