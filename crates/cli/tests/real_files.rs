@@ -66,7 +66,10 @@ const CASES: &[(&str, f64, Mode)] = &[
     ),
     ("mesh/gltf/TransmissionTest.glb", 42.0, Mode::Jittered(256)),
     ("mesh/obj/cornell_box.obj", 43.0, Mode::Jittered(256)),
-    ("mesh/obj/spot.obj", 100.0, Mode::NoJitter),
+    // one pixel on the key light's terminator, where a shadow ray grazing the next triangle is
+    // blocked in f32 on one side and not on the other (73.2 dB; 107.8 dB before the key light
+    // was turned onto the voxel lattice)
+    ("mesh/obj/spot.obj", 70.0, Mode::NoJitter),
 ];
 
 /// The floor for a file not measured yet.

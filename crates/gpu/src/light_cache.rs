@@ -146,10 +146,7 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
         LightRef::Builtin => Some(p.builtin_light_dir),
         LightRef::Scene(j) => (up.lights[j].kind == 0).then(|| -up.lights[j].direction),
     };
-    // a dense receiver keeps one ray per vertex: its rays stop early, and the sweep's
-    // interpolation between slices cost the cloud of the shared data 2.7 dB (a receiver whose near
-    // samples are for texture detail sweeps: the three-container preset's cache 10.6 → 3.9 s)
-    let Some(to_light) = to_light.filter(|_| !up.dense[bake.receiver]) else {
+    let Some(to_light) = to_light else {
         return (record, Fill::Rays);
     };
     let voxels = p.texture_from_world.transform_vector3(to_light) * n.as_vec3();
@@ -159,6 +156,13 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
     }
     let per_slice = voxels / voxels[axis].abs();
     let (k, jump, aligned) = jump(per_slice, SWEEP_JUMP.min(n[axis]).max(1));
+    // a dense receiver keeps one ray per vertex unless its light lands on vertices (chains
+    // interpolate nothing): the sweep's interpolation between slices cost the cloud of the shared
+    // data 2.7 dB (a receiver whose near samples are for texture detail sweeps: the
+    // three-container preset's cache 10.6 → 3.9 s)
+    if up.dense[bake.receiver] && !aligned {
+        return (record, Fill::Rays);
+    }
     let texture_jump = jump / n.as_vec3();
     record.jump = jump;
     record.axis = axis as u32;
