@@ -503,9 +503,9 @@ pub fn default_stereo(scene: &Scene, mode: crate::camera::StereoMode) -> crate::
     }
 }
 
-/// The default key light: directional, from above left of the camera, turned (by at most a few
-/// degrees) to the nearest direction whose steps across the world axes are multiples of a quarter
-/// of its largest one: the light cache of a container with cubic voxels along the world axes then
+/// The default key light: directional, from above left of the camera, turned (by at most 10°) to
+/// the nearest direction whose steps across the world axes are multiples of a quarter of its
+/// largest one: the light cache of a container with cubic voxels along the world axes then
 /// follows its rays from vertex to vertex exactly (nimbus_gpu::light_cache `Fill::Chains`).
 pub fn key_light(camera: &Camera) -> Light {
     let direction = camera
