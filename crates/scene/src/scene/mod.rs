@@ -320,6 +320,36 @@ mod tests {
     }
 
     #[test]
+    fn the_key_light_lands_on_the_voxel_lattice_near_where_it_was_aimed() {
+        for eye in [
+            DVec3::new(0.0, 0.0, 2.0),
+            DVec3::new(718.9, 619.6, 685.6),
+            DVec3::new(-3.0, 1.0, 0.2),
+            DVec3::new(0.3, -2.0, -1.7),
+        ] {
+            let camera = crate::camera::Camera {
+                world_from_view: crate::camera::look_at(eye, DVec3::ZERO, DVec3::Y),
+                ..crate::camera::Camera::default()
+            };
+            let aimed = camera
+                .world_from_view
+                .transform_vector3(DVec3::new(0.45, -0.65, -0.6))
+                .normalize();
+            let d = key_light(&camera).direction.as_dvec3();
+            assert!(
+                d.angle_between(aimed).to_degrees() <= 10.2,
+                "{eye}: {d} from {aimed}"
+            );
+            // a quarter-voxel multiple of its largest step along every axis
+            let steps = d * (4.0 / d.abs().max_element());
+            assert!(
+                (steps - steps.round()).abs().max_element() < 1e-5,
+                "{eye}: {steps}"
+            );
+        }
+    }
+
+    #[test]
     fn missing_file_names_the_container_and_path() {
         let text = "[[container]]\nname = \"smoke\"\nfile = \"gone.vdb\"\n";
         let e = SceneFile::parse(text, Path::new("dir/s.toml"))
