@@ -153,9 +153,6 @@ fn pack<const C: usize>(
         else {
             return;
         };
-        if size == UVec3::ONE {
-            return;
-        }
         let r = c.resolution;
         let k = (z - slot.origin_z) as usize;
         for y in 0..r.y as usize {
@@ -209,13 +206,11 @@ impl Uploaded {
                 [&g.density, &g.temperature, &g.fuel, &g.pressure].map(|g| at.scalar(g, 0.0))
             })
         };
-        // velocity and the falloff grid
-        let extra_texels = pack(
-            &layout,
-            containers,
-            extras_size,
-            [0.0, 0.0, 0.0, 1.0],
-            |c, at| {
+        // velocity and the falloff grid (without either anywhere, the one texel of no velocity
+        // and no falloff)
+        let no_extras = [0.0, 0.0, 0.0, 1.0];
+        let extra_texels = if any_extras {
+            pack(&layout, containers, extras_size, no_extras, |c, at| {
                 let g = &c.grids;
                 let [x, y, z] = g.velocity.as_ref().map_or([0.0; 3], |v| {
                     if v.resolution() == at.resolution {
@@ -225,8 +220,10 @@ impl Uploaded {
                     }
                 });
                 [x, y, z, at.scalar(&g.falloff, 1.0)]
-            },
-        );
+            })
+        } else {
+            no_extras.map(|v| f16::from_f32(v).to_bits()).to_vec()
+        };
         let atlas_texture = |label: &str, data: &[u16], size: UVec3, density_only: bool| {
             let format = if density_only {
                 wgpu::TextureFormat::R16Float
