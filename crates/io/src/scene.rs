@@ -138,6 +138,17 @@ pub fn open(path: &Path) -> Result<Input, SceneError> {
             file: SceneFile::read(path)?,
             path: path.to_owned(),
         }),
+        // formats an artist has that nimbus does not read (yet): say which, and what it reads
+        Some("nvdb") => Err(SceneError::Invalid {
+            path: path.to_owned(),
+            message: "a NanoVDB file: nimbus does not read NanoVDB yet; convert it to OpenVDB \
+                      (.vdb), which it reads"
+                .into(),
+        }),
+        Some("mb") => Err(SceneError::Invalid {
+            path: path.to_owned(),
+            message: "a Maya binary scene: nimbus reads Maya ASCII; save it as .ma".into(),
+        }),
         _ => Err(SceneError::Invalid {
             path: path.to_owned(),
             message:
@@ -510,6 +521,21 @@ fn placement(
 mod tests {
     use super::*;
     use glam::UVec3;
+
+    #[test]
+    fn formats_nimbus_does_not_read_are_named() {
+        for (file, says) in [
+            ("shot.nvdb", "NanoVDB"),
+            ("shot.mb", "Maya binary"),
+            ("shot.abc", "unknown input kind"),
+        ] {
+            let Err(e) = open(Path::new(file)) else {
+                panic!("{file} opened");
+            };
+            let text = e.to_string();
+            assert!(text.starts_with(file) && text.contains(says), "{text}");
+        }
+    }
 
     #[test]
     fn placement_of_the_s1_grid_is_the_unit_cube() {

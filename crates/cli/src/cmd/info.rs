@@ -91,7 +91,8 @@ pub fn run(args: Args) -> Result<()> {
         };
         text += &match nimbus_io::scene::extension(input).as_deref() {
             Some("vdb") => vdb_info(&file),
-            Some("toml" | "gltf" | "glb" | "obj") => scene_info(&file),
+            // .nvdb and .mb: `scene::open` names the format and what to convert it to
+            Some("toml" | "gltf" | "glb" | "obj" | "nvdb" | "mb") => scene_info(&file),
             Some("xml") => ncache_info(&file),
             Some("ma") => maya_info(&file),
             _ => bail!(
