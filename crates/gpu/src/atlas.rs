@@ -106,36 +106,14 @@ fn check_host_memory(gpu: &Gpu, texels: u64, extras: bool) -> Result<(), Error> 
     Ok(())
 }
 
-/// One voxel of a container as [`pack`] visits it.
-struct Voxel {
-    voxel: glam::IVec3,
-    /// Its index in a grid of the container's resolution (x fastest).
-    index: usize,
-    resolution: UVec3,
-}
-
-impl Voxel {
-    /// The grid's value here, `none` without the grid (a grid of another resolution than its
-    /// container's is read clamped, as [`nimbus_scene::grid::ScalarGrid::voxel`] reads).
-    fn scalar(&self, grid: &Option<nimbus_scene::grid::ScalarGrid>, none: f32) -> f32 {
-        grid.as_ref().map_or(none, |g| {
-            if g.resolution() == self.resolution {
-                g.data()[self.index]
-            } else {
-                g.voxel(self.voxel.x, self.voxel.y, self.voxel.z)
-            }
-        })
-    }
-}
-
 /// The texels of an atlas of `size` as half floats, `C` a texel: each container's voxels
-/// (`texel(container, voxel)`) at its slot, `default` elsewhere; a z slice a task.
+/// (`texel(container, x, y, z)`) at its slot, `default` elsewhere; a z slice a task.
 fn pack<const C: usize>(
     layout: &Layout,
     containers: &[nimbus_scene::fluid::Container],
     size: UVec3,
     default: [f32; C],
-    texel: impl Fn(&nimbus_scene::fluid::Container, &Voxel) -> [f32; C] + Sync,
+    texel: impl Fn(&nimbus_scene::fluid::Container, i32, i32, i32) -> [f32; C] + Sync,
 ) -> Vec<u16> {
     use rayon::prelude::*;
     let fill = default.map(|v| f16::from_f32(v).to_bits());
@@ -154,20 +132,14 @@ fn pack<const C: usize>(
             return;
         };
         let r = c.resolution;
-        let k = (z - slot.origin_z) as usize;
+        let k = (z - slot.origin_z) as i32;
         for y in 0..r.y as usize {
             let row = (y * size.x as usize) * C;
-            let first = (y + r.y as usize * k) * r.x as usize;
             for (x, t) in out[row..row + r.x as usize * C]
                 .chunks_exact_mut(C)
                 .enumerate()
             {
-                let at = Voxel {
-                    voxel: glam::IVec3::new(x as i32, y as i32, k as i32),
-                    index: first + x,
-                    resolution: r,
-                };
-                for (t, v) in t.iter_mut().zip(texel(c, &at)) {
+                for (t, v) in t.iter_mut().zip(texel(c, x as i32, y as i32, k)) {
                     *t = f16::from_f32(v).to_bits();
                 }
             }
@@ -197,29 +169,29 @@ impl Uploaded {
         // r16float where only density is read, else rgba16float: density, temperature, fuel,
         // pressure
         let grid_texels = if layout.density_only {
-            pack(&layout, containers, atlas, [0.0], |c, at| {
-                [at.scalar(&c.grids.density, 0.0)]
+            pack(&layout, containers, atlas, [0.0], |c, x, y, z| {
+                [c.grids.density.as_ref().map_or(0.0, |g| g.voxel(x, y, z))]
             })
         } else {
-            pack(&layout, containers, atlas, [0.0; 4], |c, at| {
+            pack(&layout, containers, atlas, [0.0; 4], |c, x, y, z| {
                 let g = &c.grids;
-                [&g.density, &g.temperature, &g.fuel, &g.pressure].map(|g| at.scalar(g, 0.0))
+                [&g.density, &g.temperature, &g.fuel, &g.pressure]
+                    .map(|g| g.as_ref().map_or(0.0, |g| g.voxel(x, y, z)))
             })
         };
         // velocity and the falloff grid (without either anywhere, the one texel of no velocity
         // and no falloff)
         let no_extras = [0.0, 0.0, 0.0, 1.0];
         let extra_texels = if any_extras {
-            pack(&layout, containers, extras_size, no_extras, |c, at| {
+            pack(&layout, containers, extras_size, no_extras, |c, x, y, z| {
                 let g = &c.grids;
-                let [x, y, z] = g.velocity.as_ref().map_or([0.0; 3], |v| {
-                    if v.resolution() == at.resolution {
-                        v.data()[at.index]
-                    } else {
-                        v.voxel(at.voxel.x, at.voxel.y, at.voxel.z)
-                    }
-                });
-                [x, y, z, at.scalar(&g.falloff, 1.0)]
+                let [u, v, w] = g.velocity.as_ref().map_or([0.0; 3], |v| v.voxel(x, y, z));
+                [
+                    u,
+                    v,
+                    w,
+                    g.falloff.as_ref().map_or(1.0, |f| f.voxel(x, y, z)),
+                ]
             })
         } else {
             no_extras.map(|v| f16::from_f32(v).to_bits()).to_vec()

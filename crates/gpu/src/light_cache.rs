@@ -32,6 +32,8 @@ use wgpu::util::DeviceExt;
 /// Slices a sweep jumps upstream per step (light_cache.wgsl `sweep`): each jump interpolates the
 /// upstream slice once, so fewer, longer jumps blur the shadow less and cost more samples.
 const SWEEP_JUMP: u32 = 4;
+// the default key light's direction lands on a vertex within this many slices (chains)
+const _: () = assert!(SWEEP_JUMP >= nimbus_scene::scene::KEY_LIGHT_STEPS);
 
 /// One layer of the cache as the bake reads it (its WGSL struct comes from this: [`record!`]).
 #[repr(C)]
@@ -174,12 +176,6 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
         .length();
     let local = (p.local_per_texture * texture_jump).length();
     record.samples = ((local / p.shadow_step_local).ceil() as u32).clamp(1, 1 << 16);
-    // from the light's side: the slices whose upstream point is already filled come later
-    let slices: Vec<u32> = if jump[axis] > 0.0 {
-        (0..=n[axis]).rev().collect()
-    } else {
-        (0..=n[axis]).collect()
-    };
     if aligned {
         // per axis, the slab of vertices whose upstream point is outside (light_cache.wgsl
         // chain_start): |jump| vertices thick, the two other axes whole
@@ -190,6 +186,12 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
             .sum();
         return (record, Fill::Chains { starts });
     }
+    // from the light's side: the slices whose upstream point is already filled come later
+    let slices: Vec<u32> = if jump[axis] > 0.0 {
+        (0..=n[axis]).rev().collect()
+    } else {
+        (0..=n[axis]).collect()
+    };
     (record, Fill::Sweep { slices, jump: k })
 }
 
@@ -359,7 +361,7 @@ pub(crate) fn encode(
         let v = record.resolution + 1;
         let (ring_bytes, dispatches) = match &fill {
             Fill::Rays | Fill::Chains { .. } => (16, vec![SweepSlice::new(0, 0, 0)]),
-            Fill::Sweep { slices, jump, .. } => {
+            Fill::Sweep { slices, jump } => {
                 let lateral = [1, 2, 0][record.axis as usize];
                 let per_slice = u64::from(v[lateral]) * u64::from(v[(lateral + 1) % 3]);
                 let step = if slices.len() > 1 && slices[1] < slices[0] {
@@ -429,26 +431,24 @@ pub(crate) fn encode(
             entries: &all,
         });
         match fill {
-            Fill::Rays => {
+            Fill::Rays | Fill::Chains { .. } => {
+                let groups = match fill {
+                    Fill::Chains { starts } => {
+                        // 64 an invocation group, rows of at most 65535 groups (chain_start
+                        // linearises them)
+                        let groups = starts.div_ceil(64);
+                        let row = groups.clamp(1, 65535);
+                        [row, groups.div_ceil(row), 1]
+                    }
+                    _ => v.to_array().map(|n| n.div_ceil(4)),
+                };
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("light cache rays"),
+                    label: Some("light cache"),
                     timestamp_writes: None,
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[0]);
-                pass.dispatch_workgroups(v.x.div_ceil(4), v.y.div_ceil(4), v.z.div_ceil(4));
-            }
-            Fill::Chains { starts } => {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("light cache chains"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &bind, &[0]);
-                // 64 an invocation group, rows of at most 65535 groups (chain_start linearises)
-                let groups = starts.div_ceil(64);
-                let row = groups.clamp(1, 65535);
-                pass.dispatch_workgroups(row, groups.div_ceil(row), 1);
+                pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
             }
             Fill::Sweep { .. } => {
                 let a = record.axis as usize;

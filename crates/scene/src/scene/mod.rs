@@ -140,7 +140,9 @@ fn source_text(path: &Path, container: &str, error: &(dyn std::error::Error + 's
 mod resolve;
 mod spec;
 
-pub use resolve::{default_stereo, frame_containers, key_light, view_distance, world_bounds};
+pub use resolve::{
+    KEY_LIGHT_STEPS, default_stereo, frame_containers, key_light, view_distance, world_bounds,
+};
 pub use spec::*;
 
 /// A grid source loaded from a file.
@@ -341,7 +343,7 @@ mod tests {
                 "{eye}: {d} from {aimed}"
             );
             // a quarter-voxel multiple of its largest step along every axis
-            let steps = d * (4.0 / d.abs().max_element());
+            let steps = d * (f64::from(KEY_LIGHT_STEPS) / d.abs().max_element());
             assert!(
                 (steps - steps.round()).abs().max_element() < 1e-5,
                 "{eye}: {steps}"

@@ -503,16 +503,22 @@ pub fn default_stereo(scene: &Scene, mode: crate::camera::StereoMode) -> crate::
     }
 }
 
+/// The default key light's lattice: its steps across the world axes are multiples of
+/// 1/`KEY_LIGHT_STEPS` of its largest one ([`key_light`]).
+pub const KEY_LIGHT_STEPS: u32 = 4;
+
 /// The default key light: directional, from above left of the camera, turned (by at most 10°) to
-/// the nearest direction whose steps across the world axes are multiples of a quarter of its
-/// largest one: the light cache of a container with cubic voxels along the world axes then
-/// follows its rays from vertex to vertex exactly (nimbus_gpu::light_cache `Fill::Chains`).
+/// the nearest direction whose steps across the world axes are multiples of a quarter
+/// ([`KEY_LIGHT_STEPS`]) of its largest one: the light cache of a container with cubic voxels
+/// along the world axes then follows its rays from vertex to vertex exactly
+/// (nimbus_gpu::light_cache `Fill::Chains`).
 pub fn key_light(camera: &Camera) -> Light {
     let direction = camera
         .world_from_view
         .transform_vector3(DVec3::new(0.45, -0.65, -0.6))
         .normalize();
-    let quarters = (direction * (4.0 / direction.abs().max_element())).round();
+    let steps = f64::from(KEY_LIGHT_STEPS);
+    let quarters = (direction * (steps / direction.abs().max_element())).round();
     Light {
         kind: LightKind::Directional,
         direction: quarters.normalize_or(direction).as_vec3(),
