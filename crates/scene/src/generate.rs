@@ -95,13 +95,28 @@ pub fn value_noise(p: DVec3, seed: u32) -> f64 {
 
 /// Normalised fBm: Σ ½ᵒ·noise(p·f0·2ᵒ, seed + o) / Σ ½ᵒ over `octaves` octaves.
 pub fn fbm(p: DVec3, octaves: u32, f0: f64, seed: u32) -> f64 {
-    let (mut sum, mut norm) = (0.0, 0.0);
+    fbm_while(p, octaves, f0, seed, |_| true).expect("never stopped")
+}
+
+/// [`fbm`], stopped (None) before an octave where `go(upper)` is false, `upper` a bound above the
+/// value the remaining octaves can still reach (each noise is below 1). The value, where it
+/// finishes, is [`fbm`]'s bit for bit (the same sums in the same order).
+fn fbm_while(p: DVec3, octaves: u32, f0: f64, seed: u32, go: impl Fn(f64) -> bool) -> Option<f64> {
+    let weight = |o: u32| 0.5f64.powi(o as i32);
+    // sums of powers of two: exact
+    let norm_all: f64 = (0..octaves).map(weight).sum();
+    let (mut sum, mut norm, mut rest) = (0.0, 0.0, norm_all);
     for o in 0..octaves {
-        let w = 0.5f64.powi(o as i32);
+        // a margin far above the rounding of these few sums
+        if !go((sum + rest) / norm_all + 1e-9) {
+            return None;
+        }
+        let w = weight(o);
         sum += w * value_noise(p * f0 * 2f64.powi(o as i32), seed.wrapping_add(o));
         norm += w;
+        rest -= w;
     }
-    sum / norm
+    Some(sum / norm)
 }
 
 fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
@@ -109,9 +124,21 @@ fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
 }
 
 /// The S1 density at point `p` of [−½, ½]³ (bench README formula); `seed` 1 is the benchmark's.
+///
+/// The density is 0 wherever s ≤ 0, so the shape's octaves stop where even the largest rest of
+/// them cannot lift s above 0, and the detail's fBm is skipped where the edge is 0: the same grid
+/// bit for bit, with 8 octaves a voxel only inside the smoke (16 % of the 128³ voxels).
 pub fn s1_density(p: DVec3, seed: u32) -> f64 {
-    let s = 0.33 + 0.55 * (fbm(p, 5, 6.0, seed) - 0.5) - p.length();
-    smoothstep(0.0, 0.12, s) * (0.35 + 0.65 * fbm(p, 3, 12.0, seed.wrapping_add(100)))
+    let r = p.length();
+    let lift = |shape: f64| 0.33 + 0.55 * (shape - 0.5) - r;
+    let Some(shape) = fbm_while(p, 5, 6.0, seed, |upper| lift(upper) > 0.0) else {
+        return 0.0;
+    };
+    let edge = smoothstep(0.0, 0.12, lift(shape));
+    if edge == 0.0 {
+        return 0.0;
+    }
+    edge * (0.35 + 0.65 * fbm(p, 3, 12.0, seed.wrapping_add(100)))
 }
 
 /// Voxel centres of an n-voxel axis over [−d/2, d/2].
@@ -293,6 +320,31 @@ mod tests {
         }
         let f = fbm(DVec3::new(0.1, 0.2, 0.3), 4, 3.0, 1);
         assert!((0.0..1.0).contains(&f));
+    }
+
+    #[test]
+    fn s1_density_skips_only_what_is_zero() {
+        // the formula as the bench README writes it, every octave at every point
+        let plain = |p: DVec3, seed: u32| {
+            let s = 0.33 + 0.55 * (fbm(p, 5, 6.0, seed) - 0.5) - p.length();
+            smoothstep(0.0, 0.12, s) * (0.35 + 0.65 * fbm(p, 3, 12.0, seed.wrapping_add(100)))
+        };
+        let n = 48;
+        let mut inside = 0;
+        for seed in [1, 7] {
+            for i in 0..n * n * n {
+                let c = |k: u32| centre(k, n, 1.3);
+                let p = DVec3::new(c(i % n), c(i / n % n), c(i / (n * n)));
+                let v = s1_density(p, seed);
+                assert_eq!(v.to_bits(), plain(p, seed).to_bits(), "{p} seed {seed}");
+                inside += usize::from(v > 0.0);
+            }
+        }
+        // both kinds of point were met
+        assert!(
+            inside > 1000 && inside < 2 * 48 * 48 * 48 - 1000,
+            "{inside}"
+        );
     }
 
     /// The bench README's check values at 128³: max 0.92844, 335,904 non-zero voxels.
