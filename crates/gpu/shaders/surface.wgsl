@@ -51,7 +51,7 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Surfa
     var best_tri = 0u;
     let inv = 1.0 / select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
     // (node, its entry distance) pairs; the root first
-    var stack: array<vec2<f32>, 32>;
+    var stack: array<vec2<f32>, WALK_STACK>;
     var top = 0u;
     let root = surface_nodes[0];
     let root_entry = box_entry(root.lo, root.hi, o, inv, best);
@@ -76,11 +76,11 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Surfa
             let near_first = tl <= tr;
             let far_pair = select(vec2<f32>(f32(index + 1u), tl), vec2<f32>(f32(node.first), tr), near_first);
             let near_pair = select(vec2<f32>(f32(node.first), tr), vec2<f32>(f32(index + 1u), tl), near_first);
-            if far_pair.y < FAR && top < 32u {
+            if far_pair.y < FAR && top < WALK_STACK {
                 stack[top] = far_pair;
                 top += 1u;
             }
-            if near_pair.y < FAR && top < 32u {
+            if near_pair.y < FAR && top < WALK_STACK {
                 stack[top] = near_pair;
                 top += 1u;
             }

@@ -1,5 +1,5 @@
-//! The scene's meshes on the GPU: every triangle in one bounding-volume hierarchy (median
-//! splits, leaves of up to four triangles, depth first: an inner node's left child follows it),
+//! The scene's meshes on the GPU: every triangle in one bounding-volume hierarchy (obvhs's PLOC
+//! build, leaves of up to four triangles, depth first: an inner node's left child follows it),
 //! the triangles with their vertex normals, and the materials; read by the march, which stops at
 //! the nearest surface and shades it (shaders/surface.wgsl, the twin of nimbus_scene::mesh).
 
@@ -14,6 +14,9 @@ use std::sync::Arc;
 
 /// Triangles a leaf holds at most.
 const LEAF: usize = 4;
+/// The entries of the stack surface.wgsl `trace_surfaces` walks the hierarchy with: a tree at most
+/// this deep (the walk pushes at most one entry a level).
+const WALK_STACK: usize = 32;
 
 /// A node of the hierarchy (`BvhNode` in WGSL): its box; a leaf's first triangle and count, an
 /// inner node's right child (count 0; the left child is the next node).
@@ -189,9 +192,7 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     if tris.is_empty() {
         return None;
     }
-    let mut order: Vec<usize> = (0..tris.len()).collect();
-    let mut nodes = Vec::new();
-    split(&tris, &mut order, 0, tris.len(), &mut nodes);
+    let (nodes, order) = hierarchy(&tris);
     let [mut nodes_bytes, mut triangles, mut materials, mut words] = Default::default();
     for n in &nodes {
         record::pack(n, &mut nodes_bytes);
@@ -249,6 +250,76 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     Some(SurfaceData {
         buffers: [nodes_bytes, triangles, materials, words],
     })
+}
+
+/// The hierarchy over `tris` and the triangle order its leaves index: obvhs's (PLOC clustering
+/// refined by reinsertion against the surface-area cost, the build the reference's CWBVH starts
+/// from) in this module's depth-first layout; median splits where that tree is deeper than the
+/// walk's stack holds ([`WALK_STACK`]). Against median splits alone, the same images and at
+/// 800×600 a TransmissionTest.glb frame (128,775 triangles) 2.88 → 1.73 s (docs/performance.md).
+fn hierarchy(tris: &[SurfaceTriangle]) -> (Vec<BvhNode>, Vec<usize>) {
+    let corners: Vec<obvhs::triangle::Triangle> = tris
+        .iter()
+        .map(|t| obvhs::triangle::Triangle {
+            v0: t.a.into(),
+            v1: t.b.into(),
+            v2: t.c.into(),
+        })
+        .collect();
+    let params = obvhs::BvhBuildParams {
+        max_prims_per_leaf: LEAF as u32,
+        ..obvhs::BvhBuildParams::medium_build()
+    };
+    let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
+        &corners,
+        params,
+        &mut std::time::Duration::default(),
+    );
+    let (mut nodes, mut order) = (Vec::new(), Vec::new());
+    if flatten(&bvh, 0, 0, &mut order, &mut nodes) {
+        return (nodes, order);
+    }
+    let mut order: Vec<usize> = (0..tris.len()).collect();
+    nodes.clear();
+    split(tris, &mut order, 0, tris.len(), &mut nodes);
+    (nodes, order)
+}
+
+/// Appends obvhs node `n` (at `depth`) and its subtree in this module's layout; false where the
+/// tree is deeper than the walk's stack.
+fn flatten(
+    bvh: &obvhs::bvh2::Bvh2,
+    n: usize,
+    depth: usize,
+    order: &mut Vec<usize>,
+    nodes: &mut Vec<BvhNode>,
+) -> bool {
+    let b = &bvh.nodes[n];
+    let index = nodes.len();
+    nodes.push(BvhNode {
+        lo: b.aabb.min.into(),
+        first: order.len() as u32,
+        hi: b.aabb.max.into(),
+        count: b.prim_count,
+    });
+    if b.prim_count > 0 {
+        let first = b.first_index as usize;
+        order.extend(
+            bvh.primitive_indices[first..first + b.prim_count as usize]
+                .iter()
+                .map(|&i| i as usize),
+        );
+        return true;
+    }
+    if depth + 1 >= WALK_STACK {
+        return false;
+    }
+    let left = b.first_index as usize;
+    if !flatten(bvh, left, depth + 1, order, nodes) {
+        return false;
+    }
+    nodes[index].first = nodes.len() as u32;
+    flatten(bvh, left + 1, depth + 1, order, nodes)
 }
 
 /// Builds the node for `order[start..end]` and its subtree, depth first.
@@ -312,6 +383,7 @@ pub(crate) fn trace_source(up: &Layout) -> String {
         return s;
     }
     s.push_str("const SURFACES: bool = true;\n");
+    let _ = writeln!(s, "const WALK_STACK: u32 = {WALK_STACK}u;");
     s.push_str(&record::wgsl(&BvhNode::default()));
     s.push_str(&record::wgsl(&SurfaceTriangle::default()));
     s.push_str(&record::wgsl(&SurfaceMaterial::default()));
@@ -458,4 +530,86 @@ pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
     BINDINGS
         .map(|b| crate::atlas::storage_entry(b, true))
         .to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn triangle(at: Vec3, size: f32) -> SurfaceTriangle {
+        SurfaceTriangle {
+            a: at,
+            b: at + Vec3::X * size,
+            c: at + Vec3::Y * size,
+            ..Default::default()
+        }
+    }
+
+    /// Triangles ever larger and further apart along a line: agglomerative clustering chains them.
+    fn line() -> Vec<SurfaceTriangle> {
+        (0..120)
+            .map(|i| {
+                let x = 1.25f32.powi(i);
+                triangle(Vec3::X * x, 0.1 * x)
+            })
+            .collect()
+    }
+
+    /// The deepest leaf below node `i`, and whether every box holds its subtree's triangles.
+    fn check(nodes: &[BvhNode], order: &[usize], tris: &[SurfaceTriangle], i: usize) -> usize {
+        let n = nodes[i];
+        let inside = |p: Vec3| p.cmpge(n.lo).all() && p.cmple(n.hi).all();
+        if n.count > 0 {
+            for &t in &order[n.first as usize..(n.first + n.count) as usize] {
+                assert!([tris[t].a, tris[t].b, tris[t].c].into_iter().all(inside));
+            }
+            return 1;
+        }
+        for child in [i + 1, n.first as usize] {
+            assert!(inside(nodes[child].lo) && inside(nodes[child].hi));
+        }
+        1 + check(nodes, order, tris, i + 1).max(check(nodes, order, tris, n.first as usize))
+    }
+
+    fn each_once(order: &[usize], count: usize) {
+        let mut seen = order.to_vec();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..count).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_hierarchy_holds_every_triangle_once_within_the_walks_stack() {
+        // a grid of triangles (a balanced tree), and triangles spaced ever wider along a line,
+        // which clusters into a chain deeper than the stack: median splits instead
+        let grid: Vec<_> = (0..1000)
+            .map(|i| {
+                let at = Vec3::new((i % 10) as f32, (i / 10 % 10) as f32, (i / 100) as f32);
+                triangle(at, 0.1)
+            })
+            .collect();
+        for tris in [grid, line()] {
+            let (nodes, order) = hierarchy(&tris);
+            each_once(&order, tris.len());
+            assert!(check(&nodes, &order, &tris, 0) <= WALK_STACK);
+        }
+        let corners: Vec<_> = line()
+            .iter()
+            .map(|t| obvhs::triangle::Triangle {
+                v0: t.a.into(),
+                v1: t.b.into(),
+                v2: t.c.into(),
+            })
+            .collect();
+        let params = obvhs::BvhBuildParams {
+            max_prims_per_leaf: LEAF as u32,
+            ..obvhs::BvhBuildParams::medium_build()
+        };
+        let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
+            &corners,
+            params,
+            &mut std::time::Duration::default(),
+        );
+        // the line did take the fallback
+        assert!(!flatten(&bvh, 0, 0, &mut Vec::new(), &mut Vec::new()));
+    }
 }
