@@ -258,6 +258,18 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
 /// walk's stack holds ([`WALK_STACK`]). Against median splits alone, the same images and at
 /// 800×600 a TransmissionTest.glb frame (128,775 triangles) 2.88 → 1.73 s (docs/performance.md).
 fn hierarchy(tris: &[SurfaceTriangle]) -> (Vec<BvhNode>, Vec<usize>) {
+    let (mut nodes, mut order) = (Vec::new(), Vec::new());
+    if flatten(&ploc(tris), 0, 0, &mut order, &mut nodes) {
+        return (nodes, order);
+    }
+    let mut order: Vec<usize> = (0..tris.len()).collect();
+    nodes.clear();
+    split(tris, &mut order, 0, tris.len(), &mut nodes);
+    (nodes, order)
+}
+
+/// obvhs's tree over `tris` (leaves of up to [`LEAF`] triangles).
+fn ploc(tris: &[SurfaceTriangle]) -> obvhs::bvh2::Bvh2 {
     let corners: Vec<obvhs::triangle::Triangle> = tris
         .iter()
         .map(|t| obvhs::triangle::Triangle {
@@ -270,19 +282,7 @@ fn hierarchy(tris: &[SurfaceTriangle]) -> (Vec<BvhNode>, Vec<usize>) {
         max_prims_per_leaf: LEAF as u32,
         ..obvhs::BvhBuildParams::medium_build()
     };
-    let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
-        &corners,
-        params,
-        &mut std::time::Duration::default(),
-    );
-    let (mut nodes, mut order) = (Vec::new(), Vec::new());
-    if flatten(&bvh, 0, 0, &mut order, &mut nodes) {
-        return (nodes, order);
-    }
-    let mut order: Vec<usize> = (0..tris.len()).collect();
-    nodes.clear();
-    split(tris, &mut order, 0, tris.len(), &mut nodes);
-    (nodes, order)
+    obvhs::bvh2::builder::build_bvh2_from_tris(&corners, params, &mut Default::default())
 }
 
 /// Appends obvhs node `n` (at `depth`) and its subtree in this module's layout; false where the
@@ -592,24 +592,13 @@ mod tests {
             each_once(&order, tris.len());
             assert!(check(&nodes, &order, &tris, 0) <= WALK_STACK);
         }
-        let corners: Vec<_> = line()
-            .iter()
-            .map(|t| obvhs::triangle::Triangle {
-                v0: t.a.into(),
-                v1: t.b.into(),
-                v2: t.c.into(),
-            })
-            .collect();
-        let params = obvhs::BvhBuildParams {
-            max_prims_per_leaf: LEAF as u32,
-            ..obvhs::BvhBuildParams::medium_build()
-        };
-        let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
-            &corners,
-            params,
-            &mut std::time::Duration::default(),
-        );
         // the line did take the fallback
-        assert!(!flatten(&bvh, 0, 0, &mut Vec::new(), &mut Vec::new()));
+        assert!(!flatten(
+            &ploc(&line()),
+            0,
+            0,
+            &mut Vec::new(),
+            &mut Vec::new()
+        ));
     }
 }
