@@ -431,24 +431,18 @@ pub(crate) fn encode(
             entries: &all,
         });
         match fill {
-            Fill::Rays | Fill::Chains { .. } => {
-                let groups = match fill {
-                    Fill::Chains { starts } => {
-                        // 64 an invocation group, rows of at most 65535 groups (chain_start
-                        // linearises them)
-                        let groups = starts.div_ceil(64);
-                        let row = groups.clamp(1, 65535);
-                        [row, groups.div_ceil(row), 1]
-                    }
-                    _ => v.to_array().map(|n| n.div_ceil(4)),
-                };
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("light cache"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &bind, &[0]);
-                pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
+            Fill::Rays => one_pass(
+                encoder,
+                pipeline,
+                &bind,
+                v.to_array().map(|n| n.div_ceil(4)),
+            ),
+            Fill::Chains { starts } => {
+                // 64 an invocation group, rows of at most 65535 groups (chain_start linearises
+                // them)
+                let groups = starts.div_ceil(64);
+                let row = groups.clamp(1, 65535);
+                one_pass(encoder, pipeline, &bind, [row, groups.div_ceil(row), 1]);
             }
             Fill::Sweep { .. } => {
                 let a = record.axis as usize;
@@ -467,6 +461,22 @@ pub(crate) fn encode(
         }
     }
     Ok(())
+}
+
+/// A fill that is one dispatch of `groups` (rays, chains).
+fn one_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::ComputePipeline,
+    bind: &wgpu::BindGroup,
+    groups: [u32; 3],
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some("light cache"),
+        timestamp_writes: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind, &[0]);
+    pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
 }
 
 #[cfg(test)]

@@ -555,7 +555,8 @@ mod tests {
             .collect()
     }
 
-    /// The deepest leaf below node `i`, and whether every box holds its subtree's triangles.
+    /// The depth of the deepest leaf below node `i`, asserting that every box holds its subtree's
+    /// triangles.
     fn check(nodes: &[BvhNode], order: &[usize], tris: &[SurfaceTriangle], i: usize) -> usize {
         let n = nodes[i];
         let inside = |p: Vec3| p.cmpge(n.lo).all() && p.cmple(n.hi).all();

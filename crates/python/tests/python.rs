@@ -64,10 +64,9 @@ fn the_python_package_passes_its_tests() {
         .unwrap_or_else(|| repo.join("target"));
     // what this cargo test built (fresh under `cargo test --workspace`, built here otherwise), with
     // the workspace's features so that nothing is compiled twice
-    let profile = "test";
     run(
         Command::new(env!("CARGO"))
-            .args(["build", "--quiet", "--workspace", "--profile", profile])
+            .args(["build", "--quiet", "--workspace", "--profile", "test"])
             .args(["--lib", "--bin", "nimbus"])
             .current_dir(&repo),
         "cargo build of the extension module and the nimbus binary",

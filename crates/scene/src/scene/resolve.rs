@@ -149,10 +149,10 @@ impl MeshSpec {
         loader: &dyn SourceLoader,
     ) -> Result<(Vec<Mesh>, Vec<String>), SceneError> {
         let name = format!("mesh {}", index + 1);
-        let fail = |source: crate::scene::SourceError| SceneError::Source {
+        let fail = |error: crate::scene::SourceError| SceneError::Source {
             path: path.to_owned(),
             container: name.clone(),
-            error: source,
+            error,
         };
 
         let transform = placement(self.translate, self.rotate, self.rotate_order, self.scale)
@@ -271,10 +271,10 @@ impl ContainerSpec {
             .name
             .clone()
             .unwrap_or_else(|| format!("container {}", index + 1));
-        let failed = |source: crate::scene::SourceError| SceneError::Source {
+        let failed = |error: crate::scene::SourceError| SceneError::Source {
             path: path.to_owned(),
             container: name.clone(),
-            error: source,
+            error,
         };
         let fail = |message: String| failed(message.into());
         let source = match (&self.file, &self.generator) {
@@ -507,7 +507,8 @@ pub fn default_stereo(scene: &Scene, mode: crate::camera::StereoMode) -> crate::
 /// 1/`KEY_LIGHT_STEPS` of its largest one ([`key_light`]).
 pub const KEY_LIGHT_STEPS: u32 = 4;
 
-/// The default key light: directional, from above left of the camera, turned (by at most 10°) to
+/// The default key light: directional, from above left of the camera, turned (by at most 10.2°:
+/// each step rounds by at most half a quarter of the largest, which does not round) to
 /// the nearest direction whose steps across the world axes are multiples of a quarter
 /// ([`KEY_LIGHT_STEPS`]) of its largest one: the light cache of a container with cubic voxels
 /// along the world axes then follows its rays from vertex to vertex exactly
