@@ -15,7 +15,6 @@
 // incandescence, opacity); the light cache (the optical depth towards each shadowed light at each
 // vertex of each receiver, light_cache.wgsl). Output: linear RGBA, accumulated over samples.
 
-@group(0) @binding(BINDING_UNIFORM) var<uniform> frame: FrameParams;
 @group(0) @binding(BINDING_LIGHT_CACHE) var light_cache: texture_3d<f32>;
 @group(0) @binding(BINDING_ACCUMULATION) var<storage, read_write> accumulation: array<vec4<f32>>;
 
@@ -120,45 +119,6 @@ fn gather(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, s: Span, 
     (*g).source += sigma_world * (smp.color * light + smp.emission);
 }
 
-// Sample `sample` of a pixel's (x, y, march offset), in [0, 1)³: the additive recurrence
-// fract(r + s·α) with Roberts's α = (φ⁻¹, φ⁻², φ⁻³), φ the root of x⁴ = x + 1 (1.2207…), and r
-// a random rotation per pixel and key. A pixel's n samples spread over the cube far more evenly
-// than n independent ones (and one sample is uniform), which lowers the noise at equal spp
-// (docs/performance.md §noise). 32-bit fixed point, so the sum wraps exactly.
-fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
-    let h = hash(pixel.x ^ hash(pixel.y ^ hash(key)));
-    let r = vec3<u32>(h, hash(h ^ 0x68e31da4u), hash(h ^ 0xb5297a4du));
-    let x = r + sample * vec3<u32>(3518319155u, 2882110345u, 2360945575u);
-    return vec3<f32>(x >> vec3<u32>(8u)) / 16777216.0;
-}
-
-// A camera ray: its origin, unit direction and length to the far plane.
-struct CameraRay {
-    origin: vec3<f32>,
-    dir: vec3<f32>,
-    t_far: f32,
-}
-
-// The ray through point `offset` (in [0, 1)², 0.5 the centre) of pixel `pixel` of a
-// `size` image: its NDC point unprojected at depth 0 and 1.
-fn camera_ray(pixel: vec2<u32>, size: vec2<u32>, offset: vec2<f32>) -> CameraRay {
-    let ndc = vec2<f32>(2.0 * (f32(pixel.x) + offset.x) / f32(size.x) - 1.0, 1.0 - 2.0 * (f32(pixel.y) + offset.y) / f32(size.y));
-    let near = frame.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
-    let far = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let origin = near.xyz / near.w;
-    let ray = far.xyz / far.w - origin;
-    let t_far = length(ray);
-    return CameraRay(origin, ray / t_far, t_far);
-}
-
-// The pixel's sample offset: jittered (x, y, march offset), or the centre.
-fn sample_offset(pixel: vec2<u32>) -> vec3<f32> {
-    if frame.resolution_frame_sample.w != 0u {
-        return jitter(pixel, frame.resolution_frame_sample.z, frame.sample);
-    }
-    return vec3<f32>(0.5);
-}
-
 // What the fluids in front of the nearest surface (or the far plane) make of a ray: their
 // colour C and transmittance T, and the surface that stopped it.
 struct Marched {
@@ -256,7 +216,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let offset = sample_offset(id.xy);
     let ray = camera_ray(id.xy, size, offset.xy);
-    let hit = trace_scene(ray.origin, ray.dir, ray.t_far);
+    let hit = trace_scene(visible_surface(id.xy, ray), ray.origin, ray.dir, ray.t_far);
     accumulate(id.y * size.x + id.x, composite(march_ray(ray, offset.z, hit), ray));
 }
 
@@ -284,7 +244,7 @@ fn split_reduced(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let offset = sample_offset(id.xy);
     let ray = camera_ray(id.xy, size, offset.xy);
-    let m = march_ray(ray, offset.z, trace_surfaces(ray.origin, ray.dir, ray.t_far, false));
+    let m = march_ray(ray, offset.z, trace_surfaces(ray.origin, ray.dir, ray.t_far));
     let index = 2u * (id.y * size.x + id.x);
     accumulate(index, vec4<f32>(m.c, 0.0));
     accumulate(index + 1u, vec4<f32>(m.t, 0.0));
@@ -300,7 +260,7 @@ fn split_depth(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let ray = camera_ray(id.xy, size, vec2<f32>(0.5));
-    accumulation[2u * (id.y * size.x + id.x)].w = trace_surfaces(ray.origin, ray.dir, ray.t_far, false).t;
+    accumulation[2u * (id.y * size.x + id.x)].w = trace_surfaces(ray.origin, ray.dir, ray.t_far).t;
 }
 
 // The full-size pass: at the first sample, each output pixel is marked for a full-size march
@@ -319,7 +279,7 @@ fn split_full(@builtin(global_invocation_id) id: vec3<u32>) {
     let mask = frame.output.w + pixel;
     let offset = sample_offset(id.xy);
     let ray = camera_ray(id.xy, size, offset.xy);
-    let hit = trace_scene(ray.origin, ray.dir, ray.t_far);
+    let hit = trace_scene(visible_surface(id.xy, ray), ray.origin, ray.dir, ray.t_far);
     if frame.sample == 0u {
         // the first sample's surface stands for the pixel's (one trace fewer than its centre's)
         let ax = resample_axis(size.x, reduced.x, id.x);

@@ -3,34 +3,6 @@
 // and tint. After the records, bindings and SurfaceHit surfaces.rs emits; the shading is
 // surface_shading.wgsl's.
 
-// mirrors mesh::intersect (Möller–Trumbore, both faces): (t, b1, b2), t = FAR for a miss
-fn intersect_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec3<f32> {
-    let miss = vec3<f32>(FAR, 0.0, 0.0);
-    let e1 = b - a;
-    let e2 = c - a;
-    let p = cross(d, e2);
-    let det = dot(e1, p);
-    if abs(det) < 1.17549435e-38 {
-        return miss;
-    }
-    let inv = 1.0 / det;
-    let s = o - a;
-    let b1 = dot(s, p) * inv;
-    if b1 < 0.0 || b1 > 1.0 {
-        return miss;
-    }
-    let q = cross(s, e1);
-    let b2 = dot(d, q) * inv;
-    if b2 < 0.0 || b1 + b2 > 1.0 {
-        return miss;
-    }
-    let t = dot(e2, q) * inv;
-    if t > 0.0 && t < t_max {
-        return vec3<f32>(t, b1, b2);
-    }
-    return miss;
-}
-
 // Where the ray o + t·d (inverse direction inv) enters the box, or FAR where it misses it
 // before t_max.
 fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> f32 {
@@ -41,11 +13,17 @@ fn box_entry(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: 
     return select(FAR, max(near, 0.0), near <= far && far > 0.0 && near < t_max);
 }
 
-// The nearest surface along o + t·d for t in (0, t_max): the hierarchy walked near child first,
+// A triangle a ray meets: at t (t_max of the walk where it meets none), barycentrics b, its index.
+struct TriangleHit {
+    t: f32,
+    b: vec2<f32>,
+    tri: u32,
+}
+
+// The nearest triangle along o + t·d for t in (0, t_max): the hierarchy walked near child first,
 // a child skipped once the nearest hit so far is in front of it. A `shadow` ray sees only the
-// triangles of meshes that cast shadows, and ends at the first (its normal and tint unset).
-fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {
-    var hit = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
+// triangles of meshes that cast shadows, and ends at the first.
+fn walk_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> TriangleHit {
     var best = t_max;
     var best_b = vec2<f32>(0.0);
     var best_tri = 0u;
@@ -94,7 +72,7 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Surfa
             let h = intersect_triangle(tri.a, tri.b, tri.c, o, d, best);
             if shadow && h.x < best {
                 // a shadow ray asks only whether something is in the way
-                return SurfaceHit(h.x, tri.mesh, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
+                return TriangleHit(h.x, h.yz, i);
             }
             if h.x < best {
                 best = h.x;
@@ -103,17 +81,29 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Surfa
             }
         }
     }
-    if best < t_max {
-        let tri = surface_triangles[best_tri];
-        let n = tri.na * (1.0 - best_b.x - best_b.y) + tri.nb * best_b.x + tri.nc * best_b.y;
-        let face = cross(tri.b - tri.a, tri.c - tri.a);
-        var normal = normalize(face);
-        if dot(n, n) > 0.0 {
-            normal = normalize(n);
-        }
-        hit = SurfaceHit(best, tri.mesh, normal, surface_tint(tri, best_b), 0u);
+    return TriangleHit(best, best_b, best_tri);
+}
+
+// The nearest surface along o + t·d for t in (0, t_max) (walk_surfaces), its normal and tint.
+fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
+    let w = walk_surfaces(o, d, t_max, false);
+    if w.t < t_max {
+        return surface_hit(w.tri, w.t, w.b);
     }
-    return hit;
+    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
+}
+
+// What a ray learns of triangle i, met at t with barycentrics b: its mesh, the interpolated
+// shading normal (the face's where the mesh has none) and the tint.
+fn surface_hit(i: u32, t: f32, b: vec2<f32>) -> SurfaceHit {
+    let tri = surface_triangles[i];
+    let n = tri.na * (1.0 - b.x - b.y) + tri.nb * b.x + tri.nc * b.y;
+    let face = cross(tri.b - tri.a, tri.c - tri.a);
+    var normal = normalize(face);
+    if dot(n, n) > 0.0 {
+        normal = normalize(n);
+    }
+    return SurfaceHit(t, tri.mesh, normal, surface_tint(tri, b), 0u);
 }
 
 // mirrors Mesh::tint_at: the interpolated vertex colour times the colour map at the
@@ -205,5 +195,5 @@ fn shadow_bias(q: vec3<f32>) -> f32 {
 fn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {
     let bias = shadow_bias(q);
     let reach = min(l.distance, FAR) - 2.0 * bias;
-    return reach > 0.0 && trace_surfaces(q + l.dir * bias, l.dir, reach, true).t < reach;
+    return reach > 0.0 && walk_surfaces(q + l.dir * bias, l.dir, reach, true).t < reach;
 }

@@ -2,40 +2,69 @@
 // and the reference's shadow rays: after surface.wgsl and the generated SHADOW_LIGHTS /
 // shadow_light (nimbus_gpu::surfaces).
 
-// The nearest surface along o + t·d (t < t_max) and, where there is one, which of the
-// SHADOW_LIGHTS lights a mesh blocks there (mirrors Surfaces::occluded, mesh::shadow_bias: each
-// shadow ray starts and stops `bias` away). Every ray goes through the one walk below: each
-// inlined call of trace_surfaces costs lavapipe on every pixel.
-fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
-    var first = SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
-    var ro = o;
-    var rd = d;
-    var reach = t_max;
-    var q = vec3<f32>(0.0);
-    var facing = vec3<f32>(0.0);
-    for (var k = 0u; k <= SHADOW_LIGHTS; k++) {
-        let h = trace_surfaces(ro, rd, reach, k > 0u);
-        if k == 0u {
-            first = h;
-            if !(h.t < t_max) {
-                break;
-            }
-            q = o + h.t * d;
-            facing = select(h.normal, -h.normal, dot(h.normal, d) > 0.0);
-        } else if h.t < reach {
-            first.blocked |= 1u << (k - 1u);
-        }
-        if k < SHADOW_LIGHTS {
-            let to = shadow_light(k, q);
-            let bias = shadow_bias(q);
-            ro = q + to.dir * bias;
-            rd = to.dir;
-            reach = max(min(to.distance, FAR) - 2.0 * bias, 0.0);
-            // a light behind the surface adds nothing (light_surface): no ray toward it
-            reach = select(0.0, reach, dot(facing, to.dir) > 0.0);
+@group(0) @binding(BINDING_VISIBILITY) var visibility: texture_2d<u32>;
+
+// The nearest triangle the camera ray of `pixel` meets (its ray `ray`, the sample's): the one
+// the visibility pass kept at the pixel, or, on an edge (a neighbour kept another), the nearest of
+// it and its four neighbours' the ray meets — each tested as trace_surfaces tests them (the same t
+// and barycentrics). The rasteriser snaps corners to a fraction of a pixel, so its coverage and
+// the exact test can differ by a hair at an edge: a triangle it left out of a pixel shows at a
+// neighbour, and where the pixel's own triangle fails the exact test the ray is traced. The
+// neighbours and that trace are loops that run only where some pixel needs them (lavapipe runs a
+// branch's code for every pixel, a loop only while some pixel needs it).
+fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
+    let last = vec2<i32>(textureDimensions(visibility)) - vec2<i32>(1);
+    let p = vec2<i32>(pixel);
+    let own = textureLoad(visibility, p, 0).x;
+    let left = textureLoad(visibility, max(p - vec2<i32>(1, 0), vec2<i32>(0)), 0).x;
+    let right = textureLoad(visibility, min(p + vec2<i32>(1, 0), last), 0).x;
+    let up = textureLoad(visibility, max(p - vec2<i32>(0, 1), vec2<i32>(0)), 0).x;
+    let down = textureLoad(visibility, min(p + vec2<i32>(0, 1), last), 0).x;
+    // 0: none there; else the triangle's index + 1
+    let i = max(own, 1u) - 1u;
+    let h = intersect_triangle(surface_triangles[i].a, surface_triangles[i].b, surface_triangles[i].c, ray.origin, ray.dir, ray.t_far);
+    let met = own != 0u && h.x < ray.t_far;
+    var best = TriangleHit(select(ray.t_far, h.x, met), h.yz, i);
+    let edge = left != own || right != own || up != own || down != own;
+    for (var k = 0u; k < select(0u, 4u, edge); k++) {
+        let id = select(select(select(left, right, k == 1u), up, k == 2u), down, k == 3u);
+        let j = max(id, 1u) - 1u;
+        let g = intersect_triangle(surface_triangles[j].a, surface_triangles[j].b, surface_triangles[j].c, ray.origin, ray.dir, best.t);
+        if id != 0u && id != own && g.x < best.t {
+            best = TriangleHit(g.x, g.yz, j);
         }
     }
-    return first;
+    // the pixel's own triangle missed by a hair: the walk (of length 0 elsewhere)
+    let traced = walk_surfaces(ray.origin, ray.dir, select(0.0, ray.t_far, own != 0u && !met), false);
+    if own != 0u && !met {
+        best = traced;
+    }
+    if best.t < ray.t_far {
+        return surface_hit(best.tri, best.t, best.b);
+    }
+    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);
+}
+
+// The camera ray's surface `seen` (along o + t·d, nearer than t_max) with which of the
+// SHADOW_LIGHTS lights a mesh blocks there (mirrors Surfaces::occluded, mesh::shadow_bias: each
+// shadow ray starts and stops `bias` away), every shadow ray through the one walk below.
+fn trace_scene(seen: SurfaceHit, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
+    var hit = seen;
+    if !(hit.t < t_max) {
+        return hit;
+    }
+    let q = o + hit.t * d;
+    let facing = select(hit.normal, -hit.normal, dot(hit.normal, d) > 0.0);
+    let bias = shadow_bias(q);
+    for (var k = 0u; k < SHADOW_LIGHTS; k++) {
+        let to = shadow_light(k, q);
+        // a light behind the surface adds nothing (light_surface): no ray toward it
+        let reach = select(0.0, max(min(to.distance, FAR) - 2.0 * bias, 0.0), dot(facing, to.dir) > 0.0);
+        if walk_surfaces(q + to.dir * bias, to.dir, reach, true).t < reach {
+            hit.blocked |= 1u << k;
+        }
+    }
+    return hit;
 }
 
 // What the lights add to a surface point: the diffuse and specular sums of mesh::shade.

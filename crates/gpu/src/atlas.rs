@@ -26,8 +26,9 @@ pub(crate) struct Uploaded {
     pub ramps: wgpu::TextureView,
     pub sampler: wgpu::Sampler,
     /// The meshes' hierarchy, triangles, materials and extra words (crate::surfaces; empty
-    /// without meshes), read by the march and, for meshes shadowing fluids, the light cache.
-    pub surfaces: Vec<wgpu::Buffer>,
+    /// without meshes), read by the march and, for meshes shadowing fluids, the light cache; and
+    /// the visibility pass's vertices.
+    pub surfaces: crate::surfaces::Surfaces,
     /// The depth maps of the lights that have them (crate::depth_maps), drawn.
     pub depth_maps: Option<crate::depth_maps::DepthMaps>,
 }
@@ -289,7 +290,7 @@ impl Uploaded {
         let surfaces = if layout.has_meshes {
             crate::surfaces::upload(gpu, &scene.meshes)?
         } else {
-            Vec::new()
+            crate::surfaces::Surfaces::default()
         };
         let depth_maps = crate::depth_maps::DepthMaps::new(gpu, scene, &layout)?;
         Ok(Self {
@@ -310,7 +311,7 @@ impl Uploaded {
     pub fn surface_entries(&self) -> impl Iterator<Item = wgpu::BindGroupEntry<'_>> {
         crate::surfaces::BINDINGS
             .into_iter()
-            .zip(&self.surfaces)
+            .zip(&self.surfaces.storage)
             .map(|(binding, buffer)| wgpu::BindGroupEntry {
                 binding,
                 resource: buffer.as_entire_binding(),

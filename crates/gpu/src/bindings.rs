@@ -29,6 +29,8 @@ pub const SURFACE_EXTRA: u32 = 13;
 pub const DEPTH_MAPS: u32 = 14;
 /// The depth maps' views (a uniform array).
 pub const DEPTH_VIEWS: u32 = 15;
+/// The visibility pass's image (crate::visibility): each output pixel's nearest triangle.
+pub const VISIBILITY: u32 = 16;
 /// The light cache: read by the march, written by the light-cache pass.
 pub const LIGHT_CACHE: u32 = 6;
 /// The march's accumulation buffer.
@@ -51,8 +53,9 @@ pub const UPSAMPLE_SOURCE: u32 = 1;
 pub const UPSAMPLE_OUTPUT: u32 = 2;
 
 /// Every binding with its WGSL name, for the prelude.
-pub const ALL: [(&str, u32); 23] = [
+pub const ALL: [(&str, u32); 24] = [
     ("DEPTH_MAPS", DEPTH_MAPS),
+    ("VISIBILITY", VISIBILITY),
     ("DEPTH_VIEWS", DEPTH_VIEWS),
     ("SURFACE_NODES", SURFACE_NODES),
     ("SURFACE_EXTRA", SURFACE_EXTRA),

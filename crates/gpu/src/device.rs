@@ -45,6 +45,8 @@ pub struct Gpu {
     compiles: Arc<AtomicUsize>,
     /// The depth-map pass (crate::depth_maps), made on first use.
     depth_pipeline: std::sync::OnceLock<(wgpu::BindGroupLayout, wgpu::RenderPipeline)>,
+    /// The visibility pass (crate::visibility), made on first use.
+    visibility_pipeline: std::sync::OnceLock<(wgpu::BindGroupLayout, wgpu::RenderPipeline)>,
 }
 
 /// Programs a [`Gpu`] keeps: a sequence's frames usually compose the same few shaders.
@@ -188,6 +190,7 @@ impl Gpu {
             programs: Mutex::default(),
             compiles: Arc::default(),
             depth_pipeline: std::sync::OnceLock::new(),
+            visibility_pipeline: std::sync::OnceLock::new(),
         })
     }
 
@@ -280,6 +283,14 @@ impl Gpu {
         self.depth_pipeline.get_or_init(|| {
             self.compiles.fetch_add(2, Ordering::Relaxed);
             crate::depth_maps::pipeline(&self.device)
+        })
+    }
+
+    /// The visibility pass's bind group layout and pipeline (one for every scene).
+    pub(crate) fn visibility_pipeline(&self) -> &(wgpu::BindGroupLayout, wgpu::RenderPipeline) {
+        self.visibility_pipeline.get_or_init(|| {
+            self.compiles.fetch_add(2, Ordering::Relaxed);
+            crate::visibility::pipeline(&self.device)
         })
     }
 

@@ -30,6 +30,7 @@ pub mod splat;
 mod surfaces;
 pub mod testing;
 mod upsample;
+mod visibility;
 
 pub use device::Gpu;
 pub use error::Error;

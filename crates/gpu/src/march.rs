@@ -11,6 +11,7 @@ use crate::plan::LightCache;
 use crate::scene_block;
 use crate::shaders;
 use crate::shadow;
+use crate::visibility::Visibility;
 use glam::Vec3;
 use nimbus_scene::image::Image;
 use nimbus_scene::params::FrameParams;
@@ -34,6 +35,7 @@ pub(crate) fn source(up: &Layout, layers: &crate::plan::Layers) -> String {
         &scene_block::glue(up, layers),
         &crate::surfaces::source(up),
         shaders::RESAMPLE,
+        shaders::CAMERA,
         shaders::MARCH,
     ]
     .concat()
@@ -141,6 +143,7 @@ pub(crate) fn compile_pipelines(
         ]
         .into_iter()
         .chain(crate::surfaces::layout_entries(up))
+        .chain(up.has_meshes.then(crate::visibility::layout_entry))
         .chain(crate::depth_maps::layout_entries(up)),
     );
     let program = gpu.program("march", source(up, layers), &entries);
@@ -184,6 +187,8 @@ pub(crate) struct MarchPass {
     readback: wgpu::Buffer,
     /// Begin/end timestamps of the pass, where the device has timestamp queries.
     timestamps: Option<Timestamps>,
+    /// The meshes' nearest triangle per output pixel, drawn before each sample (with meshes).
+    visibility: Option<Visibility>,
 }
 
 impl MarchPass {
@@ -259,6 +264,10 @@ impl MarchPass {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let visibility = match &up.surfaces.corners {
+            Some(corners) => Some(Visibility::new(gpu, corners, &uniform, output)?),
+            None => None,
+        };
         let all = up.bind_entries(
             &uniform,
             [
@@ -273,6 +282,10 @@ impl MarchPass {
             ]
             .into_iter()
             .chain(up.surface_entries())
+            .chain(visibility.iter().map(|v| wgpu::BindGroupEntry {
+                binding: bindings::VISIBILITY,
+                resource: wgpu::BindingResource::TextureView(v.ids()),
+            }))
             .chain(up.depth_entries()),
         );
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -294,6 +307,7 @@ impl MarchPass {
             accumulation,
             readback,
             timestamps: Timestamps::new(gpu),
+            visibility,
         };
         Ok((pass, compile_seconds))
     }
@@ -307,8 +321,9 @@ impl MarchPass {
     /// tile the same frustum).
     pub fn set_camera(&mut self, camera: &nimbus_scene::camera::Camera) {
         let (w, h) = (self.frame.output.x, self.frame.output.y);
-        self.frame.world_from_clip =
-            nimbus_scene::camera::RayGenerator::new(camera, w, h).world_from_clip();
+        let rays = nimbus_scene::camera::RayGenerator::new(camera, w, h);
+        self.frame.world_from_clip = rays.world_from_clip();
+        self.frame.clip_from_world = rays.clip_from_world();
     }
 
     /// Records sample `sample` (added to the accumulation unless it is the first).
@@ -318,16 +333,29 @@ impl MarchPass {
         self.frame.sample = sample;
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&self.frame));
-        // the timestamps open the first pass and close the last
+        // the timestamps open the first pass (the visibility pass, with meshes) and close the last
         let split = self.split.is_some();
+        if let Some(v) = &self.visibility {
+            let start = self
+                .timestamps
+                .as_ref()
+                .map(|t| wgpu::RenderPassTimestampWrites {
+                    query_set: &t.queries,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: None,
+                });
+            v.encode(gpu, encoder, start);
+        }
+        let opened = self.visibility.is_some();
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("march"),
             timestamp_writes: self
                 .timestamps
                 .as_ref()
+                .filter(|_| !opened || !split)
                 .map(|t| wgpu::ComputePassTimestampWrites {
                     query_set: &t.queries,
-                    beginning_of_pass_write_index: Some(0),
+                    beginning_of_pass_write_index: (!opened).then_some(0),
                     end_of_pass_write_index: (!split).then_some(1),
                 }),
         });

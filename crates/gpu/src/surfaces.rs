@@ -108,21 +108,41 @@ pub(crate) const BINDINGS: [u32; 4] = [
 ];
 
 /// The four buffers' bytes: nodes, triangles, materials, and the extra words (corner attributes
-/// and colour-map texels, RGBA8 with red in the low byte).
+/// and colour-map texels, RGBA8 with red in the low byte); and the visibility pass's vertices.
 pub(crate) struct SurfaceData {
     pub buffers: [Vec<u8>; 4],
+    /// Three vertices a triangle, in the triangle buffer's order, each holding all three
+    /// corners (a, b, c: f32 × 9) — [`crate::visibility`]'s vertex buffer.
+    pub corners: Vec<u8>,
 }
 
-/// The surfaces' buffers on the GPU (empty without a triangle), in BINDINGS' order; refused
-/// naming what overflows where a buffer is past the adapter's storage-buffer limit.
+/// The surfaces on the GPU: the four storage buffers in BINDINGS' order and the visibility pass's
+/// vertex buffer (none without a triangle).
+#[derive(Default)]
+pub(crate) struct Surfaces {
+    pub storage: Vec<wgpu::Buffer>,
+    pub corners: Option<wgpu::Buffer>,
+}
+
+/// The surfaces' buffers on the GPU; refused naming what overflows where a buffer is past the
+/// adapter's storage-buffer (or buffer) limit.
 pub(crate) fn upload(
     gpu: &crate::device::Gpu,
     meshes: &[Mesh],
-) -> Result<Vec<wgpu::Buffer>, crate::error::Error> {
+) -> Result<Surfaces, crate::error::Error> {
     use wgpu::util::DeviceExt;
     let Some(s) = build(meshes) else {
-        return Ok(Vec::new());
+        return Ok(Surfaces::default());
     };
+    let corners = s.corners.len() as u64;
+    if corners > gpu.limits.max_buffer_size {
+        let count: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        return Err(crate::error::Error::OutOfMemory {
+            what: format!("the visibility pass's corners of the scene's {count} triangles"),
+            bytes: corners,
+            limit: gpu.limits.max_buffer_size,
+        });
+    }
     let limit = gpu.limits.max_storage_buffer_binding_size;
     let [_, triangles, _, extra] = &s.buffers;
     let largest = s.buffers.iter().map(|b| b.len() as u64).max().unwrap_or(0);
@@ -139,17 +159,22 @@ pub(crate) fn upload(
             limit,
         });
     }
-    Ok(s.buffers
-        .iter()
-        .map(|bytes| {
-            gpu.device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("surfaces"),
-                    contents: bytes,
-                    usage: wgpu::BufferUsages::STORAGE,
-                })
-        })
-        .collect())
+    let buffer = |contents: &[u8], usage| {
+        gpu.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("surfaces"),
+                contents,
+                usage,
+            })
+    };
+    Ok(Surfaces {
+        storage: s
+            .buffers
+            .iter()
+            .map(|bytes| buffer(bytes, wgpu::BufferUsages::STORAGE))
+            .collect(),
+        corners: Some(buffer(&s.corners, wgpu::BufferUsages::VERTEX)),
+    })
 }
 
 /// The hierarchy, triangles and materials of `meshes`; None without a triangle.
@@ -197,8 +222,14 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     for n in &nodes {
         record::pack(n, &mut nodes_bytes);
     }
+    let mut corners = Vec::with_capacity(order.len() * 3 * 36);
     for &i in &order {
-        record::pack(&tris[i], &mut triangles);
+        let t = &tris[i];
+        record::pack(t, &mut triangles);
+        let abc = [t.a, t.b, t.c].map(|p| p.to_array());
+        for _ in 0..3 {
+            corners.extend_from_slice(bytemuck::cast_slice(&abc));
+        }
     }
     // each texture once, however many materials share it
     let mut placed: Vec<(*const Texture, u32)> = Vec::new();
@@ -249,6 +280,7 @@ pub(crate) fn build(meshes: &[Mesh]) -> Option<SurfaceData> {
     words.extend(extra.iter().flat_map(|w| w.to_le_bytes()));
     Some(SurfaceData {
         buffers: [nodes_bytes, triangles, materials, words],
+        corners,
     })
 }
 
@@ -379,7 +411,7 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     let has_meshes = up.has_meshes;
     let mut s = String::from(SURFACE_HIT);
     if !has_meshes {
-        s.push_str("const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {\n    return false;\n}\n");
+        s.push_str("const SURFACES: bool = false;\nfn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return SurfaceHit(FAR, 0u, vec3<f32>(0.0), vec3<f32>(1.0), 0u);\n}\nfn surface_blocked(q: vec3<f32>, l: ToLight) -> bool {\n    return false;\n}\n");
         return s;
     }
     s.push_str("const SURFACES: bool = true;\n");
@@ -399,23 +431,24 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     );
     // every mesh casts shadows (the usual case): shadow rays test every triangle unasked
     let _ = writeln!(s, "const ALL_CAST: bool = {};", up.all_cast);
+    s.push_str(crate::shaders::TRIANGLE);
     s.push_str(include_str!("../shaders/surface.wgsl"));
     s
 }
 
 /// The WGSL the march reads surfaces with: [`trace_source`], then without meshes a shading
 /// that is never asked; with them the depth maps' lookups (crate::depth_maps; only the march's
-/// surfaces read them), shaders/surface_shading.wgsl (`trace_scene`) and
+/// surfaces read them), shaders/surface_shading.wgsl (`visible_surface`, `trace_scene`) and
 /// `surface_radiance`, the lights of docs/shading.md §surfaces, each blocked by the meshes and
 /// dimmed by the fluids that cast shadows from it.
 pub(crate) fn source(up: &Layout) -> String {
     let mut s = trace_source(up);
     if !up.has_meshes {
-        s.push_str("fn trace_scene(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return trace_surfaces(o, d, t_max, false);\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n");
+        s.push_str("fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {\n    return trace_surfaces(ray.origin, ray.dir, ray.t_far);\n}\nfn trace_scene(seen: SurfaceHit, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {\n    return seen;\n}\nfn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n");
         return s;
     }
     s.push_str(&crate::depth_maps::source(up));
-    // the lights whose shadows meshes cast by ray, numbered for trace_scene's shadow rays (the
+    // the lights whose shadows meshes cast by ray, numbered for trace_scene' rays (the
     // others' come from their depth maps)
     let depth_light = |j: usize| up.depth_lights.iter().position(|d| d.light == j);
     let shadowed: Vec<usize> = up

@@ -254,6 +254,7 @@ impl Camera {
 /// Generates the primary rays of one image: the inverse view-projection, as the GPU does it.
 #[derive(Clone, Copy, Debug)]
 pub struct RayGenerator {
+    clip_from_world: DMat4,
     world_from_clip: DMat4,
     width: u32,
     height: u32,
@@ -263,8 +264,10 @@ impl RayGenerator {
     /// Rays of `camera` for a `width`×`height` image.
     pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
         let aspect = width as f64 / height as f64;
+        let clip_from_world = camera.clip_from_world(aspect);
         Self {
-            world_from_clip: camera.clip_from_world(aspect).inverse(),
+            clip_from_world,
+            world_from_clip: clip_from_world.inverse(),
             width,
             height,
         }
@@ -273,6 +276,11 @@ impl RayGenerator {
     /// The `world_from_clip` matrix in f32, for the GPU records.
     pub fn world_from_clip(&self) -> Mat4 {
         self.world_from_clip.as_mat4()
+    }
+
+    /// The `clip_from_world` matrix in f32 (the GPU's visibility pass draws with it).
+    pub fn clip_from_world(&self) -> Mat4 {
+        self.clip_from_world.as_mat4()
     }
 
     /// The ray through image position (`px`, `py`) in pixels, (0, 0) the top-left corner of the

@@ -294,6 +294,8 @@ impl LightParams {
 pub struct FrameParams {
     /// World from clip space: unprojecting (x, y, 0) and (x, y, 1) gives each pixel's ray.
     pub world_from_clip: Mat4,
+    /// Its inverse: where a world point lands (the visibility pass draws the meshes with it).
+    pub clip_from_world: Mat4,
     /// Image width and height, the jitter key (frame and seed) and 1 to jitter, 0 not to.
     pub resolution_frame_sample: UVec4,
     /// Background colour (linear).
@@ -308,8 +310,10 @@ pub struct FrameParams {
 impl FrameParams {
     /// Resolves the camera for a `width`×`height` image.
     pub fn new(camera: &Camera, width: u32, height: u32, background: Vec3) -> Self {
+        let rays = RayGenerator::new(camera, width, height);
         Self {
-            world_from_clip: RayGenerator::new(camera, width, height).world_from_clip(),
+            world_from_clip: rays.world_from_clip(),
+            clip_from_world: rays.clip_from_world(),
             resolution_frame_sample: UVec4::new(width, height, 0, 0),
             background,
             sample: 0,
@@ -352,6 +356,7 @@ crate::record!(LightParams {
 });
 crate::record!(FrameParams {
     world_from_clip,
+    clip_from_world,
     resolution_frame_sample,
     background,
     sample,

@@ -11,8 +11,6 @@
 @group(0) @binding(BINDING_RAMPS) var ramps: texture_2d<f32>;
 @group(0) @binding(BINDING_SAMPLER) var linear_clamp: sampler;
 
-const FAR: f32 = 1e30;
-
 // Where a container's data sits in the atlases (emitted as constants).
 struct Slot {
     // first z texel of its grids in the grid and extras atlases

@@ -1,0 +1,47 @@
+// The camera's rays (docs/shading.md §integration): a pixel's samples and the ray through each,
+// read by the march and by the visibility pass, which must see along the same rays.
+
+@group(0) @binding(BINDING_UNIFORM) var<uniform> frame: FrameParams;
+
+// Sample `sample` of a pixel's (x, y, march offset), in [0, 1)³: the additive recurrence
+// fract(r + s·α) with Roberts's α = (φ⁻¹, φ⁻², φ⁻³), φ the root of x⁴ = x + 1 (1.2207…), and r
+// a random rotation per pixel and key. A pixel's n samples spread over the cube far more evenly
+// than n independent ones (and one sample is uniform), which lowers the noise at equal spp
+// (docs/performance.md §noise). 32-bit fixed point, so the sum wraps exactly.
+// With meshes the rotation of x and y is the key's alone, the same for every pixel of a sample:
+// the visibility pass draws the meshes once a sample, shifted by that offset, so that each
+// pixel's centre sees along its ray (the march offset stays the pixel's own).
+fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
+    let h = hash(pixel.x ^ hash(pixel.y ^ hash(key)));
+    let e = select(h, hash(key), SURFACES);
+    let r = vec3<u32>(e, hash(e ^ 0x68e31da4u), hash(h ^ 0xb5297a4du));
+    let x = r + sample * vec3<u32>(3518319155u, 2882110345u, 2360945575u);
+    return vec3<f32>(x >> vec3<u32>(8u)) / 16777216.0;
+}
+
+// A camera ray: its origin, unit direction and length to the far plane.
+struct CameraRay {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    t_far: f32,
+}
+
+// The ray through point `offset` (in [0, 1)², 0.5 the centre) of pixel `pixel` of a
+// `size` image: its NDC point unprojected at depth 0 and 1.
+fn camera_ray(pixel: vec2<u32>, size: vec2<u32>, offset: vec2<f32>) -> CameraRay {
+    let ndc = vec2<f32>(2.0 * (f32(pixel.x) + offset.x) / f32(size.x) - 1.0, 1.0 - 2.0 * (f32(pixel.y) + offset.y) / f32(size.y));
+    let near = frame.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
+    let far = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let origin = near.xyz / near.w;
+    let ray = far.xyz / far.w - origin;
+    let t_far = length(ray);
+    return CameraRay(origin, ray / t_far, t_far);
+}
+
+// The pixel's sample offset: jittered (x, y, march offset), or the centre.
+fn sample_offset(pixel: vec2<u32>) -> vec3<f32> {
+    if frame.resolution_frame_sample.w != 0u {
+        return jitter(pixel, frame.resolution_frame_sample.z, frame.sample);
+    }
+    return vec3<f32>(0.5);
+}
