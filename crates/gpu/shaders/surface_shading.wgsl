@@ -10,8 +10,9 @@
 // and barycentrics). The rasteriser snaps corners to a fraction of a pixel, so its coverage and
 // the exact test can differ by a hair at an edge: a triangle it left out of a pixel shows at a
 // neighbour, and where the pixel's own triangle fails the exact test the ray is traced. The
-// neighbours and that trace are loops that run only where some pixel needs them (lavapipe runs a
-// branch's code for every pixel, a loop only while some pixel needs it).
+// tests and that trace are loops that run only where some pixel needs them (lavapipe runs a
+// branch's code for every pixel, a loop only while some pixel needs it): a pixel far from any
+// mesh tests nothing, one inside a triangle tests one.
 fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
     let last = vec2<i32>(textureDimensions(visibility)) - vec2<i32>(1);
     let p = vec2<i32>(pixel);
@@ -20,23 +21,25 @@ fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
     let right = textureLoad(visibility, min(p + vec2<i32>(1, 0), last), 0).x;
     let up = textureLoad(visibility, max(p - vec2<i32>(0, 1), vec2<i32>(0)), 0).x;
     let down = textureLoad(visibility, min(p + vec2<i32>(0, 1), last), 0).x;
-    // 0: none there; else the triangle's index + 1
-    let i = max(own, 1u) - 1u;
-    let h = intersect_triangle(surface_triangles[i].a, surface_triangles[i].b, surface_triangles[i].c, ray.origin, ray.dir, ray.t_far);
-    let met = own != 0u && h.x < ray.t_far;
-    var best = TriangleHit(select(ray.t_far, h.x, met), h.yz, i);
+    // the candidates, each 0 (none there) or a triangle's index + 1: the pixel's own (k = 0) and,
+    // on an edge, its neighbours' (k = 1…4); none where no triangle is near
     let edge = left != own || right != own || up != own || down != own;
-    for (var k = 0u; k < select(0u, 4u, edge); k++) {
-        let id = select(select(select(left, right, k == 1u), up, k == 2u), down, k == 3u);
+    let count = select(select(0u, 1u, own != 0u), 5u, edge);
+    var best = TriangleHit(ray.t_far, vec2<f32>(0.0), 0u);
+    var met = false;
+    for (var k = 0u; k < count; k++) {
+        let id = select(select(select(select(own, left, k == 1u), right, k == 2u), up, k == 3u), down, k == 4u);
         let j = max(id, 1u) - 1u;
         let g = intersect_triangle(surface_triangles[j].a, surface_triangles[j].b, surface_triangles[j].c, ray.origin, ray.dir, best.t);
-        if id != 0u && id != own && g.x < best.t {
+        met = met || (k == 0u && g.x < FAR);
+        if id != 0u && (k == 0u || id != own) && g.x < best.t {
             best = TriangleHit(g.x, g.yz, j);
         }
     }
     // the pixel's own triangle missed by a hair: the walk (of length 0 elsewhere)
-    let traced = walk_surfaces(ray.origin, ray.dir, select(0.0, ray.t_far, own != 0u && !met), false);
-    if own != 0u && !met {
+    let uncertain = own != 0u && !met;
+    let traced = walk_surfaces(ray.origin, ray.dir, select(0.0, ray.t_far, uncertain), false);
+    if uncertain {
         best = traced;
     }
     if best.t < ray.t_far {
