@@ -8,13 +8,16 @@
 // a random rotation per pixel and key. A pixel's n samples spread over the cube far more evenly
 // than n independent ones (and one sample is uniform), which lowers the noise at equal spp
 // (docs/performance.md §noise). 32-bit fixed point, so the sum wraps exactly.
-// With meshes the rotation of x and y is the key's alone, the same for every pixel of a sample:
-// the visibility pass draws the meshes once a sample, shifted by that offset, so that each
-// pixel's centre sees along its ray (the march offset stays the pixel's own).
+// With meshes, x and y are not rotated but start at the pixel's centre, the same for every pixel
+// of a sample: the visibility pass draws the meshes once a sample, shifted by that offset, so
+// that each pixel's centre looks along its ray (the march offset stays the pixel's own). A shared
+// offset errs alike at every edge, and the centre errs least (a random one twice as much on
+// average, a corner four times): 1-spp noise against the converged image as with a rotation per
+// pixel (docs/performance.md).
 fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
     let h = hash(pixel.x ^ hash(pixel.y ^ hash(key)));
-    let e = select(h, hash(key), SURFACES);
-    let r = vec3<u32>(e, hash(e ^ 0x68e31da4u), hash(h ^ 0xb5297a4du));
+    let centre = 0x80000000u;
+    let r = vec3<u32>(select(h, centre, SURFACES), select(hash(h ^ 0x68e31da4u), centre, SURFACES), hash(h ^ 0xb5297a4du));
     let x = r + sample * vec3<u32>(3518319155u, 2882110345u, 2360945575u);
     return vec3<f32>(x >> vec3<u32>(8u)) / 16777216.0;
 }
