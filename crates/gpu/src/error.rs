@@ -33,6 +33,19 @@ pub enum Error {
         /// The limit.
         limit: u64,
     },
+    /// An image with meshes wider or taller than the adapter's 2D textures (the visibility
+    /// pass draws at the output size).
+    #[error(
+        "a {width}x{height} image with meshes is over the adapter's 2D texture limit of {limit} pixels a side"
+    )]
+    ImageTooLarge {
+        /// The output's width.
+        width: u32,
+        /// The output's height.
+        height: u32,
+        /// `max_texture_dimension_2d`.
+        limit: u32,
+    },
     /// Uploading would take more memory than the machine has available.
     #[error("{what} needs {bytes} bytes of memory, more than the {available} bytes available")]
     HostMemory {

@@ -133,13 +133,10 @@ impl Visibility {
     ) -> Result<Self, Error> {
         let limit = gpu.limits.max_texture_dimension_2d;
         if output.0 > limit || output.1 > limit {
-            return Err(Error::OutOfMemory {
-                what: format!(
-                    "the visibility image of a {}x{} image with meshes (at most {limit} pixels a side)",
-                    output.0, output.1
-                ),
-                bytes: 8 * u64::from(output.0) * u64::from(output.1),
-                limit: 8 * u64::from(limit) * u64::from(limit),
+            return Err(Error::ImageTooLarge {
+                width: output.0,
+                height: output.1,
+                limit,
             });
         }
         let device = &gpu.device;

@@ -565,6 +565,29 @@ fn a_grid_over_the_texture_limit_is_a_clear_error() {
     }
 }
 
+/// The visibility pass draws at the output size: an image with meshes past the adapter's 2D
+/// texture size is refused by name, not a validation panic.
+#[test]
+fn an_image_with_meshes_over_the_texture_limit_is_a_clear_error() {
+    let Some(gpu) = testing::device("an_image_with_meshes_over_the_texture_limit_is_a_clear_error")
+    else {
+        return;
+    };
+    let limit = gpu.limits.max_texture_dimension_2d;
+    let mut boxed = box_on_floor(BOX_LIGHTS);
+    (boxed.render.width, boxed.render.height, boxed.render.spp) = (limit + 1, 1, 1);
+    let message = match frame::render(&gpu, &boxed, &frame::Options::default()) {
+        Ok(_) => panic!(
+            "a {}x1 image with meshes rendered on a {limit} limit",
+            limit + 1
+        ),
+        Err(e) => e.to_string(),
+    };
+    for part in [format!("{}x1", limit + 1), format!("{limit} pixels")] {
+        assert!(message.contains(&part), "`{message}` does not name {part}");
+    }
+}
+
 /// How the Fourier opacity map's size and harmonic count trade error for time on the
 /// self-shadowed benchmark smoke (run by hand: `cargo test --release -p nimbus-gpu --test images
 /// -- --ignored --nocapture`; the table is in docs/performance.md §shadows).
