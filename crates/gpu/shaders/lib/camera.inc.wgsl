@@ -12,8 +12,8 @@
 // of a sample: the visibility pass draws the meshes once a sample, shifted by that offset, so
 // that each pixel's centre looks along its ray (the march offset stays the pixel's own). A shared
 // offset errs alike at every edge, and the centre errs least (a random one twice as much on
-// average, a corner four times): 1-spp noise against the converged image as with a rotation per
-// pixel (docs/performance.md).
+// average, a corner four times): the meshes' noise against their converged image is below the
+// rotation per pixel's at 1, 4 and 16 spp (docs/performance.md §visibility pass).
 fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
     let h = hash(pixel.x ^ hash(pixel.y ^ hash(key)));
     let centre = 0x80000000u;
