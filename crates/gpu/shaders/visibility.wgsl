@@ -1,7 +1,7 @@
 // The visibility pass (nimbus_gpu::visibility; docs/shading.md §surfaces): every triangle drawn
 // at the output size, the image shifted by the sample's x, y offset so that each pixel's centre
-// looks along the march's camera ray of that pixel (with meshes the offset is the same for every
-// pixel: camera.inc.wgsl `jitter`), each fragment at depth t / t_far, t where that ray meets its
+// looks along the march's camera ray of that pixel (the offset is the same for every pixel:
+// camera.inc.wgsl `jitter`), each fragment at depth t / t_far, t where that ray meets its
 // triangle's plane: each pixel keeps the nearest triangle the rasteriser says its ray meets,
 // ordered by the ray's own t (surface_shading.wgsl `visible_surface` tests it exactly). After the
 // prelude, the shading and camera includes.

@@ -15,13 +15,11 @@ const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Bytes a vertex holds: its triangle's three corners.
 const VERTEX_BYTES: u64 = 36;
 
-/// The pass's shader: the prelude, the shading helpers (`hash`), the camera's rays with meshes,
-/// the pass.
+/// The pass's shader: the prelude, the shading helpers (`hash`), the camera's rays, the pass.
 fn source() -> String {
     [
         shaders::prelude().as_str(),
         shaders::SHADING,
-        "const SURFACES: bool = true;\n",
         shaders::CAMERA,
         shaders::VISIBILITY,
     ]

@@ -4,20 +4,17 @@
 @group(0) @binding(BINDING_UNIFORM) var<uniform> frame: FrameParams;
 
 // Sample `sample` of a pixel's (x, y, march offset), in [0, 1)³: the additive recurrence
-// fract(r + s·α) with Roberts's α = (φ⁻¹, φ⁻², φ⁻³), φ the root of x⁴ = x + 1 (1.2207…), and r
-// a random rotation per pixel and key. A pixel's n samples spread over the cube far more evenly
-// than n independent ones (and one sample is uniform), which lowers the noise at equal spp
-// (docs/performance.md §noise). 32-bit fixed point, so the sum wraps exactly.
-// With meshes, x and y are not rotated but start at the pixel's centre, the same for every pixel
-// of a sample: the visibility pass draws the meshes once a sample, shifted by that offset, so
-// that each pixel's centre looks along its ray (the march offset stays the pixel's own). A shared
-// offset errs alike at every edge, and the centre errs least (a random one twice as much on
-// average, a corner four times): the meshes' noise against their converged image is below the
-// rotation per pixel's at 1, 4 and 16 spp (docs/performance.md §visibility pass).
+// fract(r + s·α) with Roberts's α = (φ⁻¹, φ⁻², φ⁻³), φ the root of x⁴ = x + 1 (1.2207…). A
+// pixel's n samples spread over the cube far more evenly than n independent ones, which lowers
+// the noise at equal spp (docs/performance.md §noise). x and y start at the pixel's centre, the
+// same for every pixel of a sample: the visibility pass draws the meshes once a sample, shifted by
+// that offset, so that each pixel's centre looks along its ray, and the centre errs least (at an
+// edge a random offset errs twice as much on average, a corner four times; a field's gradient
+// adds a random offset's variance everywhere). The march offset starts at a random point per
+// pixel and key. 32-bit fixed point, so the sum wraps exactly.
 fn jitter(pixel: vec2<u32>, key: u32, sample: u32) -> vec3<f32> {
-    let h = hash(pixel.x ^ hash(pixel.y ^ hash(key)));
     let centre = 0x80000000u;
-    let r = vec3<u32>(select(h, centre, SURFACES), select(hash(h ^ 0x68e31da4u), centre, SURFACES), hash(h ^ 0xb5297a4du));
+    let r = vec3<u32>(centre, centre, hash(pixel.x ^ hash(pixel.y ^ hash(key))));
     let x = r + sample * vec3<u32>(3518319155u, 2882110345u, 2360945575u);
     return vec3<f32>(x >> vec3<u32>(8u)) / 16777216.0;
 }
