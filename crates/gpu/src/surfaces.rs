@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 /// Triangles a leaf holds at most.
 const LEAF: usize = 4;
-/// The entries of the stack surface.wgsl `trace_surfaces` walks the hierarchy with: a tree at most
+/// The entries of the stack surface.wgsl `walk_surfaces` walks the hierarchy with: a tree at most
 /// this deep (the walk pushes at most one entry a level).
 const WALK_STACK: usize = 32;
 
