@@ -448,7 +448,7 @@ pub(crate) fn source(up: &Layout) -> String {
         return s;
     }
     s.push_str(&crate::depth_maps::source(up));
-    // the lights whose shadows meshes cast by ray, numbered for trace_scene' rays (the
+    // the lights whose shadows meshes cast by ray, numbered for trace_scene's shadow rays (the
     // others' come from their depth maps)
     let depth_light = |j: usize| up.depth_lights.iter().position(|d| d.light == j);
     let shadowed: Vec<usize> = up

@@ -1,8 +1,8 @@
 //! The visibility pass (shaders/visibility.wgsl): once a sample, before the march, the meshes'
 //! triangles are drawn at the output size, shifted by the sample's offset, and each pixel keeps
 //! the nearest triangle its camera ray meets. The march takes that triangle (surface_shading.wgsl
-//! `visible_surface`) instead of walking the hierarchy with the camera ray: the rasteriser finds
-//! a pixel's few candidates far more cheaply than a walk per pixel (docs/performance.md).
+//! `visible_surface`) instead of walking the hierarchy with the camera ray: on lavapipe the mesh
+//! files render 1.2–1.5× faster where meshes fill much of the frame (docs/performance.md).
 
 use crate::device::Gpu;
 use crate::error::Error;
