@@ -10,7 +10,7 @@ use nimbus_scene::params::ContainerParams;
 pub const TAU_CAP: f32 = 16.0;
 
 /// Vertices one cache layer may hold: a bigger receiver gets a coarser cache ([`cells`]).
-const MAX_CACHE_VERTICES: u64 = 1 << 22;
+pub(crate) const MAX_CACHE_VERTICES: u64 = 1 << 22;
 
 /// The cache cells per axis of a receiver of `resolution` voxels: one per voxel, or one per
 /// s voxels (s the smallest integer that keeps the vertices within [`MAX_CACHE_VERTICES`], 161³):
@@ -29,40 +29,127 @@ pub(crate) fn cells(resolution: UVec3) -> UVec3 {
 }
 
 /// How many of a receiver's own shadow samples the volume pass marches exactly before it reads
-/// the cache (march.wgsl `near_transmittance`): none for a thin, smooth medium, whose optical
-/// depth the vertex cache interpolates well; [`NEAR_STEPS`] where one step can hold a large
-/// optical depth (the cloud of the shared data: 25 → 34 dB unjittered, 28 → 44 dB converged), or
-/// where a texture on opacity has detail finer than two cache cells (BillowyClouds.ma: 33 → 45
-/// dB; a texture the cells resolve, such as 4 octaves of Perlin at frequency 4 on S1b, needs none).
+/// the cache (march.wgsl `near_transmittance`), for a cache of `cells`: none for a thin, smooth
+/// medium, whose optical depth the vertex cache interpolates well; [`NEAR_STEPS`] where one cell
+/// can hold a large optical depth ([`dense`]: the cloud of the shared data 25 → 34 dB unjittered,
+/// 28 → 44 dB converged), or where a texture on opacity has detail finer than two cells
+/// ([`texture_unresolved`]: BillowyClouds.ma 33 → 45 dB). A finer cache can make them
+/// unnecessary: [`Layout::refine_caches`](crate::layout::Layout).
 pub(crate) fn near_steps(
     c: &nimbus_scene::fluid::Container,
     p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
+    cells: UVec3,
 ) -> u32 {
-    if texture.gains.z != 0.0 {
-        // the finest frequency (cycles per local unit) against the largest cell side
-        let scale = (0..3)
-            .map(|k| texture.lookup.col(k).length())
-            .fold(0.0f32, f32::max);
-        let finest = scale
-            * texture.shape.w.abs()
-            * texture
-                .frequency_ratio
-                .abs()
-                .max(1.0)
-                .powi(texture.octaves.saturating_sub(1).min(30) as i32);
-        let cell = (c.dimensions.as_vec3() / cells(c.resolution).as_vec3()).max_element();
-        if finest * cell >= 0.5 || !finest.is_finite() {
-            return NEAR_STEPS;
-        }
+    let cell = (c.dimensions.as_vec3() / cells.as_vec3()).max_element();
+    let per_voxel = (cells.as_vec3() / c.resolution.as_vec3()).min_element();
+    if texture_unresolved(texture, cell) || dense(c, p, per_voxel) {
+        NEAR_STEPS
+    } else {
+        0
     }
-    if dense(c, p) { NEAR_STEPS } else { 0 }
 }
 
-/// Whether one shadow step of the container can hold an optical depth over [`NEAR_THRESHOLD`].
-pub(crate) fn dense(c: &nimbus_scene::fluid::Container, p: &ContainerParams) -> bool {
+/// The most cells a voxel side a refined cache has ([`finer_cells`]).
+pub(crate) const MAX_REFINE: u32 = 8;
+
+/// The cells of a cache finer than the grid that needs no near samples: the fewest whole cells a
+/// voxel side, 2 to [`MAX_REFINE`], at which [`near_steps`] is 0, within the vertex budget
+/// unstrided and accepted by `fits`; `None` where there is none.
+pub(crate) fn finer_cells(
+    c: &nimbus_scene::fluid::Container,
+    p: &ContainerParams,
+    texture: &nimbus_scene::texture::TextureParams,
+    fits: impl Fn(UVec3) -> bool,
+) -> Option<UVec3> {
+    let mut finer = (2..=MAX_REFINE)
+        .map(|f| c.resolution * f)
+        .take_while(|&n| cells(n) == n && fits(n))
+        .peekable();
+    // the faces are asked only where a finer cache could be had
+    if finer.peek().is_none() || !faces_thin(c, p) {
+        return None;
+    }
+    finer.find(|&n| near_steps(c, p, texture, n) == 0)
+}
+
+/// Whether the container's faces hold at most [`NEAR_THRESHOLD`] of optical depth a shadow step at
+/// each of their vertices (the reference's extinction there: grids, ramps, dropoff, texture). A
+/// finer cache converges on the reference's shadows where the medium fades out towards the faces
+/// (the 32³ box at 0.31 a step inside a sphere dropoff of edge 0.05: 47.4, 54.9, 64.4 dB at 1, 2
+/// and 4 cells a voxel without near samples, 59.1 dB with them at 1), not where it stops at full
+/// strength at a face (the box with no dropoff: 34.5, 33.8, 38.9 dB against 54.2; jittered at 256
+/// spp 41.2, 40.3, 43.5 against 47.7), where the optical depth jumps by a whole step's at the
+/// face and a vertex's shadow ray and the reference's from a sample beside it end on different
+/// steps.
+pub(crate) fn faces_thin(c: &nimbus_scene::fluid::Container, p: &ContainerParams) -> bool {
+    let volume = nimbus_reference::Volume::new(c);
+    let per_sigma = p.shadow_scale * p.shadow_step_local;
+    let n = c.resolution;
+    (0..3).all(|a| {
+        let (b, d) = ((a + 1) % 3, (a + 2) % 3);
+        (0..=n[b]).all(|i| {
+            (0..=n[d]).all(|j| {
+                [0.0, 1.0].into_iter().all(|side| {
+                    let mut u = glam::Vec3::ZERO;
+                    u[a] = side;
+                    u[b] = i as f32 / n[b] as f32;
+                    u[d] = j as f32 / n[d] as f32;
+                    volume.sigma(u).max_element() * per_sigma <= NEAR_THRESHOLD
+                })
+            })
+        })
+    })
+}
+
+/// Whether a texture on opacity has detail a cache of `cell` (its largest side, local units)
+/// misses: whether its octaves finer than two cells (a frequency of half a cycle a cell or more,
+/// in cycles per local unit) carry more than [`UNRESOLVED_SHARE`] of its amplitude (octave k has
+/// amplitude ratio^k). A texture the cells resolve, such as 4 octaves of Perlin at frequency 4
+/// on S1b, needs no near samples; Blast.ma's third octave (13 % of the first's amplitude, 9 % of
+/// the sum) left out of a 4-cells-a-voxel cache costs nothing measurable (54.8 dB with near
+/// samples, 55.0 without), nor at ratio 0.7 (22 %: 56.5 / 54.5 dB), while BillowyClouds.ma with 3
+/// octaves (23 % unresolved) drops 48.1 → 42.2 dB without them.
+pub(crate) fn texture_unresolved(
+    texture: &nimbus_scene::texture::TextureParams,
+    cell: f32,
+) -> bool {
+    if texture.gains.z == 0.0 {
+        return false;
+    }
+    // cycles per local unit of the first octave along the texture's most compressed axis
+    let scale = (0..3)
+        .map(|k| texture.lookup.col(k).length())
+        .fold(0.0f32, f32::max);
+    let mut frequency = scale * texture.shape.w.abs();
+    let (mut amplitude, mut total, mut unresolved) = (1.0f32, 0.0f32, 0.0f32);
+    for _ in 0..texture.octaves.min(30) {
+        total += amplitude;
+        // NaN (an infinite frequency times a cell) counts as unresolved
+        if frequency * cell >= 0.5 || (frequency * cell).is_nan() {
+            unresolved += amplitude;
+        }
+        frequency *= texture.frequency_ratio.abs().max(1.0);
+        amplitude *= texture.shape.y.abs();
+    }
+    // an amplitude sum past f32 counts as unresolved
+    !total.is_finite() || unresolved > UNRESOLVED_SHARE * total
+}
+
+/// Whether one cache cell of the container (`per_voxel` cells a voxel side) can hold an optical
+/// depth over [`NEAR_THRESHOLD`]: a shadow step's (one voxel at quality 1), over the cells a
+/// voxel. A cache coarser than the grid is judged by the step, as the march samples the voxels.
+/// On the S1 smoke at 32³ with σ = 30 (0.94 a step), the cache at 1, 2 and 4 cells a voxel without
+/// near samples is 45.9, 52.4 and 59.0 dB from the reference, with them at 1 cell 58.0 dB; at
+/// σ = 99 (3.1 a step; 0.77 a cell at 4) 37.5, 43.6, 50.9 against 54.5.
+pub(crate) fn dense(
+    c: &nimbus_scene::fluid::Container,
+    p: &ContainerParams,
+    per_voxel: f32,
+) -> bool {
     let alpha_max = opacity_max(c);
     alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.shadow_step_local
+        / per_voxel.max(1.0)
         > NEAR_THRESHOLD
 }
 
@@ -98,3 +185,45 @@ fn opacity_max(c: &nimbus_scene::fluid::Container) -> f32 {
 const NEAR_THRESHOLD: f32 = 0.25;
 /// The near samples such a receiver marches.
 const NEAR_STEPS: u32 = 4;
+/// The share of a texture's amplitude a cache may leave unresolved ([`texture_unresolved`]).
+const UNRESOLVED_SHARE: f32 = 0.125;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nimbus_scene::texture::Texture;
+
+    /// Blast.ma's texture on opacity (frequency 2, 3 octaves, frequency ratio 3) at amplitude
+    /// ratio `ratio`.
+    fn blast(ratio: f32) -> nimbus_scene::texture::TextureParams {
+        Texture {
+            opacity_texture: true,
+            frequency: 2.0,
+            frequency_ratio: 3.0,
+            depth_max: 3,
+            ratio,
+            ..Texture::default()
+        }
+        .params()
+    }
+
+    #[test]
+    fn a_texture_is_unresolved_where_its_fine_octaves_carry_an_eighth_of_it() {
+        // cells of 1/16: octaves at 0.125, 0.375 and 1.125 cycles a cell; the third carries
+        // 0.36² / (1 + 0.36 + 0.36²) = 8.8 % at ratio 0.36, 22 % at 0.7
+        assert!(!texture_unresolved(&blast(0.36), 1.0 / 16.0));
+        assert!(texture_unresolved(&blast(0.7), 1.0 / 16.0));
+        // cells of 1/4: every octave at half a cycle a cell or more
+        assert!(texture_unresolved(&blast(0.36), 0.25));
+        // finer than 1/36: all resolved; a texture off opacity never matters
+        assert!(!texture_unresolved(&blast(0.7), 1.0 / 40.0));
+        let colour_only = Texture {
+            opacity_texture: false,
+            color_texture: true,
+            ..Texture::default()
+        };
+        assert!(!texture_unresolved(&colour_only.params(), 1.0));
+        // past f32: unresolved, not silently resolved
+        assert!(texture_unresolved(&blast(1e30), 1.0 / 40.0));
+    }
+}

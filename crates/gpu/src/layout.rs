@@ -47,7 +47,8 @@ pub(crate) struct Layout {
     pub dense: Vec<bool>,
     /// Per container, its shadow_diffusion in [0, 1].
     pub diffusion: Vec<f32>,
-    /// Per container, the cells of its light cache layers ([`crate::cache_rules::cells`]).
+    /// Per container, the cells of its light cache layers ([`crate::cache_rules::cells`], finer
+    /// where that replaces near samples: [`Layout::refine_caches`]).
     pub cache_cells: Vec<UVec3>,
     /// Whether the scene has meshes (the march then traces them: crate::surfaces).
     pub has_meshes: bool,
@@ -62,6 +63,13 @@ pub(crate) struct Layout {
     /// The lights whose mesh shadows come from depth maps (crate::depth_maps).
     pub depth_lights: Vec<crate::depth_maps::DepthLight>,
 }
+
+/// The light cache stack's depth refinement keeps within ([`Layout::refine_caches`]).
+const CACHE_DEPTH: u32 = 2048;
+
+/// The samples a refined layer that marches a ray a vertex may take ([`Layout::refine_caches`]):
+/// about what 4 near samples cost a 320×240 image whose every step holds the medium.
+const REFINED_RAY_SAMPLES: u64 = 1 << 26;
 
 impl Layout {
     pub fn new(scene: &Scene) -> Self {
@@ -158,18 +166,26 @@ impl Layout {
             .iter()
             .map(|c| c.shading.texture.params())
             .collect();
-        let near_steps = containers
+        let cache_cells: Vec<UVec3> = containers
             .iter()
-            .zip(&params)
-            .zip(&textures)
-            .map(|((c, p), t)| crate::cache_rules::near_steps(c, p, t))
+            .map(|c| crate::cache_rules::cells(c.resolution))
+            .collect();
+        let near_steps = (0..containers.len())
+            .map(|i| {
+                crate::cache_rules::near_steps(
+                    &containers[i],
+                    &params[i],
+                    &textures[i],
+                    cache_cells[i],
+                )
+            })
             .collect();
         let dense = containers
             .iter()
             .zip(&params)
-            .map(|(c, p)| crate::cache_rules::dense(c, p))
+            .map(|(c, p)| crate::cache_rules::dense(c, p, 1.0))
             .collect();
-        Self {
+        let mut up = Self {
             depth_lights: crate::depth_maps::depth_lights(scene),
             shadow_rays: scene.lights.iter().map(|l| l.shadow_rays).collect(),
             has_meshes: scene.meshes.iter().any(|m| !m.triangles.is_empty()),
@@ -184,10 +200,7 @@ impl Layout {
                 .iter()
                 .any(|m| m.casts_shadows && !m.triangles.is_empty()),
             dense,
-            cache_cells: containers
-                .iter()
-                .map(|c| crate::cache_rules::cells(c.resolution))
-                .collect(),
+            cache_cells,
             diffusion: containers
                 .iter()
                 .map(|c| c.shading.shadow_diffusion.clamp(0.0, 1.0))
@@ -201,6 +214,65 @@ impl Layout {
             slots,
             atlas: atlas_xy.with_z(depth.max(1)),
             brick_table,
+        };
+        up.refine_caches(scene);
+        up
+    }
+
+    /// A finer light cache where it makes a receiver's near samples unnecessary: the fewest cells
+    /// a voxel side (up to [`crate::cache_rules::MAX_REFINE`]) at which the cache is neither dense
+    /// nor misses its texture ([`crate::cache_rules::finer_cells`]), for a receiver whose faces
+    /// hold little ([`crate::cache_rules::faces_thin`]) lit only by parallel lights without mesh
+    /// shadows. A dense receiver's layer then still marches a ray a vertex where its light does
+    /// not land on vertices (the sweep's interpolation cost the 32³ box in a sphere dropoff 2.6 dB
+    /// at 2 cells a voxel), so such a layer is refined only within [`REFINED_RAY_SAMPLES`]. The
+    /// refined layers together stay within one layer's vertex budget and the stack within 2048
+    /// texels, the WebGPU default for a 3D texture, so a scene that fits an adapter without
+    /// refinement still does. Blast.ma: 40³ voxels at 4 cells a voxel, 55.0 dB from the reference
+    /// against 54.8 with near samples (docs/performance.md).
+    fn refine_caches(&mut self, scene: &Scene) {
+        let plan = crate::plan::Plan::new(self);
+        let vertices = |c: UVec3| (c + 1).as_u64vec3().element_product();
+        let mut depth: u32 = plan
+            .bakes
+            .iter()
+            .map(|b| self.cache_cells[b.receiver].z + 1)
+            .sum();
+        let mut added = 0u64;
+        for (i, c) in scene.containers.iter().enumerate() {
+            let p = &self.params[i];
+            let bakes: Vec<_> = plan.bakes.iter().filter(|b| b.receiver == i).collect();
+            let lights: Option<Vec<Vec3>> = bakes
+                .iter()
+                .map(|b| {
+                    (!b.meshes)
+                        .then(|| crate::light_cache::parallel_light(self, p, b.light))
+                        .flatten()
+                })
+                .collect();
+            let Some(lights) = lights else { continue };
+            if self.near_steps[i] == 0 || lights.is_empty() {
+                continue;
+            }
+            // a ray a vertex: the steps across the container's diagonal
+            let ray = (c.dimensions.as_vec3().length() / p.shadow_step_local).ceil() as u64;
+            let layers = lights.len() as u32;
+            let fits = |cells: UVec3| {
+                let z = depth + layers * (cells.z - self.cache_cells[i].z);
+                let v = added + u64::from(layers) * vertices(cells);
+                let cheap = lights.iter().all(|&l| {
+                    crate::light_cache::lattice_step(p, l, cells).is_some_and(|s| s.aligned)
+                        || !self.dense[i]
+                        || vertices(cells) * ray <= REFINED_RAY_SAMPLES
+                });
+                z <= CACHE_DEPTH && v <= crate::cache_rules::MAX_CACHE_VERTICES && cheap
+            };
+            if let Some(cells) = crate::cache_rules::finer_cells(c, p, &self.textures[i], fits) {
+                depth += layers * (cells.z - self.cache_cells[i].z);
+                added += u64::from(layers) * vertices(cells);
+                self.cache_cells[i] = cells;
+                self.near_steps[i] = 0;
+            }
         }
     }
 }
@@ -335,4 +407,70 @@ pub(crate) fn ramp_texels(scene: &Scene) -> Vec<[f32; 4]> {
         }
     }
     ramp_texels
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nimbus_scene::scene::{NoFiles, SceneFile};
+    use std::path::Path;
+
+    /// Along S1b's light the cache's rays land on vertices (chains); off it they do not.
+    const ALIGNED: &str = "type = \"directional\"\ndirection = [1.0, -1.0, -0.5]";
+    const OFF_LATTICE: &str = "type = \"directional\"\ndirection = [-0.7, -1.0, -0.3]";
+    const SPHERE: &str = "dropoff_shape = \"sphere\"\nedge_dropoff = 0.3";
+    const HARD: &str = "dropoff_shape = \"off\"";
+
+    /// The cache cells and near samples of a 32³ container of opacity 1 and transparency `t`
+    /// (σ = (1 − t) / t a unit; a shadow step is a voxel, 1/32), `dropoff`, self-shadowed by
+    /// `lights` (TOML bodies of [[light]] tables).
+    fn cache(t: f64, dropoff: &str, lights: &[&str]) -> (UVec3, u32) {
+        let lights: String = lights.iter().map(|l| format!("[[light]]\n{l}\n")).collect();
+        let text = format!(
+            r#"
+[[container]]
+generator = {{ kind = "s1_smoke", resolution = 32 }}
+[container.shading]
+opacity_input = "constant"
+opacity = [{{ position = 0.0, value = 1.0 }}]
+transparency = [{t}, {t}, {t}]
+{dropoff}
+self_shadowing = true
+shadow_opacity = 0.5
+{lights}"#
+        );
+        let path = Path::new("box.toml");
+        let file = SceneFile::parse(&text, path).unwrap();
+        let up = Layout::new(&file.resolve(path, &NoFiles).unwrap());
+        (up.cache_cells[0], up.near_steps[0])
+    }
+
+    #[test]
+    fn a_finer_cache_replaces_near_samples_where_it_holds_the_shadow() {
+        let (one, four) = (UVec3::splat(32), UVec3::splat(128));
+        // thin (0.03 a step): neither
+        assert_eq!(cache(0.5, SPHERE, &[ALIGNED]), (one, 0));
+        // σ = 30: 0.94 a step, 0.31 a cell at 3 cells a voxel, 0.23 at 4
+        assert_eq!(cache(1.0 / 31.0, SPHERE, &[ALIGNED]), (four, 0));
+        // the same medium at full strength at its faces: near samples
+        assert_eq!(cache(1.0 / 31.0, HARD, &[ALIGNED]), (one, 4));
+        // σ = 99 (3.1 a step) would need 13 cells a voxel, past MAX_REFINE
+        assert_eq!(cache(0.01, SPHERE, &[ALIGNED]), (one, 4));
+        // a point light's cache marches a ray a vertex wherever it is
+        let point = "type = \"point\"\nposition = [2.0, 3.0, 1.0]";
+        assert_eq!(cache(1.0 / 31.0, SPHERE, &[point]), (one, 4));
+        // off the lattice a dense receiver's cache marches a ray a vertex too: 129³ vertices of
+        // 56 steps each are past REFINED_RAY_SAMPLES
+        assert_eq!(cache(1.0 / 31.0, SPHERE, &[OFF_LATTICE]), (one, 4));
+    }
+
+    #[test]
+    fn refined_caches_stay_within_one_layers_vertex_budget() {
+        // two layers of 129³ vertices are 4.29 M, past 4.19 M; 3 cells a voxel fit (2 × 97³)
+        // but leave 0.31 a cell
+        assert_eq!(
+            cache(1.0 / 31.0, SPHERE, &[ALIGNED, ALIGNED]),
+            (UVec3::splat(32), 4)
+        );
+    }
 }

@@ -24,6 +24,7 @@ use crate::plan::{Bake, LightRef, Plan};
 use crate::scene_block;
 use crate::shaders;
 use glam::{Mat4, UVec3, Vec3};
+use nimbus_scene::params::ContainerParams;
 use nimbus_scene::record;
 use nimbus_scene::scene::Scene;
 use std::fmt::Write as _;
@@ -144,20 +145,18 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
         row: 0,
         rows: 0,
     };
-    let to_light = match bake.light {
-        LightRef::Builtin => Some(p.builtin_light_dir),
-        LightRef::Scene(j) => (up.lights[j].kind == 0).then(|| -up.lights[j].direction),
-    };
-    let Some(to_light) = to_light else {
+    let Some(to_light) = parallel_light(up, p, bake.light) else {
         return (record, Fill::Rays);
     };
-    let voxels = p.texture_from_world.transform_vector3(to_light) * n.as_vec3();
-    let axis = voxels.abs().max_position();
-    if !voxels.is_finite() || voxels[axis] == 0.0 {
+    let Some(LatticeStep {
+        axis,
+        k,
+        jump,
+        aligned,
+    }) = lattice_step(p, to_light, n)
+    else {
         return (record, Fill::Rays);
-    }
-    let per_slice = voxels / voxels[axis].abs();
-    let (k, jump, aligned) = jump(per_slice, SWEEP_JUMP.min(n[axis]).max(1));
+    };
     // a dense receiver keeps one ray per vertex unless its light lands on vertices (chains
     // interpolate nothing): the sweep's interpolation between slices cost the cloud of the shared
     // data 2.7 dB (a receiver whose near samples are for texture detail sweeps: the
@@ -193,6 +192,42 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
         (0..=n[axis]).collect()
     };
     (record, Fill::Sweep { slices, jump: k })
+}
+
+/// The direction towards a light whose rays are parallel (a directional light, or the built-in
+/// light), `None` for any other.
+pub(crate) fn parallel_light(up: &Layout, p: &ContainerParams, light: LightRef) -> Option<Vec3> {
+    match light {
+        LightRef::Builtin => Some(p.builtin_light_dir),
+        LightRef::Scene(j) => (up.lights[j].kind == 0).then(|| -up.lights[j].direction),
+    }
+}
+
+/// How a parallel light crosses a cache of `n` cells: along `axis`, `jump` cells every `k`
+/// slices, `aligned` where that lands on a vertex.
+pub(crate) struct LatticeStep {
+    pub axis: usize,
+    pub k: u32,
+    pub jump: Vec3,
+    pub aligned: bool,
+}
+
+/// The sweep's step for the light `to_light` through a receiver's cache of `n` cells (`None`
+/// where the direction has no component in the receiver's space).
+pub(crate) fn lattice_step(p: &ContainerParams, to_light: Vec3, n: UVec3) -> Option<LatticeStep> {
+    let voxels = p.texture_from_world.transform_vector3(to_light) * n.as_vec3();
+    let axis = voxels.abs().max_position();
+    if !voxels.is_finite() || voxels[axis] == 0.0 {
+        return None;
+    }
+    let per_slice = voxels / voxels[axis].abs();
+    let (k, jump, aligned) = jump(per_slice, SWEEP_JUMP.min(n[axis]).max(1));
+    Some(LatticeStep {
+        axis,
+        k,
+        jump,
+        aligned,
+    })
 }
 
 /// The sweep's jump for a light whose direction moves `per_slice` voxels a slice (±1 along the

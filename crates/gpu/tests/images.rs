@@ -476,6 +476,38 @@ fn shadows_agree_across_optical_depth() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// A finer light cache instead of near samples (nimbus_gpu's cache rules: a dense receiver that
+/// fades out towards its faces, lit by a directional light): a 32³ box of opacity 1 inside a
+/// sphere dropoff at 0.94 a step (4 cells a voxel; the light lands on the cache's vertices) and
+/// at 0.31 a step off the lattice (2 cells a voxel, a ray a vertex), held to the reference.
+#[test]
+fn a_finer_light_cache_agrees_with_the_reference() {
+    let Some(gpu) = testing::device("a_finer_light_cache_agrees_with_the_reference") else {
+        return;
+    };
+    let mut failures = Vec::new();
+    for (depth, direction, floor) in [
+        (30.0, "[1.0, -1.0, -0.5]", FINER_ALIGNED),
+        (10.0, "[-0.7, -1.0, -0.3]", FINER_OFF_LATTICE),
+    ] {
+        let name = format!("finer-cache-depth-{depth}");
+        let text = slab(depth)
+            .replace(
+                "dropoff_shape = \"off\"",
+                "dropoff_shape = \"sphere\"\nedge_dropoff = 0.3",
+            )
+            .replace("[-0.7, -1.0, -0.3]", direction);
+        let scene = scene(&name, &text);
+        let reference = nimbus_reference::render(&scene, &Options::default(), &|_| {});
+        failures.extend(compare(&gpu, &name, &scene, &reference, floor));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+/// Measured 64.3 dB (with near samples at one cell a voxel instead: 58.1 dB).
+const FINER_ALIGNED: f64 = 61.0;
+/// Measured 70.9 dB (near samples: 64.4 dB).
+const FINER_OFF_LATTICE: f64 = 67.0;
+
 /// A grid over the adapter's 3D texture limit is refused with an error naming the container, its
 /// size and the limit (not a panic or a validation crash).
 /// `--fluid-scale`: the volume pass at a fraction of the size, brought to the output size by the
