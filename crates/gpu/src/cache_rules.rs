@@ -63,7 +63,7 @@ pub(crate) fn finer_cells(
     fits: impl Fn(UVec3) -> bool,
 ) -> Option<UVec3> {
     let mut finer = (2..=MAX_REFINE)
-        .map(|f| c.resolution * f)
+        .map(|f| c.resolution.saturating_mul(UVec3::splat(f)))
         .take_while(|&n| cells(n) == n && fits(n))
         .peekable();
     // the faces are asked only where a finer cache could be had
