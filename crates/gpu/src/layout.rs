@@ -65,7 +65,7 @@ pub(crate) struct Layout {
 }
 
 /// The light cache stack's depth refinement keeps within ([`Layout::refine_caches`]).
-const CACHE_DEPTH: u32 = 2048;
+const CACHE_DEPTH: u64 = 2048;
 
 /// The samples a refined layer that marches a ray a vertex may take ([`Layout::refine_caches`]):
 /// about what 4 near samples cost a 320×240 image whose every step holds the medium.
@@ -233,10 +233,10 @@ impl Layout {
     fn refine_caches(&mut self, scene: &Scene) {
         let plan = crate::plan::Plan::new(self);
         let vertices = |c: UVec3| (c + 1).as_u64vec3().element_product();
-        let mut depth: u32 = plan
+        let mut depth: u64 = plan
             .bakes
             .iter()
-            .map(|b| self.cache_cells[b.receiver].z + 1)
+            .map(|b| u64::from(self.cache_cells[b.receiver].z) + 1)
             .sum();
         let mut added = 0u64;
         for (i, c) in scene.containers.iter().enumerate() {
@@ -256,20 +256,23 @@ impl Layout {
             }
             // a ray a vertex: the steps across the container's diagonal
             let ray = (c.dimensions.as_vec3().length() / p.shadow_step_local).ceil() as u64;
-            let layers = lights.len() as u32;
+            let layers = lights.len() as u64;
+            let deeper = |cells: UVec3| layers * u64::from(cells.z - self.cache_cells[i].z);
             let fits = |cells: UVec3| {
-                let z = depth + layers * (cells.z - self.cache_cells[i].z);
-                let v = added + u64::from(layers) * vertices(cells);
+                let z = depth + deeper(cells);
+                let v = added + layers * vertices(cells);
+                // chains, the sweep (a receiver that is not dense), or rays within the budget
+                // (light_cache::layer_record)
                 let cheap = lights.iter().all(|&l| {
-                    crate::light_cache::lattice_step(p, l, cells).is_some_and(|s| s.aligned)
-                        || !self.dense[i]
-                        || vertices(cells) * ray <= REFINED_RAY_SAMPLES
+                    crate::light_cache::lattice_step(p, l, cells)
+                        .is_some_and(|s| s.aligned || !self.dense[i])
+                        || vertices(cells).saturating_mul(ray) <= REFINED_RAY_SAMPLES
                 });
                 z <= CACHE_DEPTH && v <= crate::cache_rules::MAX_CACHE_VERTICES && cheap
             };
             if let Some(cells) = crate::cache_rules::finer_cells(c, p, &self.textures[i], fits) {
-                depth += layers * (cells.z - self.cache_cells[i].z);
-                added += u64::from(layers) * vertices(cells);
+                depth += deeper(cells);
+                added += layers * vertices(cells);
                 self.cache_cells[i] = cells;
                 self.near_steps[i] = 0;
             }
