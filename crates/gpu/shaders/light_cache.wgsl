@@ -3,8 +3,9 @@
 // through every container that shadows the receiver from it, as the reference's
 // Integrator::transmittance does from a sample, and stores the optical depth τ per channel.
 //
-// The cache is vertex-centred: a receiver of n voxels along an axis has n + 1 vertices at texture
-// positions i / n, so it spans the container edge to edge and a sample at the lit face reads the
+// The cache is vertex-centred: a receiver of n cache cells along an axis (one a voxel, fewer for
+// a big grid, more where a finer cache replaces near samples: cache_rules) has n + 1 vertices at
+// texture positions i / n, so it spans the container edge to edge and a sample at the lit face reads the
 // optical depth at that face, not at the first voxel centre. The volume pass interpolates τ
 // trilinearly and takes exp(−τ): for a homogeneous medium τ is linear along the light and the
 // interpolation is exact, where interpolating the transmittance itself would darken every sample

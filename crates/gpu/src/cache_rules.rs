@@ -32,45 +32,63 @@ pub(crate) fn cells(resolution: UVec3) -> UVec3 {
 /// the cache (march.wgsl `near_transmittance`), for a cache of `cells`: none for a thin, smooth
 /// medium, whose optical depth the vertex cache interpolates well; [`NEAR_STEPS`] where one cell
 /// can hold a large optical depth ([`dense`]: the cloud of the shared data 25 → 34 dB unjittered,
-/// 28 → 44 dB converged), or where a texture on opacity has detail finer than two cells
-/// ([`texture_unresolved`]: BillowyClouds.ma 33 → 45 dB). A finer cache can make them
-/// unnecessary: [`Layout::refine_caches`](crate::layout::Layout).
+/// 28 → 44 dB converged), or where a texture on opacity has detail finer than two cells (any
+/// octave: [`texture_unresolved`] with share 0; BillowyClouds.ma 33 → 45 dB). A finer cache can
+/// make them unnecessary ([`finer_cells`]).
 pub(crate) fn near_steps(
     c: &nimbus_scene::fluid::Container,
     p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
     cells: UVec3,
 ) -> u32 {
-    let cell = (c.dimensions.as_vec3() / cells.as_vec3()).max_element();
-    let per_voxel = (cells.as_vec3() / c.resolution.as_vec3()).min_element();
-    if texture_unresolved(texture, cell) || dense(c, p, per_voxel) {
+    if needs_near(c, p, texture, cells, 0.0) {
         NEAR_STEPS
     } else {
         0
     }
 }
 
+/// Whether a cache of `cells` needs near samples: a dense cell, or texture octaves finer than two
+/// cells carrying more than `share` of the texture's amplitude.
+fn needs_near(
+    c: &nimbus_scene::fluid::Container,
+    p: &ContainerParams,
+    texture: &nimbus_scene::texture::TextureParams,
+    cells: UVec3,
+    share: f32,
+) -> bool {
+    let cell = (c.dimensions.as_vec3() / cells.as_vec3()).max_element();
+    let per_voxel = (cells.as_vec3() / c.resolution.as_vec3()).min_element();
+    texture_unresolved(texture, cell, share) || dense(c, p, per_voxel)
+}
+
 /// The most cells a voxel side a refined cache has ([`finer_cells`]).
 pub(crate) const MAX_REFINE: u32 = 8;
 
 /// The cells of a cache finer than the grid that needs no near samples: the fewest whole cells a
-/// voxel side, 2 to [`MAX_REFINE`], at which [`near_steps`] is 0, within the vertex budget
-/// unstrided and accepted by `fits`; `None` where there is none.
+/// voxel side, 2 to [`MAX_REFINE`], at which no cell is [`dense`] and the texture's octaves finer
+/// than two cells carry at most [`UNRESOLVED_SHARE`] of it, within the vertex budget unstrided
+/// and accepted by `fits`, for a container whose faces hold little ([`faces_thin`]); `None` where
+/// there is none.
 pub(crate) fn finer_cells(
     c: &nimbus_scene::fluid::Container,
     p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
     fits: impl Fn(UVec3) -> bool,
 ) -> Option<UVec3> {
+    // past this no refined cache is within the vertex budget (nor a 3D texture's side)
+    if c.resolution.max_element() > 1024 {
+        return None;
+    }
     let mut finer = (2..=MAX_REFINE)
-        .map(|f| c.resolution.saturating_mul(UVec3::splat(f)))
+        .map(|f| c.resolution * f)
         .take_while(|&n| cells(n) == n && fits(n))
         .peekable();
     // the faces are asked only where a finer cache could be had
     if finer.peek().is_none() || !faces_thin(c, p) {
         return None;
     }
-    finer.find(|&n| near_steps(c, p, texture, n) == 0)
+    finer.find(|&n| !needs_near(c, p, texture, n, UNRESOLVED_SHARE))
 }
 
 /// Whether the container's faces hold at most [`NEAR_THRESHOLD`] of optical depth a shadow step at
@@ -104,15 +122,16 @@ pub(crate) fn faces_thin(c: &nimbus_scene::fluid::Container, p: &ContainerParams
 
 /// Whether a texture on opacity has detail a cache of `cell` (its largest side, local units)
 /// misses: whether its octaves finer than two cells (a frequency of half a cycle a cell or more,
-/// in cycles per local unit) carry more than [`UNRESOLVED_SHARE`] of its amplitude (octave k has
-/// amplitude ratio^k). A texture the cells resolve, such as 4 octaves of Perlin at frequency 4
-/// on S1b, needs no near samples; Blast.ma's third octave (13 % of the first's amplitude, 9 % of
-/// the sum) left out of a 4-cells-a-voxel cache costs nothing measurable (54.8 dB with near
-/// samples, 55.0 without), nor at ratio 0.7 (22 %: 56.5 / 54.5 dB), while BillowyClouds.ma with 3
-/// octaves (23 % unresolved) drops 48.1 → 42.2 dB without them.
+/// in cycles per local unit) carry more than `share` of its amplitude (octave k has amplitude
+/// ratio^k). A texture the cells resolve, such as 4 octaves of Perlin at frequency 4 on S1b, needs
+/// no near samples. For a finer cache ([`UNRESOLVED_SHARE`], ⅛): Blast.ma's third octave (13 % of
+/// the first's amplitude, 9 % of the sum) left out of a 4-cells-a-voxel cache costs nothing
+/// measurable (54.8 dB with near samples, 55.0 without); at ratio 0.7 (22 %) 56.5 → 54.5 dB, and
+/// BillowyClouds.ma with 3 octaves (23 %) 48.1 → 42.2 dB, so both keep theirs.
 pub(crate) fn texture_unresolved(
     texture: &nimbus_scene::texture::TextureParams,
     cell: f32,
+    share: f32,
 ) -> bool {
     if texture.gains.z == 0.0 {
         return false;
@@ -133,7 +152,7 @@ pub(crate) fn texture_unresolved(
         amplitude *= texture.shape.y.abs();
     }
     // an amplitude sum past f32 counts as unresolved
-    !total.is_finite() || unresolved > UNRESOLVED_SHARE * total
+    !total.is_finite() || unresolved > share * total
 }
 
 /// Whether one cache cell of the container (`per_voxel` cells a voxel side) can hold an optical
@@ -211,19 +230,33 @@ mod tests {
     fn a_texture_is_unresolved_where_its_fine_octaves_carry_an_eighth_of_it() {
         // cells of 1/16: octaves at 0.125, 0.375 and 1.125 cycles a cell; the third carries
         // 0.36² / (1 + 0.36 + 0.36²) = 8.8 % at ratio 0.36, 22 % at 0.7
-        assert!(!texture_unresolved(&blast(0.36), 1.0 / 16.0));
-        assert!(texture_unresolved(&blast(0.7), 1.0 / 16.0));
+        assert!(!texture_unresolved(
+            &blast(0.36),
+            1.0 / 16.0,
+            UNRESOLVED_SHARE
+        ));
+        assert!(texture_unresolved(
+            &blast(0.7),
+            1.0 / 16.0,
+            UNRESOLVED_SHARE
+        ));
         // cells of 1/4: every octave at half a cycle a cell or more
-        assert!(texture_unresolved(&blast(0.36), 0.25));
+        assert!(texture_unresolved(&blast(0.36), 0.25, UNRESOLVED_SHARE));
+        // without a finer cache any unresolved octave counts
+        assert!(texture_unresolved(&blast(0.36), 1.0 / 16.0, 0.0));
         // finer than 1/36: all resolved; a texture off opacity never matters
-        assert!(!texture_unresolved(&blast(0.7), 1.0 / 40.0));
+        assert!(!texture_unresolved(&blast(0.7), 1.0 / 40.0, 0.0));
         let colour_only = Texture {
             opacity_texture: false,
             color_texture: true,
             ..Texture::default()
         };
-        assert!(!texture_unresolved(&colour_only.params(), 1.0));
+        assert!(!texture_unresolved(&colour_only.params(), 1.0, 0.0));
         // past f32: unresolved, not silently resolved
-        assert!(texture_unresolved(&blast(1e30), 1.0 / 40.0));
+        assert!(texture_unresolved(
+            &blast(1e30),
+            1.0 / 40.0,
+            UNRESOLVED_SHARE
+        ));
     }
 }

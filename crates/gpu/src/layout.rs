@@ -3,7 +3,7 @@
 //! values buffer's bytes, the ramp atlas's texels, and what the light cache is made from.
 
 use crate::shaders::{EVERYWHERE, RAMP_TEXELS, RampForm, Segment};
-use glam::{UVec3, Vec3, Vec4};
+use glam::{U64Vec3, UVec3, Vec3, Vec4};
 use nimbus_scene::occupancy::Occupancy;
 use nimbus_scene::params::{ContainerParams, LightParams};
 use nimbus_scene::record;
@@ -64,8 +64,13 @@ pub(crate) struct Layout {
     pub depth_lights: Vec<crate::depth_maps::DepthLight>,
 }
 
-/// The light cache stack's depth refinement keeps within ([`Layout::refine_caches`]).
-const CACHE_DEPTH: u64 = 2048;
+/// The side of a 3D texture WebGPU's default limits allow: a refined cache keeps within it
+/// ([`Layout::refine_caches`]).
+const CACHE_SIDE: u64 = 2048;
+
+/// The bytes of the light cache's staging buffer (8 a texel, rows 256-byte aligned) a refined
+/// cache keeps within: half of WebGPU's default storage-binding limit (128 MiB).
+const REFINED_CACHE_BYTES: u64 = 64 << 20;
 
 /// The samples a refined layer that marches a ray a vertex may take ([`Layout::refine_caches`]):
 /// about what 4 near samples cost a 320×240 image whose every step holds the medium.
@@ -226,52 +231,68 @@ impl Layout {
     /// shadows. A dense receiver's layer then still marches a ray a vertex where its light does
     /// not land on vertices (the sweep's interpolation cost the 32³ box in a sphere dropoff 2.6 dB
     /// at 2 cells a voxel), so such a layer is refined only within [`REFINED_RAY_SAMPLES`]. The
-    /// refined layers together stay within one layer's vertex budget and the stack within 2048
-    /// texels, the WebGPU default for a 3D texture, so a scene that fits an adapter without
-    /// refinement still does. Blast.ma: 40³ voxels at 4 cells a voxel, 55.0 dB from the reference
+    /// refined layers together add at most one layer's vertex budget, and the whole cache (every
+    /// layer's slab as wide as the widest, plan.rs `cache_size`) stays within [`CACHE_SIDE`] a
+    /// side and [`REFINED_CACHE_BYTES`], so refining adds no size an adapter with WebGPU's default
+    /// limits refuses. Blast.ma: 40³ voxels at 4 cells a voxel, 55.0 dB from the reference
     /// against 54.8 with near samples (docs/performance.md).
     fn refine_caches(&mut self, scene: &Scene) {
         let plan = crate::plan::Plan::new(self);
         let vertices = |c: UVec3| (c + 1).as_u64vec3().element_product();
-        let mut depth: u64 = plan
-            .bakes
-            .iter()
-            .map(|b| u64::from(self.cache_cells[b.receiver].z) + 1)
-            .sum();
+        // the cache texture's extent: the widest layer, every layer's depth stacked
+        let mut extent = plan.bakes.iter().fold(U64Vec3::ZERO, |e, b| {
+            let v = (self.cache_cells[b.receiver] + 1).as_u64vec3();
+            e.max(v).with_z(e.z + v.z)
+        });
         let mut added = 0u64;
         for (i, c) in scene.containers.iter().enumerate() {
             let p = &self.params[i];
             let bakes: Vec<_> = plan.bakes.iter().filter(|b| b.receiver == i).collect();
-            let lights: Option<Vec<Vec3>> = bakes
+            let lights: Option<Vec<(Vec3, u64)>> = bakes
                 .iter()
                 .map(|b| {
-                    (!b.meshes)
+                    let l = (!b.meshes)
                         .then(|| crate::light_cache::parallel_light(self, p, b.light))
-                        .flatten()
+                        .flatten()?;
+                    // a ray from a vertex marches each caster's steps across its diagonal
+                    let ray = b.casters.iter().fold(0u64, |n, &k| {
+                        let caster = &scene.containers[k];
+                        let steps =
+                            caster.dimensions.as_vec3().length() / self.params[k].shadow_step_local;
+                        n.saturating_add(steps.ceil() as u64)
+                    });
+                    Some((l, ray))
                 })
                 .collect();
             let Some(lights) = lights else { continue };
             if self.near_steps[i] == 0 || lights.is_empty() {
                 continue;
             }
-            // a ray a vertex: the steps across the container's diagonal
-            let ray = (c.dimensions.as_vec3().length() / p.shadow_step_local).ceil() as u64;
             let layers = lights.len() as u64;
-            let deeper = |cells: UVec3| layers * u64::from(cells.z - self.cache_cells[i].z);
+            let grown = |cells: UVec3| {
+                let v = (cells + 1).as_u64vec3();
+                let deeper = layers * (v.z - u64::from(self.cache_cells[i].z) - 1);
+                extent.max(v).with_z(extent.z + deeper)
+            };
             let fits = |cells: UVec3| {
-                let z = depth + deeper(cells);
+                let e = grown(cells);
+                let row = (e.x * 8).next_multiple_of(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
+                let bytes = row.saturating_mul(e.y).saturating_mul(e.z);
                 let v = added + layers * vertices(cells);
                 // chains, the sweep (a receiver that is not dense), or rays within the budget
                 // (light_cache::layer_record)
-                let cheap = lights.iter().all(|&l| {
+                let cheap = lights.iter().all(|&(l, ray)| {
                     crate::light_cache::lattice_step(p, l, cells)
                         .is_some_and(|s| s.aligned || !self.dense[i])
                         || vertices(cells).saturating_mul(ray) <= REFINED_RAY_SAMPLES
                 });
-                z <= CACHE_DEPTH && v <= crate::cache_rules::MAX_CACHE_VERTICES && cheap
+                e.max_element() <= CACHE_SIDE
+                    && bytes <= REFINED_CACHE_BYTES
+                    && v <= crate::cache_rules::MAX_CACHE_VERTICES
+                    && cheap
             };
             if let Some(cells) = crate::cache_rules::finer_cells(c, p, &self.textures[i], fits) {
-                depth += deeper(cells);
+                extent = grown(cells);
                 added += layers * vertices(cells);
                 self.cache_cells[i] = cells;
                 self.near_steps[i] = 0;
@@ -457,7 +478,8 @@ shadow_opacity = 0.5
         assert_eq!(cache(1.0 / 31.0, SPHERE, &[ALIGNED]), (four, 0));
         // the same medium at full strength at its faces: near samples
         assert_eq!(cache(1.0 / 31.0, HARD, &[ALIGNED]), (one, 4));
-        // σ = 99 (3.1 a step) would need 13 cells a voxel, past MAX_REFINE
+        // σ = 99 (3.1 a step) would need 13 cells a voxel: past MAX_REFINE, and the vertex
+        // budget stops a 32³ receiver at 5
         assert_eq!(cache(0.01, SPHERE, &[ALIGNED]), (one, 4));
         // a point light's cache marches a ray a vertex wherever it is
         let point = "type = \"point\"\nposition = [2.0, 3.0, 1.0]";
@@ -465,6 +487,45 @@ shadow_opacity = 0.5
         // off the lattice a dense receiver's cache marches a ray a vertex too: 129³ vertices of
         // 56 steps each are past REFINED_RAY_SAMPLES
         assert_eq!(cache(1.0 / 31.0, SPHERE, &[OFF_LATTICE]), (one, 4));
+    }
+
+    /// The layout of the refinable box (σ = 30, sphere dropoff) beside `others` hard-faced ones
+    /// (not refinable, a 33-deep layer each), all under S1b's light.
+    fn beside(others: usize) -> Layout {
+        let container = |dropoff: &str| {
+            format!(
+                r#"
+[[container]]
+generator = {{ kind = "s1_smoke", resolution = 32 }}
+[container.shading]
+opacity_input = "constant"
+opacity = [{{ position = 0.0, value = 1.0 }}]
+transparency = [0.0322580645, 0.0322580645, 0.0322580645]
+{dropoff}
+self_shadowing = true
+shadow_opacity = 0.5
+"#
+            )
+        };
+        let mut text = container(SPHERE);
+        for _ in 0..others {
+            text += &container(HARD);
+        }
+        text += &format!("[[light]]\n{ALIGNED}\n");
+        let path = Path::new("boxes.toml");
+        let file = SceneFile::parse(&text, path).unwrap();
+        Layout::new(&file.resolve(path, &NoFiles).unwrap())
+    }
+
+    #[test]
+    fn a_refined_cache_keeps_the_whole_cache_within_its_byte_budget() {
+        // the cache is as wide as its widest layer: 129³ (rows of 1280 bytes) over a stack of
+        // 129 + 33 · others; 64 MiB allow a stack of 406, so 8 others (393) but not 9 (426)
+        let up = beside(8);
+        assert_eq!(up.cache_cells[0], UVec3::splat(128));
+        assert!(up.cache_cells[1..].iter().all(|&c| c == UVec3::splat(32)));
+        let up = beside(9);
+        assert_eq!((up.cache_cells[0], up.near_steps[0]), (UVec3::splat(32), 4));
     }
 
     #[test]

@@ -39,7 +39,7 @@ pub(crate) struct Bake {
     pub casters: Vec<usize>,
     /// Whether the meshes shadow the receiver from the light (params::meshes_shadow).
     pub meshes: bool,
-    /// First z texel of the layer in the cache (a layer is the receiver's voxels + 1 deep).
+    /// First z texel of the layer in the cache (a layer is the receiver's cache cells + 1 deep: cache_rules).
     pub origin_z: u32,
 }
 
@@ -94,7 +94,7 @@ impl Plan {
         Self { layers, bakes }
     }
 
-    /// The cache texture's size: every layer's vertices (voxels + 1 per axis), stacked along z.
+    /// The cache texture's size: every layer's vertices (cache cells + 1 per axis), stacked along z.
     pub fn cache_size(&self, up: &Layout) -> UVec3 {
         self.bakes.iter().fold(UVec3::ONE, |size, b| {
             let v = up.cache_cells[b.receiver] + 1;

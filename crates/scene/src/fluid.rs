@@ -158,7 +158,8 @@ impl Container {
 
     /// The shadow rays' step in local units: the smallest voxel size, or the march step where
     /// quality is under 1. Quality is the camera ray's samples per voxel; a shadow is resolved per
-    /// voxel (the GPU caches it at the voxel vertices), so sampling it finer than a voxel costs
+    /// voxel (the GPU caches it at the voxel vertices, finer only where that saves its exact near
+    /// samples), so sampling it finer than a voxel costs
     /// quality× the work for detail the cache cannot hold [choice] (docs/shading.md §quality).
     pub fn shadow_step_local(&self) -> f64 {
         let voxel = self.dimensions / self.resolution.as_dvec3();
