@@ -445,12 +445,10 @@ mod tests {
     const SPHERE: &str = "dropoff_shape = \"sphere\"\nedge_dropoff = 0.3";
     const HARD: &str = "dropoff_shape = \"off\"";
 
-    /// The cache cells and near samples of a 32³ container of opacity 1 and transparency `t`
-    /// (σ = (1 − t) / t a unit; a shadow step is a voxel, 1/32), `dropoff`, self-shadowed by
-    /// `lights` (TOML bodies of [[light]] tables).
-    fn cache(t: f64, dropoff: &str, lights: &[&str]) -> (UVec3, u32) {
-        let lights: String = lights.iter().map(|l| format!("[[light]]\n{l}\n")).collect();
-        let text = format!(
+    /// A 32³ container of opacity 1 and transparency `t` (σ = (1 − t) / t a unit; a shadow step
+    /// is a voxel, 1/32), `dropoff`, self-shadowed.
+    fn container(t: f64, dropoff: &str) -> String {
+        format!(
             r#"
 [[container]]
 generator = {{ kind = "s1_smoke", resolution = 32 }}
@@ -461,11 +459,21 @@ transparency = [{t}, {t}, {t}]
 {dropoff}
 self_shadowing = true
 shadow_opacity = 0.5
-{lights}"#
-        );
-        let path = Path::new("box.toml");
-        let file = SceneFile::parse(&text, path).unwrap();
-        let up = Layout::new(&file.resolve(path, &NoFiles).unwrap());
+"#
+        )
+    }
+
+    /// The layout of `containers` (TOML) lit by `lights` (TOML bodies of [[light]] tables).
+    fn layout(containers: &str, lights: &[&str]) -> Layout {
+        let lights: String = lights.iter().map(|l| format!("[[light]]\n{l}\n")).collect();
+        let path = Path::new("boxes.toml");
+        let file = SceneFile::parse(&format!("{containers}{lights}"), path).unwrap();
+        Layout::new(&file.resolve(path, &NoFiles).unwrap())
+    }
+
+    /// The cache cells and near samples of one [`container`] under `lights`.
+    fn cache(t: f64, dropoff: &str, lights: &[&str]) -> (UVec3, u32) {
+        let up = layout(&container(t, dropoff), lights);
         (up.cache_cells[0], up.near_steps[0])
     }
 
@@ -492,29 +500,8 @@ shadow_opacity = 0.5
     /// The layout of the refinable box (σ = 30, sphere dropoff) beside `others` hard-faced ones
     /// (not refinable, a 33-deep layer each), all under S1b's light.
     fn beside(others: usize) -> Layout {
-        let container = |dropoff: &str| {
-            format!(
-                r#"
-[[container]]
-generator = {{ kind = "s1_smoke", resolution = 32 }}
-[container.shading]
-opacity_input = "constant"
-opacity = [{{ position = 0.0, value = 1.0 }}]
-transparency = [0.0322580645, 0.0322580645, 0.0322580645]
-{dropoff}
-self_shadowing = true
-shadow_opacity = 0.5
-"#
-            )
-        };
-        let mut text = container(SPHERE);
-        for _ in 0..others {
-            text += &container(HARD);
-        }
-        text += &format!("[[light]]\n{ALIGNED}\n");
-        let path = Path::new("boxes.toml");
-        let file = SceneFile::parse(&text, path).unwrap();
-        Layout::new(&file.resolve(path, &NoFiles).unwrap())
+        let hard = container(1.0 / 31.0, HARD).repeat(others);
+        layout(&(container(1.0 / 31.0, SPHERE) + &hard), &[ALIGNED])
     }
 
     #[test]
