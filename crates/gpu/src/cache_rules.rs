@@ -17,7 +17,6 @@ pub(crate) const MAX_CACHE_VERTICES: u64 = 1 << 22;
 /// a 256³ grid's shadows are cached at 128³ cells. The march itself stays at full resolution;
 /// only the optical depth towards the light, an integral and smoother than the grid, is coarser.
 pub(crate) fn cells(resolution: UVec3) -> UVec3 {
-    let vertices = |c: UVec3| (c + 1).as_u64vec3().element_product();
     let mut stride = 1;
     loop {
         let c = (resolution + stride - 1) / stride;
@@ -28,20 +27,25 @@ pub(crate) fn cells(resolution: UVec3) -> UVec3 {
     }
 }
 
+/// The vertices of a cache layer of `cells` (a vertex-centred cache: cells + 1 a side).
+pub(crate) fn vertices(cells: UVec3) -> u64 {
+    (cells + 1).as_u64vec3().element_product()
+}
+
 /// How many of a receiver's own shadow samples the volume pass marches exactly before it reads
 /// the cache (march.wgsl `near_transmittance`), for a cache of `cells`: none for a thin, smooth
 /// medium, whose optical depth the vertex cache interpolates well; [`NEAR_STEPS`] where one cell
 /// can hold a large optical depth ([`dense`]: the cloud of the shared data 25 → 34 dB unjittered,
 /// 28 → 44 dB converged), or where a texture on opacity has detail finer than two cells (any
 /// octave: [`texture_unresolved`] with share 0; BillowyClouds.ma 33 → 45 dB). A finer cache can
-/// make them unnecessary ([`finer_cells`]).
+/// make them unnecessary ([`finer_cells`]). `step_depth` is the container's [`step_depth`].
 pub(crate) fn near_steps(
     c: &nimbus_scene::fluid::Container,
-    p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
+    step_depth: f32,
     cells: UVec3,
 ) -> u32 {
-    if needs_near(c, p, texture, cells, 0.0) {
+    if needs_near(c, texture, step_depth, cells, 0.0) {
         NEAR_STEPS
     } else {
         0
@@ -52,14 +56,14 @@ pub(crate) fn near_steps(
 /// cells carrying more than `share` of the texture's amplitude.
 fn needs_near(
     c: &nimbus_scene::fluid::Container,
-    p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
+    step_depth: f32,
     cells: UVec3,
     share: f32,
 ) -> bool {
     let cell = (c.dimensions.as_vec3() / cells.as_vec3()).max_element();
     let per_voxel = (cells.as_vec3() / c.resolution.as_vec3()).min_element();
-    texture_unresolved(texture, cell, share) || dense(c, p, per_voxel)
+    texture_unresolved(texture, cell, share) || dense(step_depth, per_voxel)
 }
 
 /// The most cells a voxel side a refined cache has ([`finer_cells`]).
@@ -74,6 +78,7 @@ pub(crate) fn finer_cells(
     c: &nimbus_scene::fluid::Container,
     p: &ContainerParams,
     texture: &nimbus_scene::texture::TextureParams,
+    step_depth: f32,
     fits: impl Fn(UVec3) -> bool,
 ) -> Option<UVec3> {
     // past this no refined cache is within the vertex budget (nor a 3D texture's side)
@@ -88,7 +93,7 @@ pub(crate) fn finer_cells(
     if finer.peek().is_none() || !faces_thin(c, p) {
         return None;
     }
-    finer.find(|&n| !needs_near(c, p, texture, n, UNRESOLVED_SHARE))
+    finer.find(|&n| !needs_near(c, texture, step_depth, n, UNRESOLVED_SHARE))
 }
 
 /// Whether the container's faces hold at most [`NEAR_THRESHOLD`] of optical depth a shadow step at
@@ -103,17 +108,22 @@ pub(crate) fn finer_cells(
 pub(crate) fn faces_thin(c: &nimbus_scene::fluid::Container, p: &ContainerParams) -> bool {
     let volume = nimbus_reference::Volume::new(c);
     let per_sigma = p.shadow_scale * p.shadow_step_local;
-    let n = c.resolution;
-    (0..3).all(|a| {
+    face_vertices(c.resolution).all(|u| volume.sigma(u).max_element() * per_sigma <= NEAR_THRESHOLD)
+}
+
+/// The texture positions of the vertices on the six faces of a grid of `n` voxels (an edge's
+/// vertices on each face they border).
+fn face_vertices(n: UVec3) -> impl Iterator<Item = glam::Vec3> {
+    (0..3).flat_map(move |a| {
         let (b, d) = ((a + 1) % 3, (a + 2) % 3);
-        (0..=n[b]).all(|i| {
-            (0..=n[d]).all(|j| {
-                [0.0, 1.0].into_iter().all(|side| {
+        (0..=n[b]).flat_map(move |i| {
+            (0..=n[d]).flat_map(move |j| {
+                [0.0, 1.0].map(|side| {
                     let mut u = glam::Vec3::ZERO;
                     u[a] = side;
                     u[b] = i as f32 / n[b] as f32;
                     u[d] = j as f32 / n[d] as f32;
-                    volume.sigma(u).max_element() * per_sigma <= NEAR_THRESHOLD
+                    u
                 })
             })
         })
@@ -155,21 +165,21 @@ pub(crate) fn texture_unresolved(
     !total.is_finite() || unresolved > share * total
 }
 
-/// Whether one cache cell of the container (`per_voxel` cells a voxel side) can hold an optical
-/// depth over [`NEAR_THRESHOLD`]: a shadow step's (one voxel at quality 1), over the cells a
-/// voxel. A cache coarser than the grid is judged by the step, as the march samples the voxels.
+/// Whether one cache cell of a container whose shadow step can hold `step_depth` ([`step_depth`];
+/// `per_voxel` cells a voxel side) can hold an optical depth over [`NEAR_THRESHOLD`]: the step's
+/// (one voxel at quality 1), over the cells a voxel. A cache coarser than the grid is judged by
+/// the step, as the march samples the voxels.
 /// On the S1 smoke at 32³ with σ = 30 (0.94 a step), the cache at 1, 2 and 4 cells a voxel without
 /// near samples is 45.9, 52.4 and 59.0 dB from the reference, with them at 1 cell 58.0 dB; at
 /// σ = 99 (3.1 a step; 0.77 a cell at 4) 37.5, 43.6, 50.9 against 54.5.
-pub(crate) fn dense(
-    c: &nimbus_scene::fluid::Container,
-    p: &ContainerParams,
-    per_voxel: f32,
-) -> bool {
-    let alpha_max = opacity_max(c);
-    alpha_max * p.sigma_per_alpha.max_element() * p.shadow_scale * p.shadow_step_local
-        / per_voxel.max(1.0)
-        > NEAR_THRESHOLD
+pub(crate) fn dense(step_depth: f32, per_voxel: f32) -> bool {
+    step_depth / per_voxel.max(1.0) > NEAR_THRESHOLD
+}
+
+/// The largest optical depth one shadow step of the container can hold: [`opacity_max`] ×
+/// sigma_per_alpha × shadow_scale × the step (a pass over its grids: computed once a container).
+pub(crate) fn step_depth(c: &nimbus_scene::fluid::Container, p: &ContainerParams) -> f32 {
+    opacity_max(c) * p.sigma_per_alpha.max_element() * p.shadow_scale * p.shadow_step_local
 }
 
 /// The largest opacity the container's grids can produce: its opacity ramp up to the largest input

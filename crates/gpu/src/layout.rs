@@ -3,7 +3,7 @@
 //! values buffer's bytes, the ramp atlas's texels, and what the light cache is made from.
 
 use crate::shaders::{EVERYWHERE, RAMP_TEXELS, RampForm, Segment};
-use glam::{U64Vec3, UVec3, Vec3, Vec4};
+use glam::{UVec3, Vec3, Vec4};
 use nimbus_scene::occupancy::Occupancy;
 use nimbus_scene::params::{ContainerParams, LightParams};
 use nimbus_scene::record;
@@ -175,20 +175,24 @@ impl Layout {
             .iter()
             .map(|c| crate::cache_rules::cells(c.resolution))
             .collect();
+        let step_depths: Vec<f32> = containers
+            .iter()
+            .zip(&params)
+            .map(|(c, p)| crate::cache_rules::step_depth(c, p))
+            .collect();
         let near_steps = (0..containers.len())
             .map(|i| {
                 crate::cache_rules::near_steps(
                     &containers[i],
-                    &params[i],
                     &textures[i],
+                    step_depths[i],
                     cache_cells[i],
                 )
             })
             .collect();
-        let dense = containers
+        let dense = step_depths
             .iter()
-            .zip(&params)
-            .map(|(c, p)| crate::cache_rules::dense(c, p, 1.0))
+            .map(|&d| crate::cache_rules::dense(d, 1.0))
             .collect();
         let mut up = Self {
             depth_lights: crate::depth_maps::depth_lights(scene),
@@ -220,7 +224,7 @@ impl Layout {
             atlas: atlas_xy.with_z(depth.max(1)),
             brick_table,
         };
-        up.refine_caches(scene);
+        up.refine_caches(scene, &step_depths);
         up
     }
 
@@ -236,24 +240,26 @@ impl Layout {
     /// side and [`REFINED_CACHE_BYTES`], so refining adds no size an adapter with WebGPU's default
     /// limits refuses. Blast.ma: 40³ voxels at 4 cells a voxel, 55.0 dB from the reference
     /// against 54.8 with near samples (docs/performance.md).
-    fn refine_caches(&mut self, scene: &Scene) {
+    fn refine_caches(&mut self, scene: &Scene, step_depths: &[f32]) {
+        use crate::cache_rules::vertices;
         let plan = crate::plan::Plan::new(self);
-        let vertices = |c: UVec3| (c + 1).as_u64vec3().element_product();
         // the cache texture's extent: the widest layer, every layer's depth stacked
-        let mut extent = plan.bakes.iter().fold(U64Vec3::ZERO, |e, b| {
-            let v = (self.cache_cells[b.receiver] + 1).as_u64vec3();
-            e.max(v).with_z(e.z + v.z)
-        });
+        let mut extent = plan.cache_size(self).as_u64vec3();
         let mut added = 0u64;
         for (i, c) in scene.containers.iter().enumerate() {
+            if self.near_steps[i] == 0 {
+                continue;
+            }
             let p = &self.params[i];
-            let bakes: Vec<_> = plan.bakes.iter().filter(|b| b.receiver == i).collect();
-            let lights: Option<Vec<(Vec3, u64)>> = bakes
+            let lights: Option<Vec<(Vec3, u64)>> = plan
+                .bakes
                 .iter()
+                .filter(|b| b.receiver == i)
                 .map(|b| {
-                    let l = (!b.meshes)
-                        .then(|| crate::light_cache::parallel_light(self, p, b.light))
-                        .flatten()?;
+                    if b.meshes {
+                        return None;
+                    }
+                    let l = crate::light_cache::parallel_light(self, p, b.light)?;
                     // a ray from a vertex marches each caster's steps across its diagonal
                     let ray = b.casters.iter().fold(0u64, |n, &k| {
                         let caster = &scene.containers[k];
@@ -264,10 +270,9 @@ impl Layout {
                     Some((l, ray))
                 })
                 .collect();
-            let Some(lights) = lights else { continue };
-            if self.near_steps[i] == 0 || lights.is_empty() {
+            let Some(lights) = lights.filter(|l| !l.is_empty()) else {
                 continue;
-            }
+            };
             let layers = lights.len() as u64;
             let grown = |cells: UVec3| {
                 let v = (cells + 1).as_u64vec3();
@@ -276,8 +281,6 @@ impl Layout {
             };
             let fits = |cells: UVec3| {
                 let e = grown(cells);
-                let row = (e.x * 8).next_multiple_of(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
-                let bytes = row.saturating_mul(e.y).saturating_mul(e.z);
                 let v = added + layers * vertices(cells);
                 // chains, the sweep (a receiver that is not dense), or rays within the budget
                 // (light_cache::layer_record)
@@ -287,11 +290,13 @@ impl Layout {
                         || vertices(cells).saturating_mul(ray) <= REFINED_RAY_SAMPLES
                 });
                 e.max_element() <= CACHE_SIDE
-                    && bytes <= REFINED_CACHE_BYTES
+                    && crate::shadow::cache_bytes(e) <= REFINED_CACHE_BYTES
                     && v <= crate::cache_rules::MAX_CACHE_VERTICES
                     && cheap
             };
-            if let Some(cells) = crate::cache_rules::finer_cells(c, p, &self.textures[i], fits) {
+            let texture = &self.textures[i];
+            let finer = crate::cache_rules::finer_cells(c, p, texture, step_depths[i], fits);
+            if let Some(cells) = finer {
                 extent = grown(cells);
                 added += layers * vertices(cells);
                 self.cache_cells[i] = cells;

@@ -387,6 +387,19 @@ pub(crate) fn build(
 /// Bytes of one rgba16float texel of the light cache.
 const TEXEL_BYTES: u32 = 8;
 
+/// Bytes of a row of the light cache's staging buffer `width` texels wide: a multiple of 256, as a
+/// copy into a texture wants it.
+fn cache_row_bytes(width: u64) -> u64 {
+    (width * u64::from(TEXEL_BYTES)).next_multiple_of(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT))
+}
+
+/// Bytes of the light cache's staging buffer ([`CacheTarget`]) for a cache of `size` texels.
+pub(crate) fn cache_bytes(size: glam::U64Vec3) -> u64 {
+    cache_row_bytes(size.x)
+        .saturating_mul(size.y)
+        .saturating_mul(size.z)
+}
+
 /// Where the light cache's passes write: a storage buffer of rgba16float texels, `row` texels a
 /// row (a multiple of 256 bytes, as a copy into a texture wants it), `rows` rows a z slice, then
 /// copied into the 3D texture the march samples. Not the texture itself: wgpu's GL backend binds
@@ -400,9 +413,8 @@ pub(crate) struct CacheTarget {
 
 impl CacheTarget {
     fn new(gpu: &Gpu, scene: &Scene, plan: &Plan, size: glam::UVec3) -> Result<Self, Error> {
-        let row = (size.x * TEXEL_BYTES).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            / TEXEL_BYTES;
-        let bytes = u64::from(row * TEXEL_BYTES) * u64::from(size.y) * u64::from(size.z);
+        let row = (cache_row_bytes(u64::from(size.x)) / u64::from(TEXEL_BYTES)) as u32;
+        let bytes = cache_bytes(size.as_u64vec3());
         let limit = gpu
             .limits
             .max_storage_buffer_binding_size
