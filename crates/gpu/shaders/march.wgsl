@@ -110,10 +110,10 @@ fn reaches(p: ContainerParams, slot: Slot, s: Span, t: f32, u: vec3<f32>, g: ptr
     return true;
 }
 
-// One container's part of the step at texture position u: its extinction and source (lit by
-// `light`, the container's lighting there).
-fn gather(p: ContainerParams, slot: Slot, k: Ramps, tx: TextureParams, s: Span, u: vec3<f32>, light: vec3<f32>, g: ptr<function, Gather>) {
-    let smp = sample_container(p, slot, k, tx, u);
+// One container's part of the step: its sample's extinction and source (lit by `light`, the
+// container's lighting there). The glue calls it only where the sample holds extinction, so the
+// lighting (near shadow samples and all) is evaluated only where it is seen.
+fn gather(smp: Sample, s: Span, light: vec3<f32>, g: ptr<function, Gather>) {
     let sigma_world = smp.sigma * s.k;
     (*g).sigma += sigma_world;
     (*g).source += sigma_world * (smp.color * light + smp.emission);

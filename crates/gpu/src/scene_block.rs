@@ -256,7 +256,7 @@ pub(crate) fn glue(up: &Layout, layers: &Layers) -> String {
     for i in 0..n {
         let _ = writeln!(
             s,
-            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        if reaches(C{i}(), S{i}, s, t, u, g) {{\n            gather(C{i}(), S{i}, K{i}(), T{i}(), s, u, lighting_{i}(q, u), g);\n        }}\n    }}"
+            "    {{\n        let s = (*r).s[{i}];\n        let u = s.o + t * s.d;\n        if reaches(C{i}(), S{i}, s, t, u, g) {{\n            let smp = sample_container(C{i}(), S{i}, K{i}(), T{i}(), u);\n            if any(smp.sigma != vec3<f32>(0.0)) {{\n                gather(smp, s, lighting_{i}(q, u), g);\n            }}\n        }}\n    }}"
         );
     }
     s.push_str("}\n");
