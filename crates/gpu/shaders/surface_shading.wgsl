@@ -36,11 +36,11 @@ fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
             best = TriangleHit(g.x, g.yz, j);
         }
     }
-    // the pixel's own triangle missed by a hair: the walk (of length 0 elsewhere)
+    // the pixel's own triangle missed by a hair: the walk (a loop, as above; a walk of length 0
+    // for the others still sets up its stack in every pixel, which cost Box.glb ~20 %)
     let uncertain = own != 0u && !met;
-    let traced = walk_surfaces(ray.origin, ray.dir, select(0.0, ray.t_far, uncertain), false);
-    if uncertain {
-        best = traced;
+    for (var n = 0u; n < select(0u, 1u, uncertain); n++) {
+        best = walk_surfaces(ray.origin, ray.dir, ray.t_far, false);
     }
     if best.t < ray.t_far {
         return surface_hit(best.tri, best.t, best.b);
