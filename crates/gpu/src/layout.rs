@@ -180,15 +180,11 @@ impl Layout {
             .zip(&params)
             .map(|(c, p)| crate::cache_rules::step_depth(c, p))
             .collect();
-        let near_steps = (0..containers.len())
-            .map(|i| {
-                crate::cache_rules::near_steps(
-                    &containers[i],
-                    &textures[i],
-                    step_depths[i],
-                    cache_cells[i],
-                )
-            })
+        let near_steps = containers
+            .iter()
+            .zip(&textures)
+            .zip(step_depths.iter().zip(&cache_cells))
+            .map(|((c, t), (&d, &cells))| crate::cache_rules::near_steps(c, t, d, cells))
             .collect();
         let dense = step_depths
             .iter()

@@ -24,6 +24,7 @@ use crate::plan::{Bake, LightRef, Plan};
 use crate::scene_block;
 use crate::shaders;
 use glam::{Mat4, UVec3, Vec3};
+use nimbus_scene::light::LightKind;
 use nimbus_scene::params::ContainerParams;
 use nimbus_scene::record;
 use nimbus_scene::scene::Scene;
@@ -199,7 +200,9 @@ fn layer_record(scene: &Scene, up: &Layout, bake: &Bake) -> (CacheLayer, Fill) {
 pub(crate) fn parallel_light(up: &Layout, p: &ContainerParams, light: LightRef) -> Option<Vec3> {
     match light {
         LightRef::Builtin => Some(p.builtin_light_dir),
-        LightRef::Scene(j) => (up.lights[j].kind == 0).then(|| -up.lights[j].direction),
+        LightRef::Scene(j) => {
+            (up.lights[j].kind == LightKind::Directional as u32).then(|| -up.lights[j].direction)
+        }
     }
 }
 
