@@ -31,7 +31,7 @@ fn walk_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Triang
     // (node, its entry distance) pairs; the root first
     var stack: array<vec2<f32>, WALK_STACK>;
     var top = 0u;
-    let root = surface_nodes[0];
+    let root = surface_node(0u);
     let root_entry = box_entry(root.lo, root.hi, o, inv, best);
     if root_entry < FAR {
         stack[0] = vec2<f32>(0.0, root_entry);
@@ -44,11 +44,11 @@ fn walk_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Triang
             continue;
         }
         let index = u32(entry.x);
-        let node = surface_nodes[index];
+        let node = surface_node(index);
         if node.count == 0u {
             // both children (the left follows its parent), the nearer popped first
-            let left = surface_nodes[index + 1u];
-            let right = surface_nodes[node.first];
+            let left = surface_node(index + 1u);
+            let right = surface_node(node.first);
             let tl = box_entry(left.lo, left.hi, o, inv, best);
             let tr = box_entry(right.lo, right.hi, o, inv, best);
             let near_first = tl <= tr;
@@ -65,7 +65,7 @@ fn walk_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Triang
             continue;
         }
         for (var i = node.first; i < node.first + node.count; i++) {
-            let tri = surface_triangles[i];
+            let tri = surface_triangle(i);
             if !ALL_CAST && shadow && tri.casts == 0u {
                 continue;
             }
@@ -96,7 +96,7 @@ fn trace_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> SurfaceHit {
 // What a ray learns of triangle i, met at t with barycentrics b: its mesh, the interpolated
 // shading normal (the face's where the mesh has none) and the tint.
 fn surface_hit(i: u32, t: f32, b: vec2<f32>) -> SurfaceHit {
-    let tri = surface_triangles[i];
+    let tri = surface_triangle(i);
     let n = tri.na * (1.0 - b.x - b.y) + tri.nb * b.x + tri.nc * b.y;
     let face = cross(tri.b - tri.a, tri.c - tri.a);
     var normal = normalize(face);
@@ -117,7 +117,7 @@ fn surface_tint(tri: SurfaceTriangle, b: vec2<f32>) -> vec3<f32> {
         uv = extra_vec2(k) * w.x + extra_vec2(k + 2u) * w.y + extra_vec2(k + 4u) * w.z;
         tint = extra_vec3(k + 6u) * w.x + extra_vec3(k + 9u) * w.y + extra_vec3(k + 12u) * w.z;
     }
-    let map = surface_materials[tri.mesh].map;
+    let map = surface_material(tri.mesh).map;
     if (map.w & MAP_ON) != 0u {
         tint *= sample_map(map, uv);
     }
@@ -125,17 +125,17 @@ fn surface_tint(tri: SurfaceTriangle, b: vec2<f32>) -> vec3<f32> {
 }
 
 fn extra_vec2(i: u32) -> vec2<f32> {
-    return vec2<f32>(bitcast<f32>(surface_extra[i]), bitcast<f32>(surface_extra[i + 1u]));
+    return vec2<f32>(bitcast<f32>(surface_word(i)), bitcast<f32>(surface_word(i + 1u)));
 }
 
 fn extra_vec3(i: u32) -> vec3<f32> {
-    return vec3<f32>(extra_vec2(i), bitcast<f32>(surface_extra[i + 2u]));
+    return vec3<f32>(extra_vec2(i), bitcast<f32>(surface_word(i + 2u)));
 }
 
 // mesh::srgb_to_linear of an 8-bit value: the table at the start of the extra words (the
 // same f32s the reference computes; a table read instead of three powers per texel)
 fn srgb_to_linear(v: u32) -> f32 {
-    return bitcast<f32>(surface_extra[v & 255u]);
+    return bitcast<f32>(surface_word(v & 255u));
 }
 
 // mirrors mesh's wrap_index: texel i along an axis of n, wrapped by mode (0 repeat, 1 clamp,
@@ -159,7 +159,7 @@ fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
 fn map_texel(map: vec4<u32>, x: i32, y: i32) -> vec3<f32> {
     let tx = wrap_index(x, map.y, (map.w >> 2u) & 3u);
     let ty = wrap_index(y, map.z, (map.w >> 4u) & 3u);
-    let texel = surface_extra[map.x + ty * map.y + tx];
+    let texel = surface_word(map.x + ty * map.y + tx);
     return vec3<f32>(srgb_to_linear(texel), srgb_to_linear(texel >> 8u), srgb_to_linear(texel >> 16u));
 }
 

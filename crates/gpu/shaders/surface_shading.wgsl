@@ -30,7 +30,8 @@ fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
     for (var k = 0u; k < count; k++) {
         let id = select(select(select(select(own, left, k == 1u), right, k == 2u), up, k == 3u), down, k == 4u);
         let j = max(id, 1u) - 1u;
-        let g = intersect_triangle(surface_triangles[j].a, surface_triangles[j].b, surface_triangles[j].c, ray.origin, ray.dir, best.t);
+        let tri = surface_triangle(j);
+        let g = intersect_triangle(tri.a, tri.b, tri.c, ray.origin, ray.dir, best.t);
         met = met || (k == 0u && g.x < FAR);
         if id != 0u && (k == 0u || id != own) && g.x < best.t {
             best = TriangleHit(g.x, g.yz, j);

@@ -19,7 +19,9 @@ pub(crate) struct Uploaded {
     pub layout: Layout,
     /// The scene's values ([`values`]), rewritten by an edit.
     pub values: wgpu::Buffer,
-    pub bricks: wgpu::Buffer,
+    /// The brick flags (crate::linear), rewritten by an edit.
+    pub bricks: wgpu::Texture,
+    bricks_view: wgpu::TextureView,
     pub grids: wgpu::TextureView,
     pub extras: wgpu::TextureView,
     ramp_atlas: wgpu::Texture,
@@ -276,11 +278,20 @@ impl Uploaded {
             contents: &values,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
-        let bricks = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("brick occupancy"),
-            contents: bytemuck::cast_slice(&layout.brick_table),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        });
+        let table: &[u8] = bytemuck::cast_slice(&layout.brick_table);
+        let bricks = crate::linear::texture(
+            gpu,
+            "brick occupancy",
+            table,
+            wgpu::TextureFormat::R32Uint,
+            4,
+        )
+        .ok_or_else(|| Error::OutOfMemory {
+            what: format!("the brick table of {} bricks", layout.brick_table.len()),
+            bytes: table.len() as u64,
+            limit: crate::linear::limit(gpu, 4),
+        })?;
+        let bricks_view = bricks.create_view(&wgpu::TextureViewDescriptor::default());
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear clamp"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -298,6 +309,7 @@ impl Uploaded {
             layout,
             values,
             bricks,
+            bricks_view,
             grids,
             extras,
             ramp_atlas,
@@ -307,14 +319,14 @@ impl Uploaded {
         })
     }
 
-    /// The bind group entries of the surfaces' buffers (none without meshes).
+    /// The bind group entries of the surfaces' textures (none without meshes).
     pub fn surface_entries(&self) -> impl Iterator<Item = wgpu::BindGroupEntry<'_>> {
         crate::surfaces::BINDINGS
             .into_iter()
-            .zip(&self.surfaces.storage)
-            .map(|(binding, buffer)| wgpu::BindGroupEntry {
+            .zip(&self.surfaces.textures)
+            .map(|(binding, view)| wgpu::BindGroupEntry {
                 binding,
-                resource: buffer.as_entire_binding(),
+                resource: wgpu::BindingResource::TextureView(view),
             })
     }
 
@@ -363,7 +375,12 @@ impl Uploaded {
         }
         let queue = &gpu.queue;
         queue.write_buffer(&self.values, 0, &values(&layout));
-        queue.write_buffer(&self.bricks, 0, bytemuck::cast_slice(&layout.brick_table));
+        crate::linear::write(
+            gpu,
+            &self.bricks,
+            bytemuck::cast_slice(&layout.brick_table),
+            4,
+        );
         let size = self.ramp_atlas.size();
         queue.write_texture(
             self.ramp_atlas.as_image_copy(),
@@ -403,7 +420,7 @@ impl Uploaded {
             },
             wgpu::BindGroupEntry {
                 binding: bindings::BRICKS,
-                resource: self.bricks.as_entire_binding(),
+                resource: wgpu::BindingResource::TextureView(&self.bricks_view),
             },
             wgpu::BindGroupEntry {
                 binding: bindings::GRIDS,
@@ -456,7 +473,7 @@ pub(crate) fn volume_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
     };
     [
         uniform_entry(bindings::VALUES),
-        storage_entry(bindings::BRICKS, true),
+        crate::linear::entry(bindings::BRICKS),
         texture(bindings::GRIDS, wgpu::TextureViewDimension::D3),
         texture(bindings::EXTRAS, wgpu::TextureViewDimension::D3),
         texture(bindings::RAMPS, wgpu::TextureViewDimension::D2),

@@ -1,6 +1,7 @@
 //! The nimbus GPU renderer on wgpu. Its modules in dependency order (none imports a later one):
 //! bindings (group 0's binding numbers), error (the crate's error type), device (the adapter,
-//! waits, compiled programs and how many), cache_rules (how fine each light cache is, near
+//! waits, compiled programs and how many), linear (tables as 2D textures read as one row),
+//! cache_rules (how fine each light cache is, near
 //! samples), shaders (the WGSL sources; the prelude of constants, enum values and shared records
 //! Rust emits), layout (where containers go and what shaders are specialised from, no GPU: the
 //! values buffer's bytes), atlas (the scene's data on the GPU: grids, ramps, bricks, values),
@@ -21,6 +22,7 @@ pub mod error;
 pub mod frame;
 pub mod layout;
 pub mod light_cache;
+mod linear;
 pub mod march;
 pub mod plan;
 pub mod scene_block;

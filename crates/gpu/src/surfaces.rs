@@ -99,7 +99,7 @@ const NO_CORNERS: u32 = u32::MAX;
 const MAP_ON: u32 = 1;
 const MAP_NEAREST: u32 = 2;
 
-/// The bindings of the four buffers, in SurfaceData's order.
+/// The bindings of the four textures, in SurfaceData's order.
 pub(crate) const BINDINGS: [u32; 4] = [
     bindings::SURFACE_NODES,
     bindings::SURFACE_TRIANGLES,
@@ -107,8 +107,9 @@ pub(crate) const BINDINGS: [u32; 4] = [
     bindings::SURFACE_EXTRA,
 ];
 
-/// The four buffers' bytes: nodes, triangles, materials, and the extra words (corner attributes
-/// and colour-map texels, RGBA8 with red in the low byte); and the visibility pass's vertices.
+/// The four textures' bytes: nodes, triangles, materials (records, 16 bytes a texel), and the
+/// extra words (4 bytes a texel: corner attributes and colour-map texels, RGBA8 with red in the
+/// low byte); and the visibility pass's vertices.
 pub(crate) struct SurfaceData {
     pub buffers: [Vec<u8>; 4],
     /// Three vertices a triangle, in the triangle buffer's order, each holding all three
@@ -116,16 +117,24 @@ pub(crate) struct SurfaceData {
     pub corners: Vec<u8>,
 }
 
-/// The surfaces on the GPU: the four storage buffers in BINDINGS' order and the visibility pass's
-/// vertex buffer (none without a triangle).
+/// The surfaces on the GPU: the four tables (crate::linear) in BINDINGS' order and the
+/// visibility pass's vertex buffer (none without a triangle).
 #[derive(Default)]
 pub(crate) struct Surfaces {
-    pub storage: Vec<wgpu::Buffer>,
+    pub textures: Vec<wgpu::TextureView>,
     pub corners: Option<wgpu::Buffer>,
 }
 
-/// The surfaces' buffers on the GPU; refused naming what overflows where a buffer is past the
-/// adapter's storage-buffer (or buffer) limit.
+/// The texel formats of the four textures, in BINDINGS' order, with their texels' bytes.
+const FORMATS: [(wgpu::TextureFormat, usize); 4] = [
+    (wgpu::TextureFormat::Rgba32Uint, 16),
+    (wgpu::TextureFormat::Rgba32Uint, 16),
+    (wgpu::TextureFormat::Rgba32Uint, 16),
+    (wgpu::TextureFormat::R32Uint, 4),
+];
+
+/// The surfaces' textures on the GPU; refused naming what overflows where one would be taller
+/// than the adapter's 2D textures (or the corners longer than its buffers).
 pub(crate) fn upload(
     gpu: &crate::device::Gpu,
     meshes: &[Mesh],
@@ -134,46 +143,47 @@ pub(crate) fn upload(
     let Some(s) = build(meshes) else {
         return Ok(Surfaces::default());
     };
+    let count = || meshes.iter().map(|m| m.triangles.len()).sum::<usize>();
     let corners = s.corners.len() as u64;
     if corners > gpu.limits.max_buffer_size {
-        let count: usize = meshes.iter().map(|m| m.triangles.len()).sum();
         return Err(crate::error::Error::OutOfMemory {
-            what: format!("the visibility pass's corners of the scene's {count} triangles"),
+            what: format!(
+                "the visibility pass's corners of the scene's {} triangles",
+                count()
+            ),
             bytes: corners,
             limit: gpu.limits.max_buffer_size,
         });
     }
-    let limit = gpu.limits.max_storage_buffer_binding_size;
-    let [_, triangles, _, extra] = &s.buffers;
-    let largest = s.buffers.iter().map(|b| b.len() as u64).max().unwrap_or(0);
-    if largest > limit {
-        let count: usize = meshes.iter().map(|m| m.triangles.len()).sum();
-        let what = if extra.len() > triangles.len() {
-            format!("the textures and vertex attributes of the scene's {count} triangles")
-        } else {
-            format!("the {count} triangles of the scene's meshes")
+    let mut textures = Vec::new();
+    for (i, (bytes, (format, texel))) in s.buffers.iter().zip(FORMATS).enumerate() {
+        let Some(texture) = crate::linear::texture(gpu, "surfaces", bytes, format, texel) else {
+            let what = if i == 3 {
+                format!(
+                    "the textures and vertex attributes of the scene's {} triangles",
+                    count()
+                )
+            } else {
+                format!("the {} triangles of the scene's meshes", count())
+            };
+            return Err(crate::error::Error::OutOfMemory {
+                what,
+                bytes: bytes.len() as u64,
+                limit: crate::linear::limit(gpu, texel),
+            });
         };
-        return Err(crate::error::Error::OutOfMemory {
-            what,
-            bytes: largest,
-            limit,
-        });
+        textures.push(texture.create_view(&wgpu::TextureViewDescriptor::default()));
     }
-    let buffer = |contents: &[u8], usage| {
-        gpu.device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("surfaces"),
-                contents,
-                usage,
-            })
-    };
+    let corners = gpu
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("surfaces"),
+            contents: &s.corners,
+            usage: wgpu::BufferUsages::VERTEX,
+        });
     Ok(Surfaces {
-        storage: s
-            .buffers
-            .iter()
-            .map(|bytes| buffer(bytes, wgpu::BufferUsages::STORAGE))
-            .collect(),
-        corners: Some(buffer(&s.corners, wgpu::BufferUsages::VERTEX)),
+        textures,
+        corners: Some(corners),
     })
 }
 
@@ -419,12 +429,35 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     s.push_str(&record::wgsl(&BvhNode::default()));
     s.push_str(&record::wgsl(&SurfaceTriangle::default()));
     s.push_str(&record::wgsl(&SurfaceMaterial::default()));
-    s.push_str("@group(0) @binding(BINDING_SURFACE_NODES) var<storage, read> surface_nodes: array<BvhNode>;\n");
-    s.push_str("@group(0) @binding(BINDING_SURFACE_TRIANGLES) var<storage, read> surface_triangles: array<SurfaceTriangle>;\n");
-    s.push_str("@group(0) @binding(BINDING_SURFACE_MATERIALS) var<storage, read> surface_materials: array<SurfaceMaterial>;\n");
-    s.push_str(
-        "@group(0) @binding(BINDING_SURFACE_EXTRA) var<storage, read> surface_extra: array<u32>;\n",
-    );
+    // the four tables (upload)
+    for (name, binding) in ["nodes", "triangles", "materials", "extra"].iter().zip([
+        "NODES",
+        "TRIANGLES",
+        "MATERIALS",
+        "EXTRA",
+    ]) {
+        let _ = writeln!(
+            s,
+            "@group(0) @binding(BINDING_SURFACE_{binding}) var surface_{name}: texture_2d<u32>;\nfn {name}_texel(k: u32) -> vec4<u32> {{\n    return linear_texel(surface_{name}, k);\n}}"
+        );
+    }
+    s.push_str(&record::texel_reader(
+        &BvhNode::default(),
+        "surface_node",
+        "nodes_texel",
+    ));
+    s.push_str(&record::texel_reader(
+        &SurfaceTriangle::default(),
+        "surface_triangle",
+        "triangles_texel",
+    ));
+    s.push_str(&record::texel_reader(
+        &SurfaceMaterial::default(),
+        "surface_material",
+        "materials_texel",
+    ));
+    // the extra words, one a texel
+    s.push_str("fn surface_word(i: u32) -> u32 {\n    return extra_texel(i).x;\n}\n");
     let _ = writeln!(
         s,
         "const NO_CORNERS: u32 = {NO_CORNERS}u;\nconst MAP_ON: u32 = {MAP_ON}u;\nconst MAP_NEAREST: u32 = {MAP_NEAREST}u;"
@@ -487,7 +520,7 @@ pub(crate) fn source(up: &Layout) -> String {
     // the lights: ambient ones as they are; the others in one loop, each (where it casts
     // shadows) blocked where trace_scene found a mesh toward it, else through the containers
     // that cast shadows
-    s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_materials[h.mesh];\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    let receives = m.receives != 0u;\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
+    s.push_str("fn surface_radiance(h: SurfaceHit, q: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {\n    let m = surface_material(h.mesh);\n    let n = select(h.normal, -h.normal, dot(h.normal, to_eye) < 0.0);\n    let receives = m.receives != 0u;\n    var lit = SurfaceLit(m.ambient, vec3<f32>(0.0));\n");
     // the depth-map lights' visibility, one call site for them all
     let depth = up.depth_lights.len();
     if depth > 0 {
@@ -554,15 +587,13 @@ pub(crate) fn source(up: &Layout) -> String {
     s
 }
 
-/// The layout entries of the surface buffers a pass reads (none without meshes; they mirror
+/// The layout entries of the surface textures a pass reads (none without meshes; they mirror
 /// `Uploaded::surface_entries`).
 pub(crate) fn layout_entries(up: &Layout) -> Vec<wgpu::BindGroupLayoutEntry> {
     if !up.has_meshes {
         return Vec::new();
     }
-    BINDINGS
-        .map(|b| crate::atlas::storage_entry(b, true))
-        .to_vec()
+    BINDINGS.map(crate::linear::entry).to_vec()
 }
 
 #[cfg(test)]

@@ -326,8 +326,8 @@ fn a_gpu_edit_of_values_compiles_nothing_and_renders_as_a_fresh_session() {
 }
 
 #[test]
-fn a_mesh_over_the_gpus_buffer_limit_falls_back_naming_its_triangles() {
-    let (engine, _) = match Engine::new(Renderer::Auto) {
+fn a_mesh_over_the_gpus_texture_limit_falls_back_naming_its_triangles() {
+    let (mut engine, _) = match Engine::new(Renderer::Auto) {
         Ok(e) if e.0.gpu().is_some() => e,
         _ => {
             use std::io::Write as _;
@@ -338,15 +338,15 @@ fn a_mesh_over_the_gpus_buffer_limit_falls_back_naming_its_triangles() {
             return;
         }
     };
-    let limit = engine.gpu().unwrap().limits.max_storage_buffer_binding_size;
-    // 96 bytes a triangle on the GPU: just past the limit
-    let triangles = limit / 96 + 1;
-    let segments = 1000u32;
-    let rings = (triangles / (2 * u64::from(segments)) + 1) as u32;
-    if u64::from(rings) * u64::from(segments) > 4_000_000 {
-        // an adapter with a much larger limit: the case needs too much memory to build here
-        return;
+    // an adapter whose 2D textures are 16 texels tall: the triangle table (96 bytes a triangle,
+    // rows of 4096 texels of 16 bytes) holds 10,922 triangles
+    if let Engine::Gpu { gpu, .. } = &mut engine {
+        gpu.limits.max_texture_dimension_2d = 16;
     }
+    let triangles = 16 * 4096 * 16 / 96 + 1;
+    let segments = 100u32;
+    // two rings over (the poles' degenerate triangles may go)
+    let rings = triangles / (2 * segments) + 2;
     let mut scene = smoke(1);
     scene.render.width = 8;
     scene.render.height = 6;
@@ -365,6 +365,16 @@ fn a_mesh_over_the_gpus_buffer_limit_falls_back_naming_its_triangles() {
         notice.contains("triangles of the scene's meshes"),
         "{notice}"
     );
+    // within the limit the GPU renders it
+    scene.meshes[0] = nimbus_scene::mesh::uv_sphere(
+        glam::Vec3::ZERO,
+        0.3,
+        rings - 3,
+        segments,
+        Default::default(),
+    );
+    let r = render(&engine, &scene, &RenderOptions::default()).unwrap();
+    assert_eq!(r.renderer, Renderer::Gpu, "{:?}", r.notice);
 }
 
 /// The splat preview (a billboard a voxel, unshadowed): an emission-only fire looks as the

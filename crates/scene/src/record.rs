@@ -76,6 +76,35 @@ impl Value {
         }
     }
 
+    /// The WGSL expression of this field read from texels `t<k>`, `t<k+1>`, … (`vec4<u32>`) where
+    /// it starts at component `c` of texel k (a vector or matrix starts a texel: c is 0).
+    fn read_from_texels(&self, k: usize, c: usize) -> String {
+        let component = ["x", "y", "z", "w"][c];
+        let columns = |n: usize, swizzle: &str| {
+            (0..n)
+                .map(|j| {
+                    format!(
+                        "bitcast<vec{}<f32>>(t{}{swizzle})",
+                        swizzle.len() - 1,
+                        k + j
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        match self {
+            Value::F32(_) => format!("bitcast<f32>(t{k}.{component})"),
+            Value::U32(_) => format!("t{k}.{component}"),
+            Value::I32(_) => format!("bitcast<i32>(t{k}.{component})"),
+            Value::Vec3(_) => format!("bitcast<vec3<f32>>(t{k}.xyz)"),
+            Value::Vec4(_) => format!("bitcast<vec4<f32>>(t{k})"),
+            Value::UVec3(_) => format!("t{k}.xyz"),
+            Value::UVec4(_) => format!("t{k}"),
+            Value::Mat3(_) => format!("mat3x3<f32>({})", columns(3, ".xyz")),
+            Value::Mat4(_) => format!("mat4x4<f32>({})", columns(4, ".xyzw")),
+        }
+    }
+
     /// The value as a WGSL expression that reads back exactly.
     pub fn literal(&self) -> String {
         let list = |v: &[f32]| v.iter().map(|&x| float(x)).collect::<Vec<_>>().join(", ");
@@ -189,6 +218,34 @@ pub fn wgsl<R: Record>(r: &R) -> String {
     s
 }
 
+/// `fn <name>(i: u32) -> <Name>`: record `i` read back from 16-byte texels holding [`pack`]'s
+/// bytes, record after record, where `fetch` names a WGSL `fn(u32) -> vec4<u32>` returning texel
+/// k. A record of this kind must fill whole texels (its size a multiple of 16).
+pub fn texel_reader<R: Record>(r: &R, name: &str, fetch: &str) -> String {
+    let (at, size) = offsets(r);
+    assert!(
+        size % 16 == 0,
+        "{} is {size} bytes, not whole texels",
+        R::NAME
+    );
+    let texels = size / 16;
+    let mut s = format!("fn {name}(i: u32) -> {} {{\n", R::NAME);
+    for k in 0..texels {
+        s.push_str(&format!("    let t{k} = {fetch}(i * {texels}u + {k}u);\n"));
+    }
+    let fields: Vec<String> = at
+        .iter()
+        .zip(r.fields())
+        .map(|(&(_, offset), (_, v))| v.read_from_texels(offset / 16, offset % 16 / 4))
+        .collect();
+    s.push_str(&format!(
+        "    return {}({});\n}}\n",
+        R::NAME,
+        fields.join(", ")
+    ));
+    s
+}
+
 /// The record as a WGSL constructor, `Name(field, …)`.
 pub fn literal<R: Record>(r: &R) -> String {
     let fields: Vec<String> = r.fields().iter().map(|(_, v)| v.literal()).collect();
@@ -230,6 +287,9 @@ mod tests {
             (6.0, 0.0, 9.0, 15.0)
         );
         assert!(wgsl(&r).contains("    d: mat3x3<f32>,\n"));
+        let reader = texel_reader(&r, "example", "fetch");
+        assert!(reader.contains("let t5 = fetch(i * 6u + 5u);"), "{reader}");
+        assert!(reader.contains("return Example(bitcast<f32>(t0.x), bitcast<vec3<f32>>(t1.xyz), t1.w, mat3x3<f32>(bitcast<vec3<f32>>(t2.xyz), bitcast<vec3<f32>>(t3.xyz), bitcast<vec3<f32>>(t4.xyz)), bitcast<f32>(t5.x));"), "{reader}");
         assert!(literal(&r).starts_with("Example(1.0f, vec3<f32>(2.0f, 3.0f, 4.0f), 5u, "));
     }
 

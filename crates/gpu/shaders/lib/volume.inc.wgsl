@@ -5,7 +5,7 @@
 // (nimbus_gpu::scene_block), whose structural fields are constants, so every branch on a shading
 // choice folds away. RAMP_TEXELS, BRICK and EVERYWHERE come from the prelude.
 
-@group(0) @binding(BINDING_BRICKS) var<storage, read> bricks: array<u32>;
+@group(0) @binding(BINDING_BRICKS) var bricks: texture_2d<u32>;
 @group(0) @binding(BINDING_GRIDS) var grids: texture_3d<f32>;
 @group(0) @binding(BINDING_EXTRAS) var extras: texture_3d<f32>;
 @group(0) @binding(BINDING_RAMPS) var ramps: texture_2d<f32>;
@@ -193,7 +193,7 @@ fn may_hold(p: ContainerParams, slot: Slot, u: vec3<f32>) -> bool {
     let r = p.resolution;
     let v = min(vec3<u32>(u * vec3<f32>(r)), r - 1u) / BRICK;
     let b = slot.bricks;
-    return bricks[slot.brick_offset + v.x + b.x * (v.y + b.y * v.z)] != 0u;
+    return linear_texel(bricks, slot.brick_offset + v.x + b.x * (v.y + b.y * v.z)).x != 0u;
 }
 
 
