@@ -20,6 +20,12 @@ struct TriangleHit {
     tri: u32,
 }
 
+// The walk's stack of (node, its entry distance) pairs: one an invocation, which every walk
+// shares (walks never nest). A function's own array is zeroed at the entry point's start for each
+// place the walk is inlined, whether it runs or not (lavapipe, Box.glb, 16 frames at 800×600:
+// 2.68–3.03 s with a stack per walk, 2.16–2.64 s with this one).
+var<private> walk_stack: array<vec2<f32>, WALK_STACK>;
+
 // The nearest triangle along o + t·d for t in (0, t_max): the hierarchy walked near child first,
 // a child skipped once the nearest hit so far is in front of it. A `shadow` ray sees only the
 // triangles of meshes that cast shadows, and ends at the first.
@@ -28,18 +34,17 @@ fn walk_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Triang
     var best_b = vec2<f32>(0.0);
     var best_tri = 0u;
     let inv = 1.0 / select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
-    // (node, its entry distance) pairs; the root first
-    var stack: array<vec2<f32>, WALK_STACK>;
+    // the root first
     var top = 0u;
     let root = surface_node(0u);
     let root_entry = box_entry(root.lo, root.hi, o, inv, best);
     if root_entry < FAR {
-        stack[0] = vec2<f32>(0.0, root_entry);
+        walk_stack[0] = vec2<f32>(0.0, root_entry);
         top = 1u;
     }
     for (var guard = 0u; top > 0u && guard < 1000000u; guard++) {
         top -= 1u;
-        let entry = stack[top];
+        let entry = walk_stack[top];
         if entry.y >= best {
             continue;
         }
@@ -55,11 +60,11 @@ fn walk_surfaces(o: vec3<f32>, d: vec3<f32>, t_max: f32, shadow: bool) -> Triang
             let far_pair = select(vec2<f32>(f32(index + 1u), tl), vec2<f32>(f32(node.first), tr), near_first);
             let near_pair = select(vec2<f32>(f32(node.first), tr), vec2<f32>(f32(index + 1u), tl), near_first);
             if far_pair.y < FAR && top < WALK_STACK {
-                stack[top] = far_pair;
+                walk_stack[top] = far_pair;
                 top += 1u;
             }
             if near_pair.y < FAR && top < WALK_STACK {
-                stack[top] = near_pair;
+                walk_stack[top] = near_pair;
                 top += 1u;
             }
             continue;
