@@ -103,7 +103,8 @@ pub(crate) fn write(gpu: &Gpu, texture: &wgpu::Texture, bytes: &[u8], texel: usi
     }
 }
 
-/// The layout entry of a table a compute pass reads.
+/// The layout entry of a u32 2D texture a compute pass reads: a table (or the visibility pass's
+/// image of triangle indices).
 pub(crate) fn entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,

@@ -98,16 +98,7 @@ pub(crate) fn pipeline(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::R
 
 /// The march's binding of the pass's image.
 pub(crate) fn layout_entry() -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding: crate::bindings::VISIBILITY,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Uint,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
+    crate::linear::entry(crate::bindings::VISIBILITY)
 }
 
 /// The pass of one scene at one output size.
