@@ -11,7 +11,7 @@ struct Corner {
     @location(0) @interpolate(flat) a: vec3<f32>,
     @location(1) @interpolate(flat) b: vec3<f32>,
     @location(2) @interpolate(flat) c: vec3<f32>,
-    // the triangle's index in the surfaces' triangle buffer, + 1 (0: none)
+    // the triangle's index in the surfaces' triangle table, + 1 (0: none)
     @location(3) @interpolate(flat) id: u32,
 }
 

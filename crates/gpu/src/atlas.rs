@@ -363,7 +363,7 @@ impl Uploaded {
         {
             return Ok(false);
         }
-        // the meshes' buffers and depth maps are made again (an edit may move or change any
+        // the meshes' tables and depth maps are made again (an edit may move or change any
         // mesh, light or the camera the cascades follow)
         if let Some(maps) = &self.depth_maps
             && !maps.rewrite(gpu, scene, &layout)?

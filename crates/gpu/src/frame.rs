@@ -179,7 +179,7 @@ impl<'g> Prepared<'g> {
     /// makes: a ramp, a colour, a bias, a light, a texture amplitude, the camera): its values are
     /// written over the old ones, the light cache is filled again where the edit changes what it
     /// is made from (not for a colour, a light's colour or the camera), and the samples start
-    /// over; the meshes' buffers (their hierarchy, triangles and materials) are built again from
+    /// over; the meshes' tables (their hierarchy, triangles and materials) are built again from
     /// `scene`. Where the edit changes only values this compiles nothing (the shaders' text is
     /// the same and [`Gpu::program`] has them). False, and nothing changed, where the edit moves
     /// the atlas (containers, lights, which grids are read): prepare it anew.

@@ -1,32 +1,35 @@
 //! Tables the shaders index (the brick flags, the meshes' records and words) as 2D textures read
-//! as one long row: texel k at (k mod 2^ROW_SHIFT, k / 2^ROW_SHIFT), through the prelude's
-//! `linear_texel`. Textures, not storage buffers: lavapipe loads a storage buffer lane by lane,
-//! where a texel fetch gathers all lanes at once (Box.glb, 8 frames at 800×600: 1.06–1.51 s with
-//! its records in buffers, 1.00–1.07 s in textures; TransmissionTest.glb 9.9–10.9 → 5.2–6.5 s;
-//! docs/performance.md §"Tables in textures").
+//! as one long row: rows a power of two wide, texel k at (k mod width, k / width), through the
+//! prelude's `linear_texel`, which reads the width from the texture, so a table may be as wide and
+//! as tall as the adapter's 2D textures. Textures, not storage buffers: lavapipe loads a storage
+//! buffer lane by lane, where a texel fetch gathers all lanes at once (TransmissionTest.glb,
+//! 800×600, 16 spp: 19.6 → 10.4 s; docs/performance.md §"Tables in textures").
 
 use crate::device::Gpu;
 
-/// A row holds 2^ROW_SHIFT texels (4096: every Vulkan adapter's 2D textures are at least that
-/// wide); a record's texels run on across rows.
-pub(crate) const ROW_SHIFT: u32 = 12;
-
-/// The size of the texture holding `texels` texels: full rows, or one shorter row where they
-/// fill less.
-fn size(texels: usize) -> (u32, u32) {
-    let row = 1usize << ROW_SHIFT;
-    (
-        texels.clamp(1, row) as u32,
-        texels.div_ceil(row).max(1) as u32,
-    )
+/// The widest row on an adapter whose 2D textures are at most `max` texels a side: the largest
+/// power of two within it.
+fn widest(max: u32) -> usize {
+    1usize << (31 - max.max(1).leading_zeros())
 }
 
-/// The most bytes a table of `texel`-byte texels may hold on `gpu` (its tallest 2D texture).
+/// The size of the texture holding `texels` texels where 2D textures are at most `max` a side:
+/// one row the next power of two wide, or full rows of [`widest`]; None where that is taller than
+/// `max`.
+fn size(texels: usize, max: u32) -> Option<(u32, u32)> {
+    let width = texels.max(1).next_power_of_two().min(widest(max));
+    let height = texels.div_ceil(width).max(1);
+    (height <= max as usize).then_some((width as u32, height as u32))
+}
+
+/// The most bytes a table of `texel`-byte texels may hold on `gpu` (its widest rows, as many as
+/// its 2D textures are tall).
 pub(crate) fn limit(gpu: &Gpu, texel: usize) -> u64 {
-    (u64::from(gpu.limits.max_texture_dimension_2d) << ROW_SHIFT) * texel as u64
+    let max = gpu.limits.max_texture_dimension_2d;
+    widest(max) as u64 * u64::from(max) * texel as u64
 }
 
-/// `bytes` as a texture of `format` texels of `texel` bytes (the last row zero past the end);
+/// `bytes` (whole texels) as a texture of `format` texels of `texel` bytes, zero past their end;
 /// None where it would be taller than `gpu`'s 2D textures ([`limit`]).
 pub(crate) fn texture(
     gpu: &Gpu,
@@ -35,38 +38,29 @@ pub(crate) fn texture(
     format: wgpu::TextureFormat,
     texel: usize,
 ) -> Option<wgpu::Texture> {
-    use wgpu::util::DeviceExt;
-    if bytes.len() as u64 > limit(gpu, texel) {
-        return None;
-    }
-    let (width, height) = size(bytes.len().div_ceil(texel));
-    let mut data = bytes.to_vec();
-    data.resize(width as usize * height as usize * texel, 0);
-    Some(gpu.device.create_texture_with_data(
-        &gpu.queue,
-        &wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
+    let (width, height) = size(bytes.len() / texel, gpu.limits.max_texture_dimension_2d)?;
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
         },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        &data,
-    ))
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    write(gpu, &texture, bytes, texel);
+    Some(texture)
 }
 
 /// Writes `bytes` over the start of `texture` (made by [`texture`] from as many bytes or more).
 pub(crate) fn write(gpu: &Gpu, texture: &wgpu::Texture, bytes: &[u8], texel: usize) {
     let texels = bytes.len() / texel;
-    let row = 1usize << ROW_SHIFT;
+    let row = texture.width() as usize;
     let full = texels / row;
     let layout = |rows: usize| wgpu::TexelCopyBufferLayout {
         offset: 0,
@@ -119,24 +113,26 @@ pub(crate) fn entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 /// The WGSL the tables are read with (in the prelude).
-pub(crate) fn wgsl() -> String {
-    format!(
-        "const LINEAR_ROW_SHIFT: u32 = {ROW_SHIFT}u;\n\
-         // texel k of a table (nimbus_gpu::linear)\n\
-         fn linear_texel(t: texture_2d<u32>, k: u32) -> vec4<u32> {{\n    \
-         return textureLoad(t, vec2<u32>(k & ((1u << LINEAR_ROW_SHIFT) - 1u), k >> LINEAR_ROW_SHIFT), 0);\n}}\n"
-    )
+pub(crate) const WGSL: &str = "// texel k of a table (nimbus_gpu::linear: rows a power of two wide)
+fn linear_texel(t: texture_2d<u32>, k: u32) -> vec4<u32> {
+    let width = textureDimensions(t).x;
+    return textureLoad(t, vec2<u32>(k & (width - 1u), k >> countTrailingZeros(width)), 0);
 }
+";
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn a_table_fills_whole_rows_but_its_last() {
-        assert_eq!(size(0), (1, 1));
-        assert_eq!(size(72), (72, 1));
-        assert_eq!(size(4096), (4096, 1));
-        assert_eq!(size(4097), (4096, 2));
+    fn a_table_fills_rows_a_power_of_two_wide() {
+        assert_eq!(size(0, 8192), Some((1, 1)));
+        assert_eq!(size(72, 8192), Some((128, 1)));
+        assert_eq!(size(8192, 8192), Some((8192, 1)));
+        assert_eq!(size(8193, 8192), Some((8192, 2)));
+        // an adapter whose 2D textures are 100 texels a side: rows of 64, 100 of them
+        assert_eq!(widest(100), 64);
+        assert_eq!(size(6400, 100), Some((64, 100)));
+        assert_eq!(size(6401, 100), None);
     }
 }

@@ -140,7 +140,7 @@ pub fn prelude() -> String {
         uint(format!("RAMP_{name}"), form);
     }
     out.push_str(&records());
-    out.push_str(&crate::linear::wgsl());
+    out.push_str(crate::linear::WGSL);
     out
 }
 

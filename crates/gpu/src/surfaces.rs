@@ -112,7 +112,7 @@ pub(crate) const BINDINGS: [u32; 4] = [
 /// low byte); and the visibility pass's vertices.
 pub(crate) struct SurfaceData {
     pub buffers: [Vec<u8>; 4],
-    /// Three vertices a triangle, in the triangle buffer's order, each holding all three
+    /// Three vertices a triangle, in the triangle table's order, each holding all three
     /// corners (a, b, c: f32 × 9) — [`crate::visibility`]'s vertex buffer.
     pub corners: Vec<u8>,
 }

@@ -338,13 +338,13 @@ fn a_mesh_over_the_gpus_texture_limit_falls_back_naming_its_triangles() {
             return;
         }
     };
-    // an adapter whose 2D textures are 16 texels tall: the triangle table (96 bytes a triangle,
-    // rows of 4096 texels of 16 bytes) holds 10,922 triangles
+    // an adapter whose 2D textures are 64 texels a side: the triangle table (96 bytes a
+    // triangle, 64 rows of 64 texels of 16 bytes) holds 682 triangles
     if let Engine::Gpu { gpu, .. } = &mut engine {
-        gpu.limits.max_texture_dimension_2d = 16;
+        gpu.limits.max_texture_dimension_2d = 64;
     }
-    let triangles = 16 * 4096 * 16 / 96 + 1;
-    let segments = 100u32;
+    let triangles = 64 * 64 * 16 / 96 + 1;
+    let segments = 10u32;
     // two rings over (the poles' degenerate triangles may go)
     let rings = triangles / (2 * segments) + 2;
     let mut scene = smoke(1);
