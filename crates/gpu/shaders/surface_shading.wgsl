@@ -9,10 +9,8 @@
 // it and its four neighbours' the ray meets — each tested as trace_surfaces tests them (the same t
 // and barycentrics). The rasteriser snaps corners to a fraction of a pixel, so its coverage and
 // the exact test can differ by a hair at an edge: a triangle it left out of a pixel shows at a
-// neighbour, and where the pixel's own triangle fails the exact test the ray is traced. The
-// tests and that trace are loops that run only where some pixel needs them (lavapipe runs a
-// branch's code for every pixel, a loop only while some pixel needs it): a pixel far from any
-// mesh tests nothing, one inside a triangle tests one.
+// neighbour, and where the pixel's own triangle fails the exact test the ray is traced. A pixel
+// far from any mesh tests nothing, one inside a triangle tests one.
 fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
     let last = vec2<i32>(textureDimensions(visibility)) - vec2<i32>(1);
     let p = vec2<i32>(pixel);
@@ -37,10 +35,8 @@ fn visible_surface(pixel: vec2<u32>, ray: CameraRay) -> SurfaceHit {
             best = TriangleHit(g.x, g.yz, j);
         }
     }
-    // the pixel's own triangle missed by a hair: the walk (a loop, as above; a walk of length 0
-    // for the others still sets up its stack in every pixel, which cost Box.glb ~20 %)
-    let uncertain = own != 0u && !met;
-    for (var n = 0u; n < select(0u, 1u, uncertain); n++) {
+    // the pixel's own triangle missed by a hair: the walk
+    if own != 0u && !met {
         best = walk_surfaces(ray.origin, ray.dir, ray.t_far, false);
     }
     if best.t < ray.t_far {

@@ -57,44 +57,35 @@ pub(crate) fn texture(
     Some(texture)
 }
 
-/// Writes `bytes` over the start of `texture` (made by [`texture`] from as many bytes or more).
+/// Writes `bytes` (whole texels) over the start of `texture` (made by [`texture`] from as many
+/// bytes or more): its full rows, then what is left in the next row.
 pub(crate) fn write(gpu: &Gpu, texture: &wgpu::Texture, bytes: &[u8], texel: usize) {
-    let texels = bytes.len() / texel;
-    let row = texture.width() as usize;
-    let full = texels / row;
-    let layout = |rows: usize| wgpu::TexelCopyBufferLayout {
-        offset: 0,
-        bytes_per_row: Some((row.min(texels) * texel) as u32),
-        rows_per_image: Some(rows as u32),
-    };
-    let extent = |width: usize, rows: usize| wgpu::Extent3d {
-        width: width as u32,
-        height: rows as u32,
-        depth_or_array_layers: 1,
-    };
-    if full > 0 {
-        gpu.queue.write_texture(
-            texture.as_image_copy(),
-            &bytes[..full * row * texel],
-            layout(full),
-            extent(row, full),
-        );
-    }
-    let rest = texels - full * row;
-    if rest > 0 {
+    let width = texture.width() as usize;
+    let full = bytes.len() / (width * texel);
+    let (rows, rest) = bytes.split_at(full * width * texel);
+    let put = |y: usize, part: &[u8], texels: usize, height: usize| {
+        if part.is_empty() {
+            return;
+        }
         let mut at = texture.as_image_copy();
-        at.origin.y = full as u32;
+        at.origin.y = y as u32;
         gpu.queue.write_texture(
             at,
-            &bytes[full * row * texel..texels * texel],
+            part,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some((rest * texel) as u32),
-                rows_per_image: Some(1),
+                bytes_per_row: Some((texels * texel) as u32),
+                rows_per_image: Some(height as u32),
             },
-            extent(rest, 1),
+            wgpu::Extent3d {
+                width: texels as u32,
+                height: height as u32,
+                depth_or_array_layers: 1,
+            },
         );
-    }
+    };
+    put(0, rows, width, full);
+    put(full, rest, rest.len() / texel, 1);
 }
 
 /// The layout entry of a u32 2D texture a compute pass reads: a table (or the visibility pass's

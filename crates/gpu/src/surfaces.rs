@@ -156,9 +156,9 @@ pub(crate) fn upload(
         });
     }
     let mut textures = Vec::new();
-    for (i, (bytes, (format, texel))) in s.buffers.iter().zip(FORMATS).enumerate() {
+    for ((bytes, (format, texel)), binding) in s.buffers.iter().zip(FORMATS).zip(BINDINGS) {
         let Some(texture) = crate::linear::texture(gpu, "surfaces", bytes, format, texel) else {
-            let what = if i == 3 {
+            let what = if binding == bindings::SURFACE_EXTRA {
                 format!(
                     "the textures and vertex attributes of the scene's {} triangles",
                     count()
@@ -429,13 +429,9 @@ pub(crate) fn trace_source(up: &Layout) -> String {
     s.push_str(&record::wgsl(&BvhNode::default()));
     s.push_str(&record::wgsl(&SurfaceTriangle::default()));
     s.push_str(&record::wgsl(&SurfaceMaterial::default()));
-    // the four tables (upload)
-    for (name, binding) in ["nodes", "triangles", "materials", "extra"].iter().zip([
-        "NODES",
-        "TRIANGLES",
-        "MATERIALS",
-        "EXTRA",
-    ]) {
+    // the four tables (upload), in BINDINGS' order
+    for name in ["nodes", "triangles", "materials", "extra"] {
+        let binding = name.to_uppercase();
         let _ = writeln!(
             s,
             "@group(0) @binding(BINDING_SURFACE_{binding}) var surface_{name}: texture_2d<u32>;\nfn {name}_texel(k: u32) -> vec4<u32> {{\n    return linear_texel(surface_{name}, k);\n}}"

@@ -1,7 +1,8 @@
 //! Records that cross to WGSL, each described once: [`record!`](crate::record!) lists a struct's
 //! fields, and its WGSL struct text ([`wgsl`]), its bytes in WGSL's layout ([`pack`]), its WGSL
 //! constructor ([`literal`]), its field offsets ([`offsets`], what the layout test compares with
-//! naga's) and its WGSL reader from 16-byte texels ([`texel_reader`]) all come from that list. Padding is WGSL's own alignment rule, never a field.
+//! naga's) and its WGSL reader from 16-byte texels ([`texel_reader`]) all come from that list.
+//! Padding is WGSL's own alignment rule, never a field.
 
 use glam::{Mat3, Mat4, UVec3, UVec4, Vec3, Vec4};
 
